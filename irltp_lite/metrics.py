@@ -76,7 +76,9 @@ def smoothness(actions: np.ndarray) -> float:
     return float(np.linalg.norm(np.diff(actions, axis=0), axis=1).mean())
 
 
-def convergence_episode(successes: Sequence[bool], *, window: int = 20, fraction: float = 0.9) -> int:
+def convergence_episode(
+    successes: Sequence[bool], *, window: int = 20, fraction: float = 0.9
+) -> int:
     """First training episode after which the ``window``-episode moving success rate stays at or
     above ``fraction`` × its final value; ``len(successes)`` if it never settles.
 
@@ -86,7 +88,9 @@ def convergence_episode(successes: Sequence[bool], *, window: int = 20, fraction
     s = np.asarray(successes, dtype=np.float64)
     if len(s) < window:
         return int(len(s))
-    moving = np.convolve(s, np.ones(window) / window, mode="valid")  # moving[k] ends at ep k+window-1
+    moving = np.convolve(
+        s, np.ones(window) / window, mode="valid"
+    )  # moving[k] ends at ep k+window-1
     final = moving[-1]
     if final <= 0:
         return int(len(s))
@@ -109,7 +113,11 @@ def bootstrap_ci(
 
 
 def corridor_cells(
-    trajectory_cells: np.ndarray, clearance: np.ndarray, neighbor_table: np.ndarray, *, d_safe: float
+    trajectory_cells: np.ndarray,
+    clearance: np.ndarray,
+    neighbor_table: np.ndarray,
+    *,
+    d_safe: float,
 ) -> np.ndarray:
     """Safe corridor of Fig. 5: free cells within one move of the trajectory's cells with
     clearance ≥ ``d_safe``, kept if connected to the trajectory.

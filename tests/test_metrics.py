@@ -77,7 +77,12 @@ def _episode(success, collided, n=5):
 
 
 def test_summarize_counts_success_and_collisions():
-    eps = [_episode(True, False), _episode(True, False, 7), _episode(False, True), _episode(False, False)]
+    eps = [
+        _episode(True, False),
+        _episode(True, False, 7),
+        _episode(False, True),
+        _episode(False, False),
+    ]
     s = summarize(eps)
     assert s["success_rate"] == 0.5
     assert s["collisions_per_100"] == 25.0

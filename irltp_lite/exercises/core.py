@@ -1,0 +1,61 @@
+"""The exercise registry: `check(name, fn)` runs the checker registered under ``name``."""
+
+from __future__ import annotations
+
+import importlib
+import importlib.util
+from collections.abc import Callable
+from pathlib import Path
+from types import ModuleType
+
+from irltp_lite.errors import InvalidInputError
+
+# name -> (module holding the checker, function name the student writes)
+CHECKERS: dict[str, tuple[str, str]] = {
+    "hex_round": ("irltp_lite.exercises.hex", "cube_round"),
+    "hex_distance": ("irltp_lite.exercises.hex", "hex_distance"),
+}
+
+
+class ExerciseFailed(AssertionError):
+    """The student's function disagrees with the package; the message is the hint."""
+
+
+def check(name: str, fn: Callable, *, seed: int = 0) -> str:
+    """Check ``fn`` against the reference of exercise ``name``; return a pass message.
+
+    Raises:
+        ExerciseFailed: with a hint naming what is wrong.
+    """
+    if name not in CHECKERS:
+        raise InvalidInputError(f"unknown exercise {name!r}; known: {', '.join(sorted(CHECKERS))}")
+    module = importlib.import_module(CHECKERS[name][0])
+    try:
+        cases = getattr(module, f"check_{name}")(fn, seed=seed)
+    except NotImplementedError as err:
+        raise ExerciseFailed(
+            f"{name}: not written yet — fill in the YOUR CODE HERE box ({err})"
+        ) from None
+    message = f"{name}: passed ({cases} random cases)"
+    print(message)
+    return message
+
+
+def load_module(path: str | Path) -> ModuleType:
+    """Import a student's exercise file by path."""
+    path = Path(path)
+    if not path.is_file():
+        raise InvalidInputError(f"exercise file not found: {path}")
+    spec = importlib.util.spec_from_file_location(path.stem, path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)  # type: ignore[union-attr]
+    return module
+
+
+def check_file(path: str | Path) -> list[str]:
+    """Check every exercise whose function the file at ``path`` defines (by `EXERCISES` there)."""
+    module = load_module(path)
+    names = getattr(module, "EXERCISES", None)
+    if not names:
+        raise InvalidInputError(f"{path} lists no EXERCISES")
+    return [check(name, getattr(module, CHECKERS[name][1])) for name in names]
