@@ -206,9 +206,11 @@ class HexLayout:
         Planar part by cube rounding; ``level = round(z / h_step)`` (halves round up).
         """
         points, single = _as_2d(points, np.float64)
-        x, y = points[:, 0] / self.size, points[:, 1] / self.size
-        q = (2.0 / 3.0) * x
-        r = -x / 3.0 + y / SQRT3
+        x, y = points[:, 0], points[:, 1]
+        # Red Blob's operation order: points exactly on an edge (the dataset has some) then
+        # round the same way as in the dataset's own tooling.
+        q = (2.0 / 3.0 * x) / self.size
+        r = (-1.0 / 3.0 * x + SQRT3 / 3.0 * y) / self.size
         cube = cube_round(np.stack([q, r, -q - r], axis=1))
         level = np.floor(points[:, 2] / self.h_step + 0.5)
         return _restore(self.from_cube(cube, level.astype(np.int64)), single)
