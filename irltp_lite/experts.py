@@ -1,0 +1,505 @@
+"""Safety-aware expert demonstrations for IRL-TP (§3.1, §4 of the paper), and their storage.
+
+The paper's expert data come from 500 pre-computed navigation scenarios flown in a simulator
+that is not public. Our expert: clearance-weighted A* on the hex grid (`planners.astar` with
+`planners.clearance_cost`), margin-checked shortcut smoothing with a Catmull-Rom curve, and a
+`uav.TrackingController` flying the point-mass UAV (`uav.step_point_mass`) along it, every step
+collision-checked (`uav.trajectory_collision`). Augmentation (§4) lives in `irltp_lite.augment`.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import zipfile
+import zlib
+from dataclasses import dataclass, field, replace
+from functools import cached_property
+from pathlib import Path as FilePath
+
+import numpy as np
+
+from irltp_lite import planners
+from irltp_lite.errors import DatasetError, InvalidInputError, SchemaVersionError
+from irltp_lite.features import clearance, local_obstacle_distance
+from irltp_lite.hexgrid import HexLayout
+from irltp_lite.uav import (
+    TrackingController,
+    TrackingGains,
+    UAVParams,
+    energy,
+    step_point_mass,
+    trajectory_collision,
+)
+from irltp_lite.world import HexWorld, Scenario, make_scenario
+
+SCHEMA_VERSION = 1
+
+
+@dataclass(frozen=True)
+class ExpertConfig:
+    """Settings of the expert besides the safety distance ``d_safe``.
+
+    Attributes:
+        safety_weight: A* penalty for a cell touching an obstacle is ``safety_weight`` at
+            clearance 0, falling linearly to 0 at ``d_safe`` (`planners.clearance_cost`).
+        margin: smallest distance (m) the smoothed path keeps from obstacles and the world's
+            boundary; shortcuts and curve spans that come closer are rejected.
+        goal_radius: the flight succeeds within this distance (m) of the goal cell's centre.
+        gains: the tracking controller's gains (cruise speed, look-ahead, ...).
+        speed_jitter: with an ``rng``, the cruise speed is ``gains.cruise_speed × U(1 ± jitter)``.
+        time_factor: step limit = ``time_factor × path length / cruise speed / dt + 100``.
+    """
+
+    safety_weight: float = 1.0
+    margin: float = 2.0
+    goal_radius: float = 1.0
+    gains: TrackingGains = field(default_factory=TrackingGains)
+    speed_jitter: float = 0.2
+    time_factor: float = 3.0
+
+
+_RAGGED = ("cells", "waypoints", "positions", "velocities", "actions", "accelerations")
+
+
+@dataclass(frozen=True, eq=False)
+class Demonstration:
+    """One expert flight in one scenario.
+
+    Attributes:
+        cells: ``(T, 3)`` int64 planned cell path, start first, goal last (consecutive cells
+            joined by one of the 8 moves): the discrete demonstration for tabular IRL.
+        waypoints: ``(K, 3)`` the smoothed path flown (the corridor centre line), metres.
+        positions: ``(N + 1, 3)`` UAV positions, start first (m).
+        velocities: ``(N + 1, 3)`` velocities (m/s) at those positions.
+        actions: ``(N, 3)`` normalised actions in [-1, 1] taken at ``positions[:-1]``.
+        accelerations: ``(N, 3)`` accelerations realised by those actions (m/s²).
+        start, goal: ``(3,)`` cells.
+        occupancy: ``(cols, rows, levels)`` bool obstacles of the world flown in.
+        layout: the hex geometry.
+        seed: the scenario's seed (-1 if unknown).
+        dt: control period (s).
+        cruise_speed: the controller's cruise speed (m/s), kept so augmentations re-fly alike.
+        success: reached the goal without a collision.
+        collided: the flight hit an obstacle or left the world.
+        padding: ``(cols, rows, levels)`` bool, cells added by a rotation/reflection that are not
+            part of the navigation space (also blocked in ``occupancy``); all False otherwise.
+        augmentation: how the demo was derived (``""`` original, ``"reverse"``, ``"rot2"``, ...).
+    """
+
+    cells: np.ndarray
+    waypoints: np.ndarray
+    positions: np.ndarray
+    velocities: np.ndarray
+    actions: np.ndarray
+    accelerations: np.ndarray
+    start: np.ndarray
+    goal: np.ndarray
+    occupancy: np.ndarray
+    layout: HexLayout = field(default_factory=HexLayout)
+    seed: int = -1
+    dt: float = 0.1
+    cruise_speed: float = 3.0
+    success: bool = False
+    collided: bool = False
+    padding: np.ndarray | None = None
+    augmentation: str = ""
+
+    def __post_init__(self) -> None:
+        occ = np.array(self.occupancy, dtype=bool)
+        pad = np.zeros_like(occ) if self.padding is None else np.array(self.padding, dtype=bool)
+        if occ.ndim != 3 or pad.shape != occ.shape:
+            raise InvalidInputError(f"occupancy/padding must be equal 3D shapes, got {occ.shape}")
+        arrays = {"occupancy": occ, "padding": pad}
+        for name, dtype in zip(_RAGGED, (np.int64,) + (np.float64,) * 5, strict=True):
+            arrays[name] = np.array(getattr(self, name), dtype=dtype).reshape(-1, 3)
+        for name in ("start", "goal"):
+            arrays[name] = np.array(getattr(self, name), dtype=np.int64).reshape(3)
+        n = len(arrays["actions"])
+        if len(arrays["positions"]) != n + 1 or len(arrays["velocities"]) != n + 1:
+            raise InvalidInputError(f"Demonstration needs N+1 positions/velocities for N={n} actions")
+        if len(arrays["accelerations"]) != n or len(arrays["cells"]) == 0:
+            raise InvalidInputError("Demonstration needs one acceleration per action and >= 1 cell")
+        for name, arr in arrays.items():
+            arr.flags.writeable = False
+            object.__setattr__(self, name, arr)
+        for name, kind in (("seed", int), ("dt", float), ("cruise_speed", float)):
+            object.__setattr__(self, name, kind(getattr(self, name)))
+        object.__setattr__(self, "success", bool(self.success))
+        object.__setattr__(self, "collided", bool(self.collided))
+
+    @cached_property
+    def world(self) -> HexWorld:
+        """The world flown in (padding cells are blocked)."""
+        return HexWorld(self.occupancy, self.layout)
+
+    @property
+    def visited_cells(self) -> np.ndarray:
+        """Hex(p) of the flown positions with consecutive repeats removed, ``(M, 3)``.
+
+        Unlike ``cells`` (the planned moves), consecutive entries may differ by a planar and a
+        vertical step at once where the smoothed flight cuts a corner.
+        """
+        cells = self.layout.point_to_cell(self.positions)
+        keep = np.concatenate([[True], np.any(np.diff(cells, axis=0) != 0, axis=1)])
+        return cells[keep]
+
+    @property
+    def n_steps(self) -> int:
+        return len(self.actions)
+
+    @property
+    def length(self) -> float:
+        """Flown trajectory length Σ‖p_{t+1} − p_t‖ (m)."""
+        return float(np.linalg.norm(np.diff(self.positions, axis=0), axis=1).sum())
+
+    @property
+    def flight_time(self) -> float:
+        return self.n_steps * self.dt
+
+    def energy(self, params: UAVParams = UAVParams()) -> float:
+        """Σ_t P(v_{t+1}, a_t)·dt (J): the velocity held during step t and its acceleration."""
+        return energy(self.velocities[1:], self.accelerations, self.dt, params)
+
+
+# --- planning ---------------------------------------------------------------------------------
+
+
+def _segments_keep_margin(world: HexWorld, p0: np.ndarray, p1: np.ndarray, margin: float,
+                          spacing: float) -> np.ndarray:
+    """Bool ``(M,)``: every point of segment ``p0[i] -> p1[i]`` is >= ``margin`` from blocked space.
+
+    Samples ``spacing`` apart must clear ``margin + spacing / 2``: the distance is 1-Lipschitz,
+    so no point between samples can then come closer than ``margin``.
+    """
+    d = p1 - p0
+    n = np.maximum(1, np.ceil(np.linalg.norm(d, axis=1) / spacing).astype(np.int64)) + 1
+    seg = np.repeat(np.arange(len(p0)), n)
+    t = (np.arange(seg.size) - np.repeat(np.cumsum(n) - n, n)) / (n[seg] - 1)
+    dist = local_obstacle_distance(world, p0[seg] + t[:, None] * d[seg])
+    worst = np.full(len(p0), np.inf)
+    np.minimum.at(worst, seg, dist)
+    return worst >= margin + 0.5 * spacing
+
+
+def safe_smooth(world: HexWorld, points: np.ndarray, *, margin: float = 2.0,
+                spacing: float = 0.5) -> np.ndarray:
+    """Shortcut and curve a cell-centre polyline while keeping ``margin`` metres of clearance.
+
+    1. Greedy line of sight: from each kept waypoint jump to the farthest later one whose
+       straight segment keeps ``margin`` from obstacles and the world's boundary (the next one
+       when none does; adjacent cell centres are always >= size/2 from blocked cells).
+    2. A centripetal Catmull-Rom curve through the kept waypoints (`planners_sampling`); a span
+       that comes closer than ``margin`` falls back to its straight segment.
+
+    Unlike `planners.smooth_path`, whose shortcuts may graze obstacle corners (exact collision
+    check, zero clearance), the result leaves room for the tracking error of the controller.
+
+    Returns:
+        ``(K, 3)`` waypoints, first and last equal to the input's.
+    """
+    from irltp_lite.planners_sampling import catmull_rom
+
+    pts = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+    if len(pts) < 3:
+        return pts.copy()
+    kept, i = [0], 0
+    while i < len(pts) - 1:
+        later = np.arange(i + 1, len(pts))
+        ok = _segments_keep_margin(world, np.repeat(pts[i : i + 1], len(later), 0), pts[later],
+                                   margin, spacing)
+        ok[0] = True
+        i = int(later[np.flatnonzero(ok)[-1]])
+        kept.append(i)
+    way = pts[kept]
+    if len(way) == 2:
+        return way
+    seg_len = np.linalg.norm(np.diff(way, axis=0), axis=1)
+    counts = np.maximum(2, np.ceil(seg_len / (0.5 * world.layout.size))).astype(np.int64)
+    spans = catmull_rom(way, counts)
+    for k, span in enumerate(spans):
+        if not _segments_keep_margin(world, span[:-1], span[1:], margin, spacing).all():
+            spans[k] = np.linspace(way[k], way[k + 1], counts[k] + 1)
+    return np.vstack([spans[0]] + [s[1:] for s in spans[1:]])
+
+
+def plan_expert_path(world: HexWorld, start: np.ndarray, goal: np.ndarray, *, d_safe: float = 2.0,
+                     config: ExpertConfig = ExpertConfig()) -> tuple[planners.Path, np.ndarray]:
+    """Safety-aware weighted A* (clearance cost from obstacles, in cells) and `safe_smooth`.
+
+    Returns:
+        ``(grid path, smoothed waypoints (K, 3))``.
+
+    Raises:
+        NoPathError: the goal is unreachable.
+    """
+    # Clearance from obstacles only: the grid's edge is kept at bay by the smoothing margin.
+    cost = planners.clearance_cost(clearance(world, include_boundary=False), d_safe,
+                                   config.safety_weight)
+    path = planners.astar(world, start, goal, cell_cost=cost)
+    return path, safe_smooth(world, path.points, margin=config.margin)
+
+
+# --- flying -----------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Flight:
+    """A simulated flight: ``positions``/``velocities`` ``(N+1, 3)``, ``actions``/``accelerations``
+    ``(N, 3)``, and how it ended."""
+
+    positions: np.ndarray
+    velocities: np.ndarray
+    actions: np.ndarray
+    accelerations: np.ndarray
+    success: bool
+    collided: bool
+
+
+def fly(world: HexWorld, waypoints: np.ndarray, *, params: UAVParams = UAVParams(),
+        gains: TrackingGains = TrackingGains(), goal_radius: float = 1.0,
+        max_steps: int | None = None) -> Flight:
+    """Fly the point mass from rest at ``waypoints[0]`` with a `TrackingController` until it is
+    within ``goal_radius`` of ``waypoints[-1]``, collides, or runs out of steps.
+
+    The collision test (sub-steps <= 0.1·size, `uav.trajectory_collision`) runs once over the
+    whole flight; a colliding flight is cut after its first bad step.
+    """
+    waypoints = np.asarray(waypoints, dtype=np.float64).reshape(-1, 3)
+    ctrl = TrackingController(waypoints, params, gains)
+    if max_steps is None:
+        max_steps = int(3.0 * ctrl.length / gains.cruise_speed / params.dt) + 100
+    goal = waypoints[-1]
+    pos, vel = waypoints[0].copy(), np.zeros(3)
+    positions, velocities, actions, accs = [pos], [vel], [], []
+    success = bool(np.linalg.norm(pos - goal) <= goal_radius)
+    for _ in range(0 if success else max_steps):  # sequential by nature: one step a pass
+        action = ctrl(pos, vel)
+        pos, vel, acc = step_point_mass(pos, vel, action, params)
+        positions.append(pos), velocities.append(vel), actions.append(action), accs.append(acc)
+        if np.linalg.norm(pos - goal) <= goal_radius:
+            success = True
+            break
+    positions, velocities = np.array(positions), np.array(velocities)
+    actions, accs = np.array(actions).reshape(-1, 3), np.array(accs).reshape(-1, 3)
+    bad = trajectory_collision(world, positions)
+    if bad is not None:
+        n = bad + 1
+        return Flight(positions[: n + 1], velocities[: n + 1], actions[:n], accs[:n], False, True)
+    return Flight(positions, velocities, actions, accs, success, False)
+
+
+def fly_demonstration(world: HexWorld, cells: np.ndarray, waypoints: np.ndarray, *,
+                      start: np.ndarray, goal: np.ndarray, seed: int = -1,
+                      params: UAVParams = UAVParams(), config: ExpertConfig = ExpertConfig(),
+                      cruise_speed: float | None = None, padding: np.ndarray | None = None,
+                      augmentation: str = "") -> Demonstration:
+    """Fly ``waypoints`` (falling back to the raw cell-centre path at 70 % speed if that flight
+    fails) and package the result as a `Demonstration`."""
+    speed = config.gains.cruise_speed if cruise_speed is None else float(cruise_speed)
+    gains = replace(config.gains, cruise_speed=speed)
+    flight = fly(world, waypoints, params=params, gains=gains, goal_radius=config.goal_radius,
+                 max_steps=_max_steps(waypoints, speed, params, config))
+    if not flight.success:
+        raw = world.layout.cell_to_point(cells)
+        slow = replace(gains, cruise_speed=0.7 * speed)
+        retry = fly(world, raw, params=params, gains=slow, goal_radius=config.goal_radius,
+                    max_steps=_max_steps(raw, slow.cruise_speed, params, config))
+        if retry.success:
+            flight, waypoints, speed = retry, raw, slow.cruise_speed
+    return Demonstration(
+        cells=cells, waypoints=waypoints, positions=flight.positions,
+        velocities=flight.velocities, actions=flight.actions, accelerations=flight.accelerations,
+        start=start, goal=goal, occupancy=world.occupancy, layout=world.layout, seed=seed,
+        dt=params.dt, cruise_speed=speed, success=flight.success, collided=flight.collided,
+        padding=padding, augmentation=augmentation,
+    )
+
+
+def _max_steps(waypoints: np.ndarray, speed: float, params: UAVParams, config: ExpertConfig) -> int:
+    length = float(np.linalg.norm(np.diff(waypoints, axis=0), axis=1).sum())
+    return int(config.time_factor * length / speed / params.dt) + 100
+
+
+def expert_demonstration(scenario: Scenario, *, params: UAVParams = UAVParams(),
+                         d_safe: float = 2.0, rng: np.random.Generator | int | None = None,
+                         config: ExpertConfig = ExpertConfig()) -> Demonstration:
+    """The safety-aware expert in one scenario: weighted A* -> smoothing -> tracked flight.
+
+    Args:
+        scenario: world, start and goal (`world.make_scenario`).
+        params: the UAV.
+        d_safe: clearance (cells) below which A* penalises a cell (`planners.clearance_cost`).
+        rng: optional generator/seed; when given, the cruise speed is jittered by
+            ``config.speed_jitter`` (diverse demonstrations); ``None`` is deterministic.
+        config: the remaining expert settings.
+
+    Raises:
+        NoPathError: the goal is unreachable.
+    """
+    world = scenario.world
+    path, waypoints = plan_expert_path(world, scenario.start, scenario.goal, d_safe=d_safe,
+                                       config=config)
+    speed = config.gains.cruise_speed
+    if rng is not None:
+        j = config.speed_jitter
+        speed *= float(np.random.default_rng(rng).uniform(1.0 - j, 1.0 + j))
+    seed = -1 if scenario.seed is None else int(scenario.seed)
+    return fly_demonstration(world, path.cells, waypoints, start=scenario.start,
+                             goal=scenario.goal, seed=seed, params=params, config=config,
+                             cruise_speed=speed)
+
+
+def scenario_seeds(n: int, seed: int = 0) -> np.ndarray:
+    """``n`` independent scenario seeds derived from one master ``seed`` (`SeedSequence`)."""
+    return np.random.SeedSequence(seed).generate_state(n, dtype=np.uint32).astype(np.int64)
+
+
+def generate_experts(n: int = 500, shape: tuple[int, int, int] = (10, 10, 5),
+                     density: str | float = "dense", seed: int = 0, progress: bool = True, *,
+                     params: UAVParams = UAVParams(), d_safe: float = 2.0,
+                     config: ExpertConfig = ExpertConfig()) -> list[Demonstration]:
+    """Expert demonstrations in ``n`` random scenarios (default: the paper's 500, §4).
+
+    Scenario ``i`` is `world.make_scenario(shape, density, seed=scenario_seeds(n, seed)[i])`;
+    experts are deterministic (no speed jitter), so the same arguments give the same list.
+    Failed flights are kept, flagged ``success=False``.
+    """
+    if n < 0:
+        raise InvalidInputError(f"n must be >= 0, got {n}")
+    from tqdm.auto import tqdm
+
+    demos = []
+    for s in tqdm(scenario_seeds(n, seed), desc="experts", disable=not progress, unit="demo"):
+        scenario = make_scenario(shape, density, seed=int(s))
+        demos.append(expert_demonstration(scenario, params=params, d_safe=d_safe, config=config))
+    return demos
+
+
+def summarize_demonstrations(demos: list[Demonstration]) -> dict[str, float]:
+    """Counts and means for a report: success, collisions, mean length/steps/time (successes)."""
+    ok = [d for d in demos if d.success]
+
+    def mean(values: list[float]) -> float:
+        return float(np.mean(values)) if values else math.nan
+
+    return {
+        "demonstrations": len(demos),
+        "success": len(ok),
+        "success_rate": len(ok) / len(demos) if demos else math.nan,
+        "collisions": sum(d.collided for d in demos),
+        "mean_length_m": mean([d.length for d in ok]),
+        "mean_steps": mean([d.n_steps for d in ok]),
+        "mean_flight_time_s": mean([d.flight_time for d in ok]),
+        "mean_cells": mean([len(d.cells) for d in ok]),
+    }
+
+
+# --- storage ----------------------------------------------------------------------------------
+
+
+def save_demonstrations(path: str | os.PathLike, demos: list[Demonstration]) -> None:
+    """Write demonstrations to one ``.npz`` file (schema `SCHEMA_VERSION`), atomically.
+
+    Ragged arrays are concatenated with ``<name>_offsets`` ``(n + 1,)``; the file is written to a
+    temporary name next to ``path`` and moved into place with `os.replace`.
+    """
+    path = FilePath(path)
+    arrays: dict[str, np.ndarray] = {
+        "schema_version": np.array(SCHEMA_VERSION),
+        "n": np.array(len(demos)),
+    }
+    for name in _RAGGED:
+        parts = [getattr(d, name) for d in demos]
+        arrays[name] = np.concatenate(parts) if parts else np.zeros((0, 3))
+        arrays[name + "_offsets"] = np.cumsum([0] + [len(p) for p in parts])
+    arrays["grid_shape"] = np.array([d.occupancy.shape for d in demos], dtype=np.int64).reshape(-1, 3)
+    for name in ("occupancy", "padding"):
+        flat = [getattr(d, name).ravel() for d in demos]
+        arrays[name] = np.concatenate(flat) if flat else np.zeros(0, dtype=bool)
+    for name in ("start", "goal"):
+        arrays[name] = np.array([getattr(d, name) for d in demos], dtype=np.int64).reshape(-1, 3)
+    for name, dtype in (("seed", np.int64), ("dt", np.float64), ("cruise_speed", np.float64),
+                        ("success", bool), ("collided", bool)):
+        arrays[name] = np.array([getattr(d, name) for d in demos], dtype=dtype)
+    arrays["layout_size"] = np.array([d.layout.size for d in demos], dtype=np.float64)
+    arrays["layout_h_step"] = np.array([d.layout.h_step for d in demos], dtype=np.float64)
+    arrays["layout_offset"] = np.array([d.layout.offset for d in demos], dtype=str)
+    arrays["augmentation"] = np.array([d.augmentation for d in demos], dtype=str)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    try:
+        with open(tmp, "wb") as fh:
+            np.savez_compressed(fh, **arrays)
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
+
+
+def load_demonstrations(path: str | os.PathLike) -> list[Demonstration]:
+    """Read a file written by `save_demonstrations`.
+
+    Raises:
+        SchemaVersionError: the file has another ``schema_version``.
+        DatasetError: the file is missing, truncated, corrupted or inconsistent.
+    """
+    path = FilePath(path)
+    try:
+        with np.load(path, allow_pickle=False) as npz:
+            data = {key: npz[key] for key in npz.files}
+    except FileNotFoundError as err:
+        raise DatasetError(f"demonstrations file {path} does not exist") from err
+    except (OSError, ValueError, EOFError, zipfile.BadZipFile, zlib.error) as err:
+        raise DatasetError(f"demonstrations file {path} is corrupted or truncated: {err}") from err
+    if "schema_version" not in data:
+        raise DatasetError(f"{path} is not a demonstrations file (no schema_version)")
+    version = int(data["schema_version"])
+    if version != SCHEMA_VERSION:
+        raise SchemaVersionError(
+            f"{path} has demonstrations schema {version}, this version reads {SCHEMA_VERSION}"
+        )
+    try:
+        return _demos_from_arrays(data)
+    except (KeyError, IndexError, ValueError) as err:
+        raise DatasetError(f"demonstrations file {path} is inconsistent: {err}") from err
+
+
+def _demos_from_arrays(data: dict[str, np.ndarray]) -> list[Demonstration]:
+    n = int(data["n"])
+    sizes = np.prod(data["grid_shape"], axis=1) if n else np.zeros(0, dtype=np.int64)
+    grid_off = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
+    for name in _RAGGED:
+        off = data[name + "_offsets"]
+        if len(off) != n + 1 or off[-1] != len(data[name]) or np.any(np.diff(off) < 0):
+            raise ValueError(f"offsets of {name!r} do not match its {len(data[name])} rows")
+    if grid_off[-1] != len(data["occupancy"]) or len(data["padding"]) != grid_off[-1]:
+        raise ValueError("occupancy sizes do not match grid_shape")
+    demos = []
+    for i in range(n):
+        shape = tuple(int(v) for v in data["grid_shape"][i])
+        ragged = {}
+        for name in _RAGGED:
+            lo, hi = data[name + "_offsets"][i : i + 2]
+            ragged[name] = data[name][lo:hi]
+        layout = HexLayout(float(data["layout_size"][i]), float(data["layout_h_step"][i]),
+                           str(data["layout_offset"][i]))
+        demos.append(Demonstration(
+            **ragged, start=data["start"][i], goal=data["goal"][i],
+            occupancy=data["occupancy"][grid_off[i] : grid_off[i + 1]].reshape(shape),
+            padding=data["padding"][grid_off[i] : grid_off[i + 1]].reshape(shape),
+            layout=layout, seed=int(data["seed"][i]), dt=float(data["dt"][i]),
+            cruise_speed=float(data["cruise_speed"][i]), success=bool(data["success"][i]),
+            collided=bool(data["collided"][i]), augmentation=str(data["augmentation"][i]),
+        ))
+    return demos
+
+
+_AUGMENT = ("reverse", "rotate", "reflect", "random_augmentations")
+
+
+def __getattr__(name: str):
+    """Re-export the augmentations of `irltp_lite.augment` (PEP 562, no circular import)."""
+    if name in _AUGMENT:
+        from irltp_lite import augment
+
+        return getattr(augment, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
