@@ -197,6 +197,66 @@ class PlannerMethod:
         return fly_waypoints(scenario, waypoints, plan_seconds=time.perf_counter() - t0, cfg=cfg)
 
 
+def scenario_env(scenario: Scenario, cfg: EvalConfig, **env_kwargs):
+    """A `HexNav3DEnv` fixed to ``scenario`` with the harness's UAV, goal radius and step limit."""
+    from irltp_lite.envs.hexnav3d import HexNav3DEnv
+
+    return HexNav3DEnv(
+        world=scenario.world,
+        start=scenario.start,
+        goal=scenario.goal,
+        params=cfg.params,
+        goal_radius=cfg.goal_radius,
+        max_steps=step_limit(scenario, cfg),
+        **env_kwargs,
+    )
+
+
+def rollout(env, act: Callable[[np.ndarray], np.ndarray], cfg: EvalConfig) -> Episode:
+    """Fly one episode of ``env`` (a `HexNav3DEnv`, or a wrapper of one) with the policy ``act``
+    and score it; the whole rollout is timed as the "corridor time" of Fig. 5."""
+    t0 = time.perf_counter()
+    obs, info = env.reset(seed=0)
+    positions, velocities = [info["position"]], [info["velocity"]]
+    actions, accelerations = [], []
+    done = False
+    while not done:
+        action = np.asarray(act(obs), dtype=np.float64).reshape(-1)
+        obs, _, terminated, truncated, info = env.step(action)
+        positions.append(info["position"]), velocities.append(info["velocity"])
+        actions.append(np.clip(action, -1.0, 1.0)), accelerations.append(info["acceleration"])
+        done = terminated or truncated
+    seconds = time.perf_counter() - t0
+    return make_episode(
+        env.unwrapped.scenario.world,
+        np.array(positions),
+        np.array(velocities),
+        np.array(actions).reshape(-1, 3),
+        np.array(accelerations).reshape(-1, 3),
+        success=info["success"],
+        collided=info["collision"],
+        plan_seconds=seconds,
+        cfg=cfg,
+    )
+
+
+@dataclass
+class PolicyMethod:
+    """A control policy ``act(obs) -> action (3,)`` flying `HexNav3D-v0` itself.
+
+    ``make_env(scenario, cfg)`` builds the episode's environment (default `scenario_env`;
+    pass one that adds observation wrappers the policy was trained with).
+    """
+
+    name: str
+    act: Callable[[np.ndarray], np.ndarray]
+    family: str = "rl"
+    make_env: Callable[[Scenario, EvalConfig], object] = scenario_env
+
+    def episode(self, scenario: Scenario, cfg: EvalConfig) -> Episode:
+        return rollout(self.make_env(scenario, cfg), self.act, cfg)
+
+
 def evaluate(
     method: Method,
     cfg: EvalConfig,

@@ -201,6 +201,8 @@ def rrt_star_tree(
         )
     x_start, x_goal = lay.cell_to_point(start), lay.cell_to_point(goal)
     low, high = world.bounds
+    if world.shape[2] == 1:  # a single level: stay in its plane (the 2D environment's case)
+        low[2] = high[2] = x_start[2]
     pos = np.empty((max_iter + 1, 3))
     cost = np.empty(max_iter + 1)
     parent = np.full(max_iter + 1, -1, dtype=np.int64)
@@ -259,10 +261,11 @@ def rrt_star(
 ) -> Path:
     """RRT* from the centre of ``start`` to the centre of ``goal`` in continuous free space.
 
-    Each iteration samples a point in ``world.bounds`` (the goal with probability ``goal_bias``),
-    steers from the nearest tree node by at most ``step``, picks the cheapest collision-free
-    parent among the nodes within ``radius`` (fixed radius), and rewires those neighbours
-    through the new node when that is shorter (costs of their subtrees are updated). Nodes
+    Each iteration samples a point in ``world.bounds`` (the goal with probability ``goal_bias``;
+    in the plane ``z = 0`` for a one-level world), steers from the nearest tree node by at most
+    ``step``, picks the cheapest collision-free parent among the nodes within ``radius`` (fixed
+    radius), and rewires those neighbours through the new node when that is shorter (costs of
+    their subtrees are updated). Nodes
     within ``step`` of the goal with a free segment to it are goal candidates; after
     ``max_iter`` iterations the cheapest is returned. Segments use the exact `segments_free`.
 
@@ -303,7 +306,7 @@ def rrt_star(
     links = tree.goal_links
     total = tree.cost[links] + np.linalg.norm(tree.points[links] - tree.goal, axis=1)
     points = np.vstack([tree.branch(int(links[np.argmin(total)])), tree.goal])
-    points = points[np.concatenate([[True], np.any(np.diff(points, axis=0) != 0, axis=1)])]
+    points = _drop_repeats(points)  # the last node may be the goal itself
     return Path(
         world.layout.point_to_cell(points),
         points,
@@ -388,6 +391,21 @@ def catmull_rom(waypoints: np.ndarray, counts: np.ndarray, alpha: float = 0.5) -
     return spans
 
 
+def _drop_repeats(points: np.ndarray) -> np.ndarray:
+    """``points`` without consecutive duplicates (zero-length spans break the curve's knots)."""
+    return points[np.concatenate([[True], np.any(np.diff(points, axis=0) != 0, axis=1)])]
+
+
+def _span_counts(total: int, seg_len: np.ndarray) -> np.ndarray:
+    """Segments per span: ``total`` shared by length (largest remainders), at least 2 each."""
+    raw = total * seg_len / seg_len.sum()
+    counts = np.maximum(2, np.floor(raw)).astype(np.int64)
+    missing = total - int(counts.sum())
+    if missing > 0:  # at most one per span, since floor loses less than 1 a span
+        counts[np.argsort(counts - raw)[:missing]] += 1
+    return counts
+
+
 def smooth_path(
     world: HexWorld,
     path: Path,
@@ -411,8 +429,9 @@ def smooth_path(
     Args:
         world: the hex world.
         path: the path to smooth (e.g. from `astar` or `rrt_star`).
-        n_points: points of the output; default one per ``size / 2`` metres of the shortcut
-            path (at least 2 a span).
+        n_points: points of the output (exactly, unless that leaves a span fewer than 2
+            segments: then more); default one per ``size / 2`` metres of the shortcut path.
+            The published expert cases use 120.
         rng: optional generator or seed for the random shortcuts.
         n_random: number of random shortcut trials when ``rng`` is given.
 
@@ -421,21 +440,20 @@ def smooth_path(
         of each point, ``seconds`` = input's planning time + smoothing time.
     """
     t0 = time.perf_counter()
-    pts = path.points
-    keep = np.concatenate([[True], np.any(np.diff(pts, axis=0) != 0, axis=1)])
-    pts = pts[keep]
+    pts = _drop_repeats(path.points)
     name = path.planner + "+smooth"
     if len(pts) < 2:
         return Path(path.cells[:1], pts, 0.0, name, path.expanded, path.seconds)
     way = shortcut(world, pts)
     if rng is not None:
-        way = shortcut(world, _random_shortcuts(world, way, np.random.default_rng(rng), n_random))
+        way = _random_shortcuts(world, way, np.random.default_rng(rng), n_random)
+        way = shortcut(world, _drop_repeats(way))
     seg_len = np.linalg.norm(np.diff(way, axis=0), axis=1)
     if n_points is None:
         n_points = int(np.ceil(seg_len.sum() / (0.5 * world.layout.size))) + 1
     if n_points < 2:
         raise InvalidInputError(f"n_points must be >= 2, got {n_points}")
-    counts = np.maximum(2, np.round((n_points - 1) * seg_len / seg_len.sum())).astype(np.int64)
+    counts = _span_counts(n_points - 1, seg_len)
     if len(way) == 2:
         spans = [np.linspace(way[0], way[1], counts[0] + 1)]
     else:
