@@ -1,0 +1,102 @@
+"""Expert demonstrations as transitions ``(obs, action, next_obs)`` of `HexNav3D-v0`.
+
+Every learner that imitates the expert in the continuous environment (BC, GAIL, AIRL, IRL-TP's
+μ_E of Eq. 6 and its expert-based initialisation) needs the expert's flights in the policy's own
+observation space. The experts fly the same point-mass dynamics as the environment
+(`irltp_lite.uav`), so replaying a demonstration's actions from its start reproduces its flight
+step by step and yields exactly the observations a policy would have seen.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from irltp_lite.errors import InvalidInputError
+from irltp_lite.experts import Demonstration
+
+
+@dataclass(frozen=True, eq=False)
+class Transitions:
+    """Stacked transitions of many episodes (row ``i`` is one step).
+
+    Attributes:
+        obs, next_obs: ``(N, D)`` float32 observations before and after the step.
+        actions: ``(N, A)`` float32 actions in [-1, 1].
+        terminated: ``(N,)`` bool, the episode ended at this step by success or collision.
+        episode: ``(N,)`` int, index of the demonstration the step came from.
+        t: ``(N,)`` int, time step within its episode (for the discount γ^t of Eq. 6).
+    """
+
+    obs: np.ndarray
+    actions: np.ndarray
+    next_obs: np.ndarray
+    terminated: np.ndarray
+    episode: np.ndarray
+    t: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.obs)
+
+    @property
+    def n_episodes(self) -> int:
+        return int(self.episode.max()) + 1 if len(self) else 0
+
+
+def replay(env, demo: Demonstration) -> Transitions:
+    """Replay ``demo.actions`` in ``env`` (a `HexNav3DEnv` fixed to the demo's scenario, or a
+    wrapper of one), stopping when the environment ends the episode."""
+    obs, _ = env.reset(seed=0)
+    rows_obs, rows_next, rows_act, rows_term = [], [], [], []
+    for action in np.asarray(demo.actions, dtype=np.float32):
+        next_obs, _, terminated, truncated, _ = env.step(action)
+        rows_obs.append(obs), rows_next.append(next_obs), rows_act.append(action)
+        rows_term.append(terminated)
+        obs = next_obs
+        if terminated or truncated:
+            break
+    n = len(rows_obs)
+    dim = env.observation_space.shape[0]
+    return Transitions(
+        obs=np.asarray(rows_obs, dtype=np.float32).reshape(n, dim),
+        actions=np.asarray(rows_act, dtype=np.float32).reshape(n, -1),
+        next_obs=np.asarray(rows_next, dtype=np.float32).reshape(n, dim),
+        terminated=np.asarray(rows_term, dtype=bool),
+        episode=np.zeros(n, dtype=np.int64),
+        t=np.arange(n, dtype=np.int64),
+    )
+
+
+def concatenate(parts: Sequence[Transitions]) -> Transitions:
+    """Stack transitions of several episodes, renumbering their ``episode`` indices."""
+    if not parts:
+        raise InvalidInputError("no transitions to concatenate")
+    offsets = np.cumsum([0] + [p.n_episodes for p in parts[:-1]])
+    return Transitions(
+        obs=np.concatenate([p.obs for p in parts]),
+        actions=np.concatenate([p.actions for p in parts]),
+        next_obs=np.concatenate([p.next_obs for p in parts]),
+        terminated=np.concatenate([p.terminated for p in parts]),
+        episode=np.concatenate([p.episode + o for p, o in zip(parts, offsets, strict=True)]),
+        t=np.concatenate([p.t for p in parts]),
+    )
+
+
+def expert_transitions(
+    demos: Sequence[Demonstration], make_env: Callable[[Demonstration], object]
+) -> Transitions:
+    """Transitions of every successful demonstration, each replayed in ``make_env(demo)``."""
+    parts = [replay(make_env(d), d) for d in demos if d.success]
+    if not parts:
+        raise InvalidInputError("none of the demonstrations succeeded: no expert transitions")
+    return concatenate(parts)
+
+
+def demo_env(demo: Demonstration, **env_kwargs):
+    """A `HexNav3DEnv` fixed to the demonstration's world, start and goal."""
+    from irltp_lite.envs.hexnav3d import HexNav3DEnv
+
+    env_kwargs.setdefault("max_steps", len(demo.actions) + 1)
+    return HexNav3DEnv(world=demo.world, start=demo.start, goal=demo.goal, **env_kwargs)
