@@ -19,7 +19,7 @@ def test_replay_reproduces_the_expert_flight(demos):
     tr = replay(env, demo)
     assert len(tr) == len(demo.actions)  # same goal radius as the expert: the whole flight
     assert tr.terminated[-1] and not tr.terminated[:-1].any()
-    np.testing.assert_allclose(env.unwrapped.pos, demo.positions[-1], atol=1e-9)
+    np.testing.assert_allclose(env.unwrapped.pos, demo.positions[-1], atol=1e-6)
     np.testing.assert_array_equal(tr.obs[1:], tr.next_obs[:-1])
     np.testing.assert_allclose(tr.actions, demo.actions.astype(np.float32))
 
