@@ -1,0 +1,36 @@
+"""`irltp reproduce [--quick|--full] --out DIR`: the paper's Tables 1–2 and Figs. 4–5."""
+
+from __future__ import annotations
+
+import argparse
+
+from irltp_lite.errors import InvalidInputError
+
+
+def _run(args: argparse.Namespace) -> int:
+    from irltp_lite.reproduce import ReproduceConfig, reproduce, with_methods
+
+    cfg = ReproduceConfig.full(args.seed) if args.full else ReproduceConfig.quick(args.seed)
+    if args.methods:
+        names = [m.strip() for m in args.methods.split(",") if m.strip()]
+        if not names:
+            raise InvalidInputError("--methods names no method")
+        cfg = with_methods(cfg, names)
+    reproduce(cfg, args.out, progress=not args.no_progress)
+    return 0
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    p = subparsers.add_parser(
+        "reproduce", help="reproduce Tables 1-2 and Figs. 4-5 (ours beside the paper's)"
+    )
+    mode = p.add_mutually_exclusive_group()
+    mode.add_argument(
+        "--quick", action="store_true", help="small worlds and budgets, <= 10 min (default)"
+    )
+    mode.add_argument("--full", action="store_true", help="the full run, <= 3 h on 2 cores")
+    p.add_argument("--out", required=True, help="output folder (created if needed)")
+    p.add_argument("--seed", type=int, default=0, help="master seed (default 0)")
+    p.add_argument("--methods", default="", help="comma-separated subset, e.g. astar,sac,irltp")
+    p.add_argument("--no-progress", action="store_true", help="no progress bars")
+    p.set_defaults(func=_run)
