@@ -1,0 +1,653 @@
+"""Gymnasium environments of UAV flight in a 3D hex world of obstacle prisms (IRL-TP §3.1, §4).
+
+`HexNav3DEnv` flies a point mass with bounded acceleration commands (`irltp_lite.uav`) between
+hexagonal obstacle prisms; `HexNav3DDiscreteEnv` moves cell to cell with the 8 hex moves. The
+paper's simulator is not public; these are our documented stand-ins (DESIGN.md §4).
+
+Speed: ``step`` avoids numpy on 3-vectors (pure-Python floats are ~10× cheaper there) and answers
+every geometric query from tables built once per world at ``reset``: a flat occupancy list for
+Hex(p) (Eq. 1) tests, a planar raster of cell ids for the ray sensors, floor/ceiling heights for
+the vertical rays, and per-cell lists of nearby obstacle prisms for the clearance.
+"""
+
+from __future__ import annotations
+
+import math
+from functools import lru_cache
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from irltp_lite.envs.rewards import HandMadeReward, RewardFn
+from irltp_lite.errors import InvalidInputError
+from irltp_lite.features import CELL_FEATURE_NAMES, cell_features
+from irltp_lite.hexgrid import MOVE_NAMES, N_MOVES, SQRT3, HexLayout
+from irltp_lite.uav import UAVParams
+from irltp_lite.world import HexWorld, Scenario, make_scenario, sample_start_goal
+
+N_PLANAR_RAYS = 12
+# Planar rays: towards the 6 neighbour centres (MOVE_NAMES order, azimuths 30°, -30°, -90°, 210°,
+# 150°, 90° for flat-top hexes), then towards the 6 hexagon corners (0°, 60°, …, 300°).
+PLANAR_RAY_AZIMUTHS_DEG = (30.0, -30.0, -90.0, 210.0, 150.0, 90.0) + tuple(
+    60.0 * k for k in range(6)
+)
+RAY_NAMES = (
+    tuple(f"ray_{m}" for m in MOVE_NAMES[:6])
+    + tuple(f"ray_corner_{int(a)}" for a in PLANAR_RAY_AZIMUTHS_DEG[6:])
+    + ("ray_up", "ray_down")
+)
+FEATURES_AT = 6 + len(RAY_NAMES)  # observation index of the first cell feature
+OBSERVATION_NAMES = (
+    ("goal_x", "goal_y", "goal_z", "vel_x", "vel_y", "vel_z")
+    + RAY_NAMES
+    + tuple(f"cell_{n}" for n in CELL_FEATURE_NAMES)
+)
+
+
+# --- where episodes come from ---------------------------------------------------------------
+
+
+class ScenarioSource:
+    """Draws the scenario of each episode: fixed, a fixed world with random ends, or all random.
+
+    Args:
+        shape: grid ``(cols, rows, levels)`` of generated worlds.
+        density: obstacle preset or column density ρ (Eq. 16) of generated worlds.
+        world: a fixed `HexWorld`; start and goal are drawn each reset unless given.
+        case: an object with ``.world``, ``.start``, ``.goal`` (a dataset case, a `Scenario`).
+        start, goal: fixed end cells ``(3,)`` for ``world``.
+        layout: geometry of generated worlds.
+    """
+
+    def __init__(self, shape, density, world=None, case=None, start=None, goal=None, layout=None):
+        if case is not None and world is not None:
+            raise InvalidInputError("give either world= or case=, not both")
+        if case is not None:
+            world, start, goal = case.world, case.start, case.goal
+        if world is not None and not isinstance(world, HexWorld):
+            raise InvalidInputError(f"world must be a HexWorld, got {type(world).__name__}")
+        self.world = world
+        self.shape = tuple(world.shape) if world is not None else tuple(int(n) for n in shape)
+        self.density = density
+        self.layout = world.layout if world is not None else (layout or HexLayout())
+        self.fixed = None
+        if (start is None) != (goal is None):
+            raise InvalidInputError("give both start= and goal=, or neither")
+        if start is not None:
+            start = np.asarray(start, dtype=np.int64).reshape(3)
+            goal = np.asarray(goal, dtype=np.int64).reshape(3)
+            for name, cell in (("start", start), ("goal", goal)):
+                if not world.is_free(cell):
+                    raise InvalidInputError(
+                        f"{name} cell {cell.tolist()} is blocked or outside the grid"
+                    )
+            self.fixed = Scenario(world, start, goal, None)
+
+    def draw(self, np_random: np.random.Generator, options: dict | None) -> Scenario:
+        """The next episode's scenario; ``options={"scenario_seed": k}`` picks a fixed one."""
+        seed = None if not options else options.get("scenario_seed")
+        if self.fixed is not None:
+            return self.fixed
+        if self.world is not None:
+            rng = np_random if seed is None else np.random.default_rng(int(seed))
+            start, goal = sample_start_goal(self.world, rng)
+            return Scenario(self.world, start, goal, None if seed is None else int(seed))
+        if seed is None:
+            seed = int(np_random.integers(2**31 - 1))
+        return make_scenario(self.shape, self.density, int(seed), layout=self.layout)
+
+
+# --- geometry tables ------------------------------------------------------------------------
+
+
+@lru_cache(maxsize=8)
+def _planar_raster(layout: HexLayout, cols: int, rows: int, pad: float):
+    """Raster of planar cell ids over the grid's bounding box grown by ``pad`` metres.
+
+    Returns ``(x0, y0, res, ny, ids)``: raster square ``(i, j)`` covers
+    ``[x0 + i res, x0 + (i+1) res) × [y0 + j res, …)`` and ``ids[i * ny + j]`` is the planar id
+    ``col * rows + row`` of the cell holding its centre, or ``cols * rows`` outside the grid.
+    """
+    res = layout.size / 20.0
+    world = HexWorld.empty((cols, rows, 1), layout)
+    low, high = world.bounds
+    x0, y0 = low[0] - pad, low[1] - pad
+    nx = int(math.ceil((high[0] - low[0] + 2 * pad) / res))
+    ny = int(math.ceil((high[1] - low[1] + 2 * pad) / res))
+    gx, gy = np.meshgrid(
+        x0 + res * (np.arange(nx) + 0.5), y0 + res * (np.arange(ny) + 0.5), indexing="ij"
+    )
+    pts = np.stack([gx.ravel(), gy.ravel(), np.zeros(gx.size)], axis=1)
+    cells = layout.point_to_cell(pts)
+    inside = (cells[:, 0] >= 0) & (cells[:, 0] < cols) & (cells[:, 1] >= 0) & (cells[:, 1] < rows)
+    ids = np.where(inside, cells[:, 0] * rows + cells[:, 1], cols * rows).astype(np.intp)
+    ids.flags.writeable = False
+    return float(x0), float(y0), res, ny, ids
+
+
+def hexagon_prism_distance(dx: float, dy: float, dz: float, size: float, half_h: float) -> float:
+    """Distance (m) from offset ``(dx, dy, dz)`` to a flat-top hexagonal prism at the origin.
+
+    Fold the offset by symmetry into the 30° wedge between the corner at 60° and the top edge's
+    midpoint at 90°; there the nearest boundary point is on the top edge ``y = a`` (``a`` the
+    apothem) clamped to ``x <= size / 2``. The prism distance is ``sqrt(d_xy² + d_z²)``.
+    """
+    x, y = abs(dx), abs(dy)
+    k = 0.5 * SQRT3 * x - 0.5 * y  # > 0 below the 60° line: reflect across it
+    if k > 0.0:
+        x, y = abs(x - SQRT3 * k), y + k
+    d_y = y - 0.5 * SQRT3 * size
+    d_xy = math.hypot(max(x - 0.5 * size, 0.0), d_y) if d_y > 0.0 else 0.0
+    d_z = abs(dz) - half_h
+    return math.hypot(d_xy, d_z) if d_z > 0.0 else d_xy
+
+
+class CellLocator:
+    """Hex(p) (Eq. 1) and the free-cell test for one point, in pure Python (cheap per step).
+
+    Args:
+        world: the `HexWorld`.
+    """
+
+    def __init__(self, world: HexWorld):
+        lay = world.layout
+        self.world = world
+        self.cols, self.rows, self.levels = world.shape
+        self.size, self.h_step = lay.size, lay.h_step
+        self.axial = lay.offset == "axial"
+        # flat C order: (col * rows + row) * levels + level
+        self.blocked = world.occupancy.reshape(-1).tolist()
+
+    def locate(self, x: float, y: float, z: float) -> tuple[int, int, int, int]:
+        """Hex(p) of Eq. 1 in pure Python, rounding exactly like `HexLayout.point_to_cell`.
+
+        Returns ``(col, row, level, index)`` with ``index = -1`` outside the grid or in an
+        obstacle, else the flat cell index.
+        """
+        xs, ys = x / self.size, y / self.size
+        q = (2.0 / 3.0) * xs
+        r = -xs / 3.0 + ys / SQRT3
+        s = -q - r
+        rq, rr, rs = math.floor(q + 0.5), math.floor(r + 0.5), math.floor(s + 0.5)
+        dq, dr, ds = abs(rq - q), abs(rr - r), abs(rs - s)
+        if dq >= dr and dq >= ds:  # cube_round: fix the component with the largest error
+            rq = -rr - rs
+        elif dr >= ds:
+            rr = -rq - rs
+        col = int(rq)
+        row = int(rr) if self.axial else int(rr) + (col - (col & 1)) // 2
+        level = math.floor(z / self.h_step + 0.5)
+        if 0 <= col < self.cols and 0 <= row < self.rows and 0 <= level < self.levels:
+            index = (col * self.rows + row) * self.levels + level
+            return col, row, level, (-1 if self.blocked[index] else index)
+        return col, row, level, -1
+
+
+class WorldTables(CellLocator):
+    """Per-world lookup tables that make ``step`` cheap (built once per world).
+
+    Args:
+        world: the `HexWorld`.
+        ray_range: range of the ray sensors (m).
+        ray_step: spacing of the marched ray samples (m).
+    """
+
+    def __init__(self, world: HexWorld, ray_range: float, ray_step: float):
+        super().__init__(world)
+        lay = world.layout
+        occ = world.occupancy
+        self.ray_range = float(ray_range)
+        x0, y0, res, ny, ids = _planar_raster(
+            lay, self.cols, self.rows, ray_range + 2 * lay.size / 20.0
+        )
+        self.x0, self.y0, self.inv_res, self.ny = x0, y0, 1.0 / res, ny
+        occ2 = np.concatenate([occ.reshape(-1, self.levels), np.ones((1, self.levels), bool)])
+        self.planar_blocked = np.take(np.ascontiguousarray(occ2.T), ids, axis=1)  # (levels, raster)
+        # Ray offsets in raster units: sample k of ray j at t_k = (k + 1) * ray_step, then a
+        # sentinel sample clipped onto the raster's last square (outside the grid, so blocked)
+        # whose distance is the range: argmax then finds the first blocked sample of every ray.
+        n_samples = max(1, math.ceil(ray_range / ray_step))
+        t = np.minimum(ray_step * np.arange(1, n_samples + 1), ray_range)
+        az = np.deg2rad(PLANAR_RAY_AZIMUTHS_DEG)
+        di = np.rint(np.cos(az)[:, None] * t[None, :] / res).astype(np.intp)
+        dj = np.rint(np.sin(az)[:, None] * t[None, :] / res).astype(np.intp)
+        sentinel = np.full((len(az), 1), 2 * ids.size, dtype=np.intp)
+        self.ray_offsets = np.concatenate([di * ny + dj, sentinel], axis=1)  # (12, n_samples + 1)
+        self.ray_t = np.append(t, ray_range)
+        self.ray_t_unit = (self.ray_t / ray_range).astype(np.float32)
+        self._idx = np.empty_like(self.ray_offsets)
+        self._hit = np.empty(self.ray_offsets.shape, dtype=bool)
+        self._first = np.empty(len(az), dtype=np.intp)
+        assert ids[-1] == self.cols * self.rows, (
+            "the raster's last square must lie outside the grid"
+        )
+        # Vertical rays: z of the first blocked (or outside) slab face above / below each cell.
+        self.ceiling, self.floor = self._slab_faces(occ)
+        self.nearby_obstacles = self._nearby_obstacles()  # list over cells of centre tuples
+
+    def _slab_faces(self, occ: np.ndarray) -> tuple[list[float], list[float]]:
+        cols, rows, levels = occ.shape
+        above = np.full((cols, rows, levels), levels, dtype=np.int64)
+        below = np.full((cols, rows, levels), -1, dtype=np.int64)
+        for k in range(levels - 2, -1, -1):  # loop over levels only (a handful)
+            above[:, :, k] = np.where(occ[:, :, k + 1], k + 1, above[:, :, k + 1])
+        for k in range(1, levels):
+            below[:, :, k] = np.where(occ[:, :, k - 1], k - 1, below[:, :, k - 1])
+        ceiling = (above - 0.5) * self.h_step
+        floor = (below + 0.5) * self.h_step
+        return ceiling.reshape(-1).tolist(), floor.reshape(-1).tolist()
+
+    def first_collision(
+        self, p0: tuple, p1: tuple, max_step: float
+    ) -> tuple[float | None, int, tuple]:
+        """As `irltp_lite.uav.first_collision`: sample ``t = k/n`` (``p0`` assumed free).
+
+        Returns ``(t, n, cell)``: the first colliding fraction (``None`` if none), the number of
+        sub-segments ``n`` and `locate` of ``p1`` (only meaningful when ``t`` is ``None``).
+        """
+        dx, dy, dz = p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]
+        n = max(1, math.ceil(math.sqrt(dx * dx + dy * dy + dz * dz) / max_step))
+        step = 1.0 / n
+        for k in range(1, n):
+            t = k * step
+            if self.locate(p0[0] + t * dx, p0[1] + t * dy, p0[2] + t * dz)[3] < 0:
+                return t, n, ()
+        end = self.locate(*p1)
+        return (1.0 if end[3] < 0 else None), n, end
+
+    def planar_rays(
+        self, x: float, y: float, level: int, out: np.ndarray | None = None
+    ) -> np.ndarray:
+        """Distances ``(12,)`` (m) along the planar rays, quantised to the ray step (~0.1·size).
+
+        With ``out`` (a float32 ``(12,)`` view), write ``distance / ray_range`` there instead,
+        through preallocated buffers (no allocation: this runs every step).
+        """
+        base = int((x - self.x0) * self.inv_res) * self.ny + int((y - self.y0) * self.inv_res)
+        if out is None:
+            hit = self.planar_blocked[level].take(self.ray_offsets + base, mode="clip")
+            return self.ray_t.take(hit.argmax(axis=1))
+        np.add(self.ray_offsets, base, out=self._idx)
+        self.planar_blocked[level].take(self._idx, mode="clip", out=self._hit)
+        self._hit.argmax(axis=1, out=self._first)
+        return self.ray_t_unit.take(self._first, mode="clip", out=out)
+
+    def vertical_rays(self, index: int, z: float) -> tuple[float, float]:
+        """Exact distances up and down to the next blocked slab face (capped at the range)."""
+        return min(self.ceiling[index] - z, self.ray_range), min(
+            z - self.floor[index], self.ray_range
+        )
+
+    def _nearby_obstacles(self) -> list[tuple]:
+        """Per cell, the centres of the obstacle prisms that can lie within ``size`` of a point
+        in it: its column and the 6 planar neighbours, levels within ``ceil(size / h_step)``
+        (a ring-2 hexagon is at least ``size`` away). Vectorised over cells."""
+        world = self.world
+        cells = world.all_cells()
+        planar = np.concatenate([cells[:, None], world.layout.neighbors(cells)[:, :6]], axis=1)
+        m = math.ceil(self.size / self.h_step)
+        dl = np.zeros((2 * m + 1, 1, 3), dtype=np.int64)
+        dl[:, 0, 2] = np.arange(-m, m + 1)
+        cand = (planar[:, None] + dl[None]).reshape(len(cells), -1, 3)  # (n, 7 (2m+1), 3)
+        blocked = ~world.is_free(cand) & world.in_bounds(cand)
+        centres = world.layout.cell_to_point(cand.reshape(-1, 3)).reshape(cand.shape)
+        counts = blocked.sum(axis=1).tolist()
+        flat = list(map(tuple, centres[blocked].tolist()))
+        starts = np.concatenate([[0], np.cumsum(counts)]).tolist()
+        return [tuple(flat[starts[i] : starts[i + 1]]) for i in range(len(cells))]
+
+    def clearance(self, x: float, y: float, z: float, index: int) -> float:
+        """Distance (m) from a point in free cell ``index`` to the nearest obstacle prism,
+        capped at ``size`` (obstacles farther away are not searched)."""
+        best = self.size
+        half = 0.5 * self.h_step
+        for cx, cy, cz in self.nearby_obstacles[index]:  # at most 20, usually a few
+            d = hexagon_prism_distance(x - cx, y - cy, z - cz, self.size, half)
+            if d < best:
+                best = d
+        return best
+
+
+# --- the environments -----------------------------------------------------------------------
+
+
+class _HexNavBase(gym.Env):
+    """Shared constructor, reset and rendering of the hex navigation environments."""
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
+
+    def __init__(
+        self,
+        shape: tuple[int, int, int] = (6, 6, 4),
+        density: str | float = "dense",
+        *,
+        world: HexWorld | None = None,
+        case: Any = None,
+        start: np.ndarray | None = None,
+        goal: np.ndarray | None = None,
+        layout: HexLayout | None = None,
+        reward: RewardFn | None = None,
+        max_steps: int = 500,
+        ray_range: float | None = None,
+        render_mode: str | None = None,
+    ):
+        self.source = ScenarioSource(shape, density, world, case, start, goal, layout)
+        self.layout = self.source.layout
+        if render_mode not in (None, "rgb_array"):
+            raise InvalidInputError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        if int(max_steps) < 1:
+            raise InvalidInputError(f"max_steps must be >= 1, got {max_steps}")
+        self.render_mode = render_mode
+        self.max_steps = int(max_steps)
+        self.reward_fn: RewardFn = (
+            HandMadeReward(scale=self.layout.size) if reward is None else reward
+        )
+        self.ray_range = 2.0 * self.layout.size if ray_range is None else float(ray_range)
+        n_feat = len(CELL_FEATURE_NAMES)
+        low = np.concatenate([-np.ones(6), np.zeros(len(RAY_NAMES)), -np.ones(n_feat)])
+        self.observation_space = spaces.Box(low.astype(np.float32), np.ones_like(low, np.float32))
+        self.observation_names = OBSERVATION_NAMES
+        self.tables: WorldTables | None = None
+        self.scenario: Scenario | None = None
+        self._obs_dim = len(low)
+
+    def _load_scenario(self, options: dict | None) -> None:
+        """Draw the episode's scenario and (re)build the per-world and per-goal tables."""
+        scenario = self.source.draw(self.np_random, options)
+        if self.tables is None or self.tables.world is not scenario.world:
+            self.tables = WorldTables(scenario.world, self.ray_range, 0.1 * self.layout.size)
+        if (
+            self.scenario is None
+            or self.scenario.world is not scenario.world
+            or not np.array_equal(self.scenario.goal, scenario.goal)
+        ):
+            self._cell_table = cell_features(scenario.world, scenario.goal).astype(np.float32)
+            self._template = np.zeros((scenario.world.n_cells, self._obs_dim), dtype=np.float32)
+            self._template[:, FEATURES_AT:] = self._cell_table
+        self.scenario = scenario
+        self._goal_index = int(scenario.world.index(scenario.goal))
+        self.goal_pos = tuple(self.layout.cell_to_point(scenario.goal).tolist())
+        low, high = scenario.world.bounds
+        self._inv_extent = tuple((1.0 / (high - low)).tolist())
+        self.steps = 0
+
+    def render(self) -> np.ndarray | None:
+        """An ``(H, W, 3)`` uint8 top view of the world and the flight so far (``rgb_array``)."""
+        if self.render_mode is None or self.scenario is None:
+            return None
+        from irltp_lite.envs.render import render_rgb  # matplotlib only when rendering
+
+        return render_rgb(self.scenario.world, self.scenario.start, self.scenario.goal, self._trail)
+
+
+class HexNav3DEnv(_HexNavBase):
+    """A point-mass UAV flying between hexagonal obstacle prisms to a goal cell.
+
+    Each episode's world is generated with Eq. 15–16 (`irltp_lite.world.make_scenario`, from
+    ``self.np_random``) unless a ``world`` or ``case`` is given; ``reset(options={"scenario_seed":
+    k})`` picks the held-out scenario ``k``. The UAV starts at rest at the start cell's centre.
+
+    ## Action space
+    ``Box(-1, 1, (3,), float32)``: the commanded acceleration in units of ``params.max_accel``
+    (4 m/s²), integrated by `irltp_lite.uav.step_point_mass` (linear drag, speed limit 5 m/s,
+    ``dt`` = 0.1 s).
+
+    ## Observation space
+    ``Box(float32)`` of ``6 + 14 + 11`` values (names in ``observation_names``): the goal vector
+    ``(goal - p) / world extent`` (3, in [-1, 1]); velocity ``/ max_speed`` (3); 12 planar ray
+    distances (6 towards the neighbour centres in ``MOVE_NAMES`` order, 6 towards the hexagon
+    corners) then up and down, ``/ ray_range`` (default ``2·size`` = 10 m), in [0, 1]; the current
+    cell's features `irltp_lite.features.cell_features` (11, in [-1, 1]). A ray stops at an
+    obstacle or at the grid's edge; planar rays are quantised to the 0.1·size march step.
+
+    ## Rewards
+    ``reward(obs, action, next_obs, info)``; default `irltp_lite.envs.rewards.HandMadeReward`.
+
+    ## Episode end
+    Terminated on success (``|goal - p| <= goal_radius``, default ``size / 2``) or on a collision:
+    a sub-sampled point (≤ 0.1·size apart) of the step's segment whose cell Hex(p) is an
+    obstacle or outside the grid; the UAV then stops at the last free sample. Truncated after
+    ``max_steps`` (500) steps.
+
+    ## Info
+    ``collision``, ``success`` (bools), ``clearance`` (m to the nearest obstacle prism, capped at
+    ``size``), ``position``, ``velocity``, ``acceleration`` ((3,) float64, m, m/s, m/s²),
+    ``cell`` ((3,) int64), ``distance_to_goal`` and ``progress`` (decrease of that distance this
+    step, m); ``reset`` adds ``scenario_seed``.
+    """
+
+    def __init__(
+        self,
+        *args: Any,
+        params: UAVParams | None = None,
+        goal_radius: float | None = None,
+        **kwargs: Any,
+    ):
+        super().__init__(*args, **kwargs)
+        self.params = params or UAVParams()
+        self.goal_radius = 0.5 * self.layout.size if goal_radius is None else float(goal_radius)
+        self.action_space = spaces.Box(-1.0, 1.0, (3,), dtype=np.float32)
+        self._max_step = 0.1 * self.layout.size
+        self._inv_range = 1.0 / self.ray_range
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        self._load_scenario(options)
+        self.pos = tuple(self.layout.cell_to_point(self.scenario.start).tolist())
+        self.vel = (0.0, 0.0, 0.0)
+        col, row, level, self.index = self.tables.locate(*self.pos)
+        self.dist = math.dist(self.pos, self.goal_pos)
+        self._trail = [self.pos]
+        obs = self._last_obs = self._observe(level)
+        info = self._info((0.0, 0.0, 0.0), (col, row, level), False, False, 0.0)
+        info["scenario_seed"] = self.scenario.seed
+        return obs, info
+
+    def _observe(self, level: int) -> np.ndarray:
+        (x, y, z), (vx, vy, vz), (gx, gy, gz) = self.pos, self.vel, self.goal_pos
+        ex, ey, ez = self._inv_extent
+        inv_v = 1.0 / self.params.max_speed
+        tab, inv_r = self.tables, self._inv_range
+        obs = self._template[self.index].copy()  # the cell's features are already in place
+        obs[0] = (gx - x) * ex
+        obs[1] = (gy - y) * ey
+        obs[2] = (gz - z) * ez
+        obs[3] = vx * inv_v
+        obs[4] = vy * inv_v
+        obs[5] = vz * inv_v
+        tab.planar_rays(x, y, level, out=obs[6:18])
+        up, down = tab.vertical_rays(self.index, z)
+        obs[18] = up * inv_r
+        obs[19] = down * inv_r
+        return obs
+
+    def _info(self, acc, cell, collision, success, progress) -> dict[str, Any]:
+        clearance = self.tables.clearance(*self.pos, self.index)
+        kin = np.array((self.pos, self.vel, acc))  # one allocation, three row views
+        return {
+            "collision": collision,
+            "success": success,
+            "clearance": clearance,
+            "position": kin[0],
+            "velocity": kin[1],
+            "acceleration": kin[2],
+            "cell": np.array(cell),
+            "distance_to_goal": self.dist,
+            "progress": progress,
+        }
+
+    def step(self, action: np.ndarray):
+        values = np.asarray(action).reshape(-1).tolist()
+        if len(values) != 3:
+            raise InvalidInputError(f"action must have 3 components, got {action!r}")
+        ax, ay, az = values
+        ax = -1.0 if ax < -1.0 else (1.0 if ax > 1.0 else ax)
+        ay = -1.0 if ay < -1.0 else (1.0 if ay > 1.0 else ay)
+        az = -1.0 if az < -1.0 else (1.0 if az > 1.0 else az)
+        p, (x, y, z), (vx, vy, vz) = self.params, self.pos, self.vel
+        dt, acc_max, drag = p.dt, p.max_accel, p.drag
+        # uav.step_point_mass inlined: a = max_accel·u − drag·v; v' = clip_speed(v + a dt); p' = p + v' dt
+        nvx = vx + (acc_max * ax - drag * vx) * dt
+        nvy = vy + (acc_max * ay - drag * vy) * dt
+        nvz = vz + (acc_max * az - drag * vz) * dt
+        scale = min(1.0, p.max_speed / max(math.sqrt(nvx * nvx + nvy * nvy + nvz * nvz), 1e-12))
+        nvx, nvy, nvz = nvx * scale, nvy * scale, nvz * scale
+        if not math.isfinite(nvx + nvy + nvz):
+            raise InvalidInputError(f"non-finite action {action!r}")
+        acc = ((nvx - vx) / dt, (nvy - vy) / dt, (nvz - vz) / dt)
+        new = (x + nvx * dt, y + nvy * dt, z + nvz * dt)
+        tab = self.tables
+        t_hit, n, end = tab.first_collision(self.pos, new, self._max_step)
+        collision = t_hit is not None
+        if collision:  # stop at the last free sample of the segment
+            back = t_hit - 1.0 / n
+            new = (x + back * (new[0] - x), y + back * (new[1] - y), z + back * (new[2] - z))
+            end = tab.locate(*new)
+        col, row, level, index = end
+        if index < 0:  # only by rounding at t = 0: stay at the previous (free) point
+            new = (x, y, z)
+            col, row, level, index = tab.locate(x, y, z)
+        self.pos, self.vel, self.index = new, (nvx, nvy, nvz), index
+        dist = math.dist(new, self.goal_pos)
+        progress, self.dist = self.dist - dist, dist
+        success = not collision and dist <= self.goal_radius
+        self.steps += 1
+        self._trail.append(new)
+        obs = self._observe(level)
+        info = self._info(acc, (col, row, level), collision, success, progress)
+        reward = float(self.reward_fn(self._last_obs, action, obs, info))
+        self._last_obs = obs
+        terminated = collision or success
+        return obs, reward, terminated, self.steps >= self.max_steps and not terminated, info
+
+
+class HexNav3DDiscreteEnv(_HexNavBase):
+    """The same worlds with the 8 hex moves as actions (for DQN, PPO, Q-learning).
+
+    ## Action space
+    ``Discrete(8)`` in ``irltp_lite.hexgrid.MOVE_NAMES`` order: the 6 planar neighbours, up, down.
+
+    ## Observation space
+    As `HexNav3DEnv`, from the current cell's centre; the velocity slot holds the last move's
+    displacement divided by the largest move length (0 after ``reset``).
+
+    ## Rewards
+    ``reward(obs, action, next_obs, info)``; default `irltp_lite.envs.rewards.HandMadeReward`.
+
+    ## Episode end
+    Terminated on reaching the goal cell, or on an invalid move (into an obstacle or off the
+    grid) when ``invalid_move="collide"`` (default; ``info["collision"]`` is True). With
+    ``invalid_move="stay"`` the UAV stays put, ``info["invalid_move"]`` is True and the
+    reward callable sees ``info["collision"]`` True (so the default reward charges its collision
+    penalty) but the episode goes on. Truncated after ``max_steps`` (default 100) moves.
+
+    ## Info
+    As `HexNav3DEnv` (``velocity``/``acceleration`` are per move: displacement in m, and its
+    change), plus ``invalid_move``.
+    """
+
+    def __init__(
+        self, *args: Any, invalid_move: str = "collide", max_steps: int = 100, **kwargs: Any
+    ):
+        super().__init__(*args, max_steps=max_steps, **kwargs)
+        if invalid_move not in ("collide", "stay"):
+            raise InvalidInputError(
+                f"invalid_move must be 'collide' or 'stay', got {invalid_move!r}"
+            )
+        self.invalid_move = invalid_move
+        self.action_space = spaces.Discrete(N_MOVES)
+
+    def _load_scenario(self, options: dict | None) -> None:
+        world_before, goal_before = (
+            (None, None) if self.scenario is None else (self.scenario.world, self.scenario.goal)
+        )
+        super()._load_scenario(options)
+        if self.scenario.world is not world_before or not np.array_equal(
+            goal_before, self.scenario.goal
+        ):
+            self._build_obs_table()
+
+    def _build_obs_table(self) -> None:
+        """Observations ``(n_cells, D)`` of every cell's centre (velocity slot left 0)."""
+        world, tab = self.scenario.world, self.tables
+        cells = world.all_cells()
+        centres = world.layout.cell_to_point(cells)
+        low, high = world.bounds
+        table = self._template.copy()
+        table[:, :3] = (np.asarray(self.goal_pos) - centres) / (high - low)
+        free = np.flatnonzero(~world.occupancy.reshape(-1))
+        base = ((centres[free, 0] - tab.x0) * tab.inv_res).astype(np.intp) * tab.ny + (
+            (centres[free, 1] - tab.y0) * tab.inv_res
+        ).astype(np.intp)
+        flat = np.minimum(base[:, None, None] + tab.ray_offsets, tab.planar_blocked.shape[1] - 1)
+        hit = tab.planar_blocked[cells[free, 2][:, None, None], flat]  # (n_free, 12, samples + 1)
+        table[free, 6:18] = tab.ray_t[hit.argmax(axis=2)] / self.ray_range
+        ceiling, floor = np.asarray(tab.ceiling)[free], np.asarray(tab.floor)[free]
+        table[free, 18] = np.minimum(ceiling - centres[free, 2], self.ray_range) / self.ray_range
+        table[free, 19] = np.minimum(centres[free, 2] - floor, self.ray_range) / self.ray_range
+        self._obs_table = np.clip(table, -1.0, 1.0)
+        self._centres = [tuple(c) for c in centres.tolist()]  # Python tuples: cheap per step
+        self._cells = cells
+        self._next = world.neighbor_table.tolist()
+        self._move_scale = 1.0 / max(SQRT3 * world.layout.size, world.layout.h_step)
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        self._load_scenario(options)
+        self.index = int(self.scenario.world.index(self.scenario.start))
+        self.disp = (0.0, 0.0, 0.0)
+        self.dist = math.dist(self._centres[self.index], self.goal_pos)
+        self._trail = [self._centres[self.index]]
+        info = self._info((0.0, 0.0, 0.0), False, False, 0.0)
+        info["scenario_seed"] = self.scenario.seed
+        obs = self._last_obs = self._obs_table[self.index].copy()
+        return obs, info
+
+    def _info(self, acc, invalid, success, progress) -> dict[str, Any]:
+        pos = self._centres[self.index]
+        kin = np.array((pos, self.disp, acc))
+        return {
+            "collision": invalid,
+            "invalid_move": invalid,
+            "success": success,
+            "clearance": self.tables.clearance(*pos, self.index),
+            "position": kin[0],
+            "velocity": kin[1],
+            "acceleration": kin[2],
+            "cell": self._cells[self.index].copy(),
+            "distance_to_goal": self.dist,
+            "progress": progress,
+        }
+
+    def step(self, action: int):
+        move = int(action)
+        if not 0 <= move < N_MOVES:
+            raise InvalidInputError(f"action must be a move 0..{N_MOVES - 1}, got {action!r}")
+        index = self.index
+        nxt = self._next[index][move]
+        invalid = nxt < 0
+        old = self.disp
+        if invalid:
+            self.disp = (0.0, 0.0, 0.0)
+        else:
+            (x0, y0, z0), (x1, y1, z1) = self._centres[index], self._centres[nxt]
+            self.disp = (x1 - x0, y1 - y0, z1 - z0)
+            self.index = index = nxt
+        dist = math.dist(self._centres[index], self.goal_pos)
+        progress, self.dist = self.dist - dist, dist
+        success = index == self._goal_index
+        self.steps += 1
+        self._trail.append(self._centres[index])
+        obs = self._obs_table[index].copy()
+        k = self._move_scale
+        obs[3], obs[4], obs[5] = self.disp[0] * k, self.disp[1] * k, self.disp[2] * k
+        acc = (self.disp[0] - old[0], self.disp[1] - old[1], self.disp[2] - old[2])
+        info = self._info(acc, invalid, success, progress)
+        reward = float(self.reward_fn(self._last_obs, move, obs, info))
+        self._last_obs = obs
+        if invalid and self.invalid_move == "stay":
+            info["collision"] = False
+        terminated = success or (invalid and self.invalid_move == "collide")
+        return obs, reward, terminated, self.steps >= self.max_steps and not terminated, info
