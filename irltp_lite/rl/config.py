@@ -1,0 +1,84 @@
+"""Hyper-parameters of the minimal SAC (Haarnoja et al. 2018; IRL-TP paper §3.3, Eq. 11–12)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from irltp_lite.errors import InvalidInputError
+
+
+@dataclass(frozen=True)
+class SACConfig:
+    """SAC hyper-parameters; defaults follow stable-baselines3 / the SAC paper (Table 1)."""
+
+    gamma: float = 0.99
+    """Discount factor γ of Eq. 11–12, in [0, 1]."""
+    tau: float = 0.005
+    """Polyak coefficient τ of the target critics (Alg. 1 line 22): 0 keeps them, 1 copies."""
+    lr: float = 3e-4
+    """Adam learning rate β of the actor, the critics and the temperature."""
+    batch_size: int = 256
+    """Mini-batch size of each gradient step (Alg. 1 line 13)."""
+    buffer_size: int = 1_000_000
+    """Replay-buffer capacity in transitions (preallocated; oldest overwritten first)."""
+    hidden_sizes: tuple[int, ...] = (256, 256)
+    """Hidden layer widths, shared by the actor and each of the two critics (ReLU)."""
+    learning_starts: int = 100
+    """Env steps of uniform-random actions before the first gradient step."""
+    train_freq: int = 1
+    """Env steps between two rounds of gradient steps."""
+    gradient_steps: int = 1
+    """Gradient steps per round (so the update-to-data ratio is gradient_steps / train_freq)."""
+    alpha: float | str = "auto"
+    """Temperature α: ``"auto"`` tunes log α toward `target_entropy`; a float fixes it."""
+    initial_alpha: float = 1.0
+    """Starting value of α when `alpha` is ``"auto"`` (SB3's ``"auto"`` starts at 1)."""
+    target_entropy: float | None = None
+    """Target entropy of the env-space action density; ``None`` means −|A| (action dim)."""
+    seed: int = 0
+    """Seed of network initialisation, exploration noise, mini-batch indices and env resets."""
+    device: str = "cpu"
+    """Torch device of the gradient updates (``"cpu"``; seeded determinism is checked on CPU)."""
+    torch_threads: int = 1
+    """``torch.set_num_threads`` value applied when the agent is built (process-wide)."""
+
+    def __post_init__(self) -> None:
+        def bad(name: str, why: str) -> InvalidInputError:
+            return InvalidInputError(f"SACConfig.{name}: {why}, got {getattr(self, name)!r}")
+
+        if not (0.0 <= self.gamma <= 1.0):
+            raise bad("gamma", "must lie in [0, 1]")
+        if not (0.0 <= self.tau <= 1.0):
+            raise bad("tau", "must lie in [0, 1]")
+        if not (math.isfinite(self.lr) and self.lr > 0):
+            raise bad("lr", "must be a positive finite number")
+        for name in ("batch_size", "buffer_size", "train_freq", "torch_threads"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+                raise bad(name, "must be a positive integer")
+        for name in ("learning_starts", "gradient_steps", "seed"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+                raise bad(name, "must be a non-negative integer")
+        hidden = self.hidden_sizes
+        if not isinstance(hidden, tuple) or len(hidden) == 0:
+            raise bad("hidden_sizes", "must be a non-empty tuple of positive integers")
+        if any(isinstance(h, bool) or not isinstance(h, int) or h < 1 for h in hidden):
+            raise bad("hidden_sizes", "must be a non-empty tuple of positive integers")
+        if isinstance(self.alpha, str):
+            if self.alpha != "auto":
+                raise bad("alpha", 'must be "auto" or a non-negative float')
+        elif not (math.isfinite(self.alpha) and self.alpha >= 0):
+            raise bad("alpha", 'must be "auto" or a non-negative float')
+        if not (math.isfinite(self.initial_alpha) and self.initial_alpha > 0):
+            raise bad("initial_alpha", "must be a positive finite number")
+        if self.target_entropy is not None and not math.isfinite(self.target_entropy):
+            raise bad("target_entropy", "must be None or a finite float")
+        if not isinstance(self.device, str) or not self.device:
+            raise bad("device", "must be a torch device string such as 'cpu'")
+
+    @property
+    def auto_alpha(self) -> bool:
+        """Whether the temperature is tuned (``alpha == "auto"``)."""
+        return isinstance(self.alpha, str)

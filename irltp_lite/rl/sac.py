@@ -1,0 +1,544 @@
+"""Minimal Soft Actor-Critic (Haarnoja et al. 2018) as used by IRL-TP (paper §3.3, Eq. 11–12, Alg. 1).
+
+Readable top to bottom: `soft_bellman_target` (Eq. 12) and `polyak_update` (Alg. 1 line 22) are
+pure functions; `SAC._update` runs one gradient step in the paper's order (target, critic loss,
+actor loss, temperature, soft target update). Rewards can come from a callable evaluated when a
+mini-batch is sampled, so an IRL outer loop can change them between SAC steps (Alg. 1 line 12).
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import os
+import tempfile
+from collections.abc import Callable, Iterable, Mapping
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+
+from irltp_lite.errors import DivergenceError, InvalidInputError, SchemaVersionError
+from irltp_lite.rl.buffer import ReplayBuffer
+from irltp_lite.rl.config import SACConfig
+from irltp_lite.rl.networks import (
+    LOG_STD_MAX,
+    LOG_STD_MIN,
+    SquashedGaussianActor,
+    TwinCritic,
+    squashed_gaussian_log_prob,
+)
+
+SCHEMA_VERSION = 1
+RewardFn = Callable[[np.ndarray, np.ndarray, np.ndarray], Any]
+
+
+def soft_bellman_target(reward, done, gamma: float, q1_next, q2_next, logp_next, alpha):
+    """Eq. 12: ``y = r + γ (1 − done) (min_i Q̄_i(s', a') − α log π(a'|s'))``, a' ~ π(·|s').
+
+    Args:
+        reward, done, q1_next, q2_next, logp_next: torch tensors or numpy arrays of shape (B,);
+            ``done`` is 1 where s' is terminal (not merely truncated: no bootstrap there).
+        gamma: discount γ.
+        alpha: temperature α (float or 0-d tensor).
+
+    Returns:
+        The target y, shape (B,), same type as the inputs.
+    """
+    minimum = torch.minimum if isinstance(q1_next, torch.Tensor) else np.minimum
+    return reward + gamma * (1.0 - done) * (minimum(q1_next, q2_next) - alpha * logp_next)
+
+
+@torch.no_grad()
+def polyak_update(
+    params: Iterable[torch.Tensor], target_params: Iterable[torch.Tensor], tau: float
+) -> None:
+    """In place ``θ̄ ← τ θ + (1 − τ) θ̄`` (Alg. 1 line 22): τ = 0 keeps the target, τ = 1 copies θ."""
+    for p, tp in zip(params, target_params, strict=True):
+        tp.lerp_(p, tau)  # exact at both ends: lerp(θ̄, θ, 0) = θ̄ and lerp(θ̄, θ, 1) = θ
+
+
+class ScalarAdam:
+    """Adam (Kingma & Ba 2015, torch's defaults β = (0.9, 0.999), ε = 1e-8) on one Python float.
+
+    ``state`` holds the moments and the step count (saved with the agent).
+    """
+
+    def __init__(self, lr: float, betas: tuple[float, float] = (0.9, 0.999), eps: float = 1e-8):
+        self.lr, self.betas, self.eps = lr, betas, eps
+        self.state = {"m": 0.0, "v": 0.0, "t": 0}
+
+    def step(self, x: float, grad: float) -> float:
+        """Return x after one Adam step along ``grad`` (dLoss/dx)."""
+        b1, b2 = self.betas
+        st = self.state
+        st["t"] += 1
+        st["m"] = b1 * st["m"] + (1 - b1) * grad
+        st["v"] = b2 * st["v"] + (1 - b2) * grad * grad
+        denom = math.sqrt(st["v"]) / math.sqrt(1 - b2 ** st["t"]) + self.eps
+        return x - self.lr / (1 - b1 ** st["t"]) * st["m"] / denom
+
+
+@dataclass(frozen=True)
+class TrainingInfo:
+    """What a `SAC.learn` callback receives after each env step (lists are live: do not mutate)."""
+
+    step: int
+    """Env steps taken by this agent so far (over all `learn` calls)."""
+    episode: int
+    """Episodes finished so far."""
+    episode_returns: list[float]
+    """Env-reward return of every finished episode."""
+    episode_lengths: list[int]
+    """Length of every finished episode."""
+    n_updates: int
+    """Gradient steps done so far."""
+
+
+class SAC:
+    """Soft Actor-Critic on a gymnasium env with a 1-D Box observation and a bounded Box action.
+
+    Args:
+        env: the environment (``reset(seed=…)``, ``step(action)``); may be ``None`` only via `load`.
+        config: hyper-parameters.
+        reward_fn: optional ``reward_fn(obs, action, next_obs) -> (B,) or scalar`` called on each
+            sampled mini-batch with float32 numpy arrays (B, obs_dim), (B, act_dim) in env units,
+            (B, obs_dim) (reused buffers: copy them to keep them). When set, the stored env reward
+            is ignored for learning; episode returns still report the env reward.
+    """
+
+    def __init__(self, env, config: SACConfig | None = None, reward_fn: RewardFn | None = None):
+        self.env = env
+        self.reward_fn = reward_fn
+        self._build(config or SACConfig(), _space_spec(env))
+
+    # ---------------------------------------------------------------- construction
+    def _build(self, config: SACConfig, spec: dict) -> None:
+        cfg = self.config = config
+        self.spec = spec
+        torch.set_num_threads(cfg.torch_threads)
+        self.device = torch.device(cfg.device)
+        o, a = self.obs_dim, self.act_dim = int(spec["obs_dim"]), int(spec["act_dim"])
+        low, high = np.asarray(spec["low"], np.float32), np.asarray(spec["high"], np.float32)
+        self.action_center, self.action_scale = (high + low) / 2, (high - low) / 2
+        # Log-Jacobian of the affine map (−1, 1)^A → Box(low, high): log π is an env-space density.
+        self.log_scale_sum = float(np.log(self.action_scale.astype(np.float64)).sum())
+        self.target_entropy = float(-a if cfg.target_entropy is None else cfg.target_entropy)
+        with torch.random.fork_rng(devices=[]):  # seeded init without touching the global RNG
+            torch.manual_seed(cfg.seed)
+            self.actor = SquashedGaussianActor(o, a, cfg.hidden_sizes).to(self.device)
+            self.critic = TwinCritic(o, a, cfg.hidden_sizes).to(self.device)
+        self.critic_target = copy.deepcopy(self.critic).requires_grad_(False)
+        self._critic_params = list(self.critic.parameters())
+        self._target_params = list(self.critic_target.parameters())
+        fused = self.device.type == "cpu"
+        self.actor_optimizer = torch.optim.Adam(self.actor.parameters(), cfg.lr, fused=fused)
+        self.critic_optimizer = torch.optim.Adam(self._critic_params, cfg.lr, fused=fused)
+        init_alpha = cfg.initial_alpha if cfg.auto_alpha else float(cfg.alpha)
+        # log α is one scalar: a Python float with a hand-written Adam (`ScalarAdam`) costs no
+        # tensor ops, no backward pass and no optimiser dispatch on the hot path.
+        self.log_alpha = math.log(init_alpha) if init_alpha > 0 else -math.inf
+        self.alpha_optimizer = ScalarAdam(cfg.lr) if cfg.auto_alpha else None
+        self._np_rng = np.random.default_rng(cfg.seed)  # exploration noise, batch indices, resets
+        self._predict_rng = np.random.default_rng([cfg.seed, 1])  # stochastic predict only
+        self._torch_gen = torch.Generator(self.device).manual_seed(cfg.seed)  # update noise
+        self.buffer = ReplayBuffer(o, a, cfg.buffer_size, cfg.batch_size)
+        self._np_actor = self.actor.numpy_weights()
+        self.num_timesteps = 0
+        self.n_updates = 0
+        self.episode_returns: list[float] = []
+        self.episode_lengths: list[int] = []
+        self.last_losses: dict[str, torch.Tensor] = {}
+        self._last_obs: np.ndarray | None = None  # current episode of `learn` (not saved)
+        self._episode = [0.0, 0]  # its return and length so far
+
+    @property
+    def alpha(self) -> float:
+        """Current temperature α."""
+        return math.exp(self.log_alpha)
+
+    # ---------------------------------------------------------------- acting
+    def _actor_numpy(self, obs: np.ndarray, deterministic: bool, rng: np.random.Generator):
+        """Actor forward pass in numpy (no torch overhead); returns the squashed action (…, A)."""
+        h = np.asarray(obs, dtype=np.float32)
+        if h.shape[-1:] != (self.obs_dim,):
+            raise InvalidInputError(
+                f"SAC: observation shape {h.shape}, expected (..., {self.obs_dim})"
+            )
+        for w, b in self._np_actor[:-1]:
+            h = h @ w
+            h += b
+            np.maximum(h, 0.0, out=h)
+        w, b = self._np_actor[-1]
+        out = h @ w + b
+        mu = out[..., : self.act_dim]
+        if deterministic:
+            return np.tanh(mu)
+        log_std = np.clip(out[..., self.act_dim :], LOG_STD_MIN, LOG_STD_MAX)
+        return np.tanh(mu + np.exp(log_std) * rng.standard_normal(mu.shape, dtype=np.float32))
+
+    def predict(self, obs, deterministic: bool = True) -> np.ndarray:
+        """Env-space action(s) for one observation (obs_dim,) or a batch (N, obs_dim).
+
+        Deterministic mode returns ``center + scale · tanh(mu)``; the stochastic mode draws from an
+        RNG of its own, so calling it never changes a later training run.
+        """
+        a = self._actor_numpy(obs, deterministic, self._predict_rng)
+        return self.action_center + self.action_scale * a
+
+    # ---------------------------------------------------------------- training
+    def learn(
+        self,
+        total_steps: int,
+        callback: Callable[[TrainingInfo], Any] | None = None,
+        progress: bool = True,
+        reset_env: bool = False,
+    ) -> SAC:
+        """Collect ``total_steps`` env steps, updating every `train_freq` steps after `learning_starts`.
+
+        Successive calls continue the current episode (an IRL outer loop calls ``learn(K)`` many
+        times). The first call, a call on a loaded agent, or ``reset_env=True`` starts a new
+        episode with a reset seed drawn from the agent's RNG, so a saved and reloaded agent
+        continues exactly like the original called with ``reset_env=True``.
+
+        Args:
+            total_steps: env steps to take.
+            callback: ``callback(info)`` after every step; returning ``False`` stops training.
+            progress: show a tqdm bar.
+            reset_env: drop the current episode (its return is not recorded) and reset.
+
+        Raises:
+            DivergenceError: a non-finite action, reward, loss or Q-value (named, with the step).
+        """
+        if self.env is None:
+            raise InvalidInputError("SAC.learn: no env (pass env= to SAC.load)")
+        from tqdm.auto import tqdm
+
+        cfg, env, buf = self.config, self.env, self.buffer
+        center, scale = self.action_center, self.action_scale
+        if reset_env or self._last_obs is None:
+            self._last_obs, _ = env.reset(seed=int(self._np_rng.integers(2**31)))
+            self._episode = [0.0, 0]
+        obs, (ep_return, ep_len) = self._last_obs, self._episode
+        bar = tqdm(total=total_steps, desc="SAC", disable=not progress, mininterval=1.0)
+        done_steps = 0
+        try:
+            for _ in range(total_steps):
+                if self.num_timesteps < cfg.learning_starts:
+                    a = self._np_rng.uniform(-1.0, 1.0, self.act_dim).astype(np.float32)
+                else:
+                    a = self._actor_numpy(obs, False, self._np_rng)  # Alg. 1 line 9
+                    if not np.isfinite(a).all():
+                        self._diverged("action")
+                next_obs, reward, terminated, truncated, _ = env.step(center + scale * a)
+                if not math.isfinite(reward):
+                    self._diverged("env reward")
+                buf.add(obs, a, next_obs, reward, terminated)  # Alg. 1 line 11
+                self.num_timesteps += 1
+                ep_return += float(reward)
+                ep_len += 1
+                if terminated or truncated:
+                    self.episode_returns.append(ep_return)
+                    self.episode_lengths.append(ep_len)
+                    bar.set_postfix(ret=f"{ep_return:.1f}", refresh=False)
+                    ep_return, ep_len = 0.0, 0
+                    obs, _ = env.reset()
+                else:
+                    obs = next_obs
+                if (
+                    self.num_timesteps > cfg.learning_starts
+                    and self.num_timesteps % cfg.train_freq == 0
+                ):
+                    for _ in range(cfg.gradient_steps):
+                        self._update()
+                done_steps += 1
+                if done_steps % 100 == 0:
+                    bar.update(100)
+                if callback is not None and callback(self._info()) is False:
+                    break
+        finally:
+            self._last_obs, self._episode = obs, [ep_return, ep_len]
+            bar.update(done_steps - bar.n)
+            bar.close()
+        return self
+
+    def _info(self) -> TrainingInfo:
+        return TrainingInfo(
+            self.num_timesteps,
+            len(self.episode_returns),
+            self.episode_returns,
+            self.episode_lengths,
+            self.n_updates,
+        )
+
+    def _diverged(self, quantity: str):
+        raise DivergenceError(
+            f"{quantity} is not finite at env step {self.num_timesteps} (update {self.n_updates})"
+        )
+
+    def _sample_reward(self, batch: torch.Tensor) -> torch.Tensor:
+        """Reward of the mini-batch: the stored env reward, or reward_fn at sample time (line 12)."""
+        buf = self.buffer
+        if self.reward_fn is None:
+            return batch[:, buf.reward_col]
+        rows = buf._batch  # the numpy array behind `batch`
+        action = self.action_center + self.action_scale * rows[:, buf.act_slice]
+        r = self.reward_fn(rows[:, buf.obs_slice], action, rows[:, buf.next_obs_slice])
+        if isinstance(r, torch.Tensor):
+            r = r.detach().to("cpu", torch.float32).numpy()
+        r = np.broadcast_to(np.asarray(r, dtype=np.float32).reshape(-1), (len(rows),))
+        if not np.isfinite(r).all():
+            self._diverged("reward (reward_fn)")
+        return torch.from_numpy(r.copy()).to(self.device)
+
+    def _update(self) -> None:
+        """One gradient step (Alg. 1 lines 13–22)."""
+        cfg, buf = self.config, self.buffer
+        batch = buf.sample(self._np_rng).to(self.device)  # line 13
+        obs, next_obs = batch[:, buf.obs_slice], batch[:, buf.next_obs_slice]
+        obs_act = batch[:, : self.obs_dim + self.act_dim]  # [obs | action] are adjacent columns
+        reward = self._sample_reward(batch)
+        done = batch[:, buf.terminated_col]
+        eps = torch.randn(
+            (2, len(batch), self.act_dim), generator=self._torch_gen, device=self.device
+        )
+        alpha = math.exp(self.log_alpha)  # the pre-update α serves the target and the actor loss
+        a_pi, logp_pi = self.actor.sample(obs, eps[0], self.log_scale_sum)
+
+        with torch.no_grad():  # lines 14–16: a' ~ π(·|s'), Eq. 12 with the target critics
+            a_next, logp_next = self.actor.sample(next_obs, eps[1], self.log_scale_sum)
+            q_next = self.critic_target(torch.cat([next_obs, a_next], 1))
+            y = soft_bellman_target(reward, done, cfg.gamma, q_next[0], q_next[1], logp_next, alpha)
+
+        q = self.critic(obs_act)  # (2, B); lines 17–18: both critics, one optimiser
+        critic_loss = 0.5 * (q - y).square().mean(1).sum()
+        if not torch.isfinite(critic_loss):
+            self._diverged(
+                "Q-values"
+                if not torch.isfinite(q).all()
+                else "Bellman target"
+                if not torch.isfinite(y).all()
+                else "critic loss"
+            )
+        self.critic_optimizer.zero_grad(set_to_none=True)
+        critic_loss.backward()
+        self.critic_optimizer.step()
+
+        # Lines 19–20 with the updated critics; detach=True: no gradient reaches their weights.
+        q_pi = self.critic(torch.cat([obs, a_pi], 1), detach=True)
+        actor_loss = (alpha * logp_pi - torch.amin(q_pi, 0)).mean()
+        if not torch.isfinite(actor_loss):
+            self._diverged("log-prob" if not torch.isfinite(logp_pi).all() else "actor loss")
+        self.actor_optimizer.zero_grad(set_to_none=True)
+        actor_loss.backward()
+        self.actor_optimizer.step()
+
+        if self.alpha_optimizer is not None:
+            # Temperature loss on log α (as SB3): J(log α) = −log α · (E[log π] + H̄), gradient
+            # −(E[log π] + H̄). Unlike the α-form's gradient −α·(E[log π] + H̄), it does not vanish
+            # as α → 0, so α can recover; log α keeps α > 0 without clipping. Both forms have the
+            # same fixed point E[−log π] = H̄ (the target entropy).
+            grad = -(float(logp_pi.detach().mean()) + self.target_entropy)
+            self.log_alpha = self.alpha_optimizer.step(self.log_alpha, grad)
+            if not math.isfinite(self.log_alpha):
+                self._diverged("log_alpha")
+
+        polyak_update(self._critic_params, self._target_params, cfg.tau)  # lines 21–22
+        self.n_updates += 1
+        self.last_losses = {"critic": critic_loss.detach(), "actor": actor_loss.detach()}
+        if self.device.type != "cpu":
+            self._np_actor = [(w.copy(), b.copy()) for w, b in self.actor.numpy_weights()]
+
+    # ---------------------------------------------------------------- expert-based initialisation
+    def prefill(self, transitions: Mapping[str, np.ndarray]) -> int:
+        """Store expert transitions in the replay buffer (IRL-TP's expert-based initialisation).
+
+        Args:
+            transitions: ``obs`` (N, obs_dim), ``action`` (N, act_dim) in env units, ``next_obs``
+                (N, obs_dim), optional ``reward`` (N,) (required unless reward_fn is set) and
+                ``terminated`` (N,) (default False).
+
+        Returns:
+            The number of transitions stored.
+        """
+        for key in ("obs", "action", "next_obs"):
+            if key not in transitions:
+                raise InvalidInputError(f"SAC.prefill: transitions lack {key!r}")
+        obs = np.asarray(transitions["obs"], np.float32)
+        n = len(obs)
+        if "reward" not in transitions and self.reward_fn is None:
+            raise InvalidInputError(
+                "SAC.prefill: transitions lack 'reward' and no reward_fn is set"
+            )
+        reward = np.asarray(transitions.get("reward", np.zeros(n)), np.float32)
+        terminated = np.asarray(transitions.get("terminated", np.zeros(n)), np.float32)
+        action = self._normalise_actions(transitions["action"], "SAC.prefill")
+        next_obs = np.asarray(transitions["next_obs"], np.float32)
+        for name, arr in (("obs", obs), ("next_obs", next_obs), ("reward", reward)):
+            if not np.isfinite(arr).all():
+                raise InvalidInputError(f"SAC.prefill: transitions[{name!r}] has NaN or inf")
+        self.buffer.add_batch(obs, np.clip(action, -1.0, 1.0), next_obs, reward, terminated)
+        return n
+
+    def _normalise_actions(self, actions, where: str) -> np.ndarray:
+        a = np.asarray(actions, np.float32)
+        if a.ndim != 2 or a.shape[1] != self.act_dim or not np.isfinite(a).all():
+            raise InvalidInputError(
+                f"{where}: actions must be finite, shape (N, {self.act_dim}), got {a.shape}"
+            )
+        return (a - self.action_center) / self.action_scale
+
+    def pretrain_bc(
+        self,
+        obs,
+        actions,
+        epochs: int = 10,
+        batch_size: int | None = None,
+        lr: float | None = None,
+        clip: float = 1e-6,
+    ) -> list[float]:
+        """Behaviour-cloning pre-training of the actor: maximise log π(a_E | s_E) of expert pairs.
+
+        Expert actions are mapped to (−1, 1), clipped into [−1 + clip, 1 − clip] so that atanh is
+        finite (atanh is fine here: these are given actions, not our own tanh samples). A fresh
+        Adam optimiser is used; the critics and the training optimisers are untouched.
+
+        Args:
+            obs: (N, obs_dim) expert observations.
+            actions: (N, act_dim) expert actions in env units.
+            epochs: passes over the data (shuffled with the agent's RNG).
+            batch_size: mini-batch size (default: config.batch_size).
+            lr: Adam learning rate (default: config.lr).
+            clip: margin keeping the squashed actions inside (−1, 1).
+
+        Returns:
+            The mean negative log-likelihood of each epoch.
+        """
+        x = torch.as_tensor(np.asarray(obs, np.float32), device=self.device)
+        a = np.clip(self._normalise_actions(actions, "SAC.pretrain_bc"), -1 + clip, 1 - clip)
+        if x.shape != (len(a), self.obs_dim):
+            raise InvalidInputError(
+                f"SAC.pretrain_bc: obs shape {tuple(x.shape)}, expected {(len(a), self.obs_dim)}"
+            )
+        u = torch.as_tensor(np.arctanh(a), device=self.device)
+        opt = torch.optim.Adam(self.actor.parameters(), lr or self.config.lr)
+        bs, losses = batch_size or self.config.batch_size, []
+        for _ in range(epochs):
+            order = torch.from_numpy(self._np_rng.permutation(len(a))).to(self.device)
+            total = 0.0
+            for start in range(0, len(a), bs):
+                idx = order[start : start + bs]
+                mu, log_std = self.actor(x[idx])
+                eps = (u[idx] - mu) / log_std.exp()
+                loss = -squashed_gaussian_log_prob(u[idx], eps, log_std, self.log_scale_sum).mean()
+                opt.zero_grad(set_to_none=True)
+                loss.backward()
+                opt.step()
+                total += float(loss.detach()) * len(idx)
+            if not math.isfinite(total):
+                self._diverged("behaviour-cloning loss")
+            losses.append(total / len(a))
+        if self.device.type != "cpu":
+            self._np_actor = [(w.copy(), b.copy()) for w, b in self.actor.numpy_weights()]
+        return losses
+
+    # ---------------------------------------------------------------- persistence
+    def save(self, path: str | os.PathLike, include_buffer: bool = True) -> None:
+        """Write a checkpoint atomically (temp file + os.replace): schema version, config, spaces,
+        weights, optimiser states, RNG states, counters, history and (optionally) the buffer."""
+        state = {
+            "schema_version": SCHEMA_VERSION,
+            "config": asdict(self.config),
+            "spec": self.spec,
+            "actor": self.actor.state_dict(),
+            "critic": self.critic.state_dict(),
+            "critic_target": self.critic_target.state_dict(),
+            "log_alpha": self.log_alpha,
+            "actor_optimizer": self.actor_optimizer.state_dict(),
+            "critic_optimizer": self.critic_optimizer.state_dict(),
+            "alpha_optimizer": None if self.alpha_optimizer is None else self.alpha_optimizer.state,
+            "rng": {
+                "numpy": self._np_rng.bit_generator.state,
+                "predict": self._predict_rng.bit_generator.state,
+                "torch": self._torch_gen.get_state(),
+            },
+            "counters": {"num_timesteps": self.num_timesteps, "n_updates": self.n_updates},
+            "history": {
+                "episode_returns": list(self.episode_returns),
+                "episode_lengths": list(self.episode_lengths),
+            },
+            "buffer": self.buffer.state_dict() if include_buffer else None,
+        }
+        path = Path(path)
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+        try:
+            with os.fdopen(fd, "wb") as f:
+                torch.save(state, f)
+                f.flush()
+                os.fsync(f.fileno())
+            os.replace(tmp, path)
+        except BaseException:
+            Path(tmp).unlink(missing_ok=True)
+            raise
+
+    @classmethod
+    def load(cls, path: str | os.PathLike, env=None, reward_fn: RewardFn | None = None) -> SAC:
+        """Rebuild an agent saved by `save`; with ``env`` it can keep training (spaces must match)."""
+        try:
+            state = torch.load(path, map_location="cpu", weights_only=True)
+        except (OSError, RuntimeError, EOFError) as exc:
+            raise InvalidInputError(f"SAC.load: cannot read checkpoint {path}: {exc}") from exc
+        if state.get("schema_version") != SCHEMA_VERSION:
+            raise SchemaVersionError(
+                f"SAC.load: {path} has schema {state.get('schema_version')}, "
+                f"expected {SCHEMA_VERSION}"
+            )
+        if env is not None and _space_spec(env) != state["spec"]:
+            raise InvalidInputError(f"SAC.load: env spaces {_space_spec(env)} differ from {path}'s")
+        agent = cls.__new__(cls)
+        agent.env, agent.reward_fn = env, reward_fn
+        agent._build(SACConfig(**state["config"]), state["spec"])
+        agent.actor.load_state_dict(state["actor"])  # in place: the numpy views stay valid
+        agent.critic.load_state_dict(state["critic"])
+        agent.critic_target.load_state_dict(state["critic_target"])
+        agent.log_alpha = float(state["log_alpha"])
+        agent.actor_optimizer.load_state_dict(state["actor_optimizer"])
+        agent.critic_optimizer.load_state_dict(state["critic_optimizer"])
+        if agent.alpha_optimizer is not None:
+            agent.alpha_optimizer.state = dict(state["alpha_optimizer"])
+        agent._np_rng.bit_generator.state = state["rng"]["numpy"]
+        agent._predict_rng.bit_generator.state = state["rng"]["predict"]
+        agent._torch_gen.set_state(state["rng"]["torch"])
+        agent.num_timesteps = int(state["counters"]["num_timesteps"])
+        agent.n_updates = int(state["counters"]["n_updates"])
+        agent.episode_returns = list(state["history"]["episode_returns"])
+        agent.episode_lengths = list(state["history"]["episode_lengths"])
+        if state["buffer"] is not None:
+            agent.buffer.load_state_dict(state["buffer"])
+        if agent.device.type != "cpu":
+            agent._np_actor = [(w.copy(), b.copy()) for w, b in agent.actor.numpy_weights()]
+        return agent
+
+
+def _space_spec(env) -> dict:
+    """obs_dim, act_dim and the action bounds of a Box/Box env, or InvalidInputError."""
+    from gymnasium import spaces
+
+    obs_space, act_space = env.observation_space, env.action_space
+    if not isinstance(obs_space, spaces.Box) or len(obs_space.shape) != 1:
+        raise InvalidInputError(f"SAC: observation space must be a 1-D Box, got {obs_space}")
+    if not isinstance(act_space, spaces.Box) or len(act_space.shape) != 1:
+        raise InvalidInputError(f"SAC: action space must be a 1-D Box, got {act_space}")
+    low, high = act_space.low.astype(np.float64), act_space.high.astype(np.float64)
+    if not (np.isfinite(low).all() and np.isfinite(high).all() and (high > low).all()):
+        raise InvalidInputError(
+            f"SAC: action space must have finite bounds low < high, got {act_space}"
+        )
+    return {
+        "obs_dim": int(obs_space.shape[0]),
+        "act_dim": int(act_space.shape[0]),
+        "low": low.tolist(),
+        "high": high.tolist(),
+    }
