@@ -19,10 +19,12 @@ from __future__ import annotations
 
 import csv
 import io
+import json
 import platform
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field, replace
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -33,6 +35,8 @@ from irltp_lite.errors import InvalidInputError
 from irltp_lite.evaluate import EvalConfig, eval_scenarios, evaluate, inference_ms
 from irltp_lite.fileio import atomic_write, atomic_write_json, atomic_write_text
 from irltp_lite.metrics import convergence_episode
+from irltp_lite.sweep.cells import register_cell
+from irltp_lite.sweep.spec import expand as expand_cells
 
 TABLE1_METHODS = (
     "greedy",
@@ -124,20 +128,6 @@ class MethodResult:
     train_seconds: float
     task_returns: list[float]
     fig5: dict[str, dict[str, float]] = field(default_factory=dict)
-
-
-def _train_all(cfg: ReproduceConfig, demos, *, progress: bool) -> dict[str, TrainedMethod]:
-    from irltp_lite.baselines.registry import METHODS
-
-    unknown = [m for m in cfg.methods if m not in METHODS]
-    if unknown:
-        raise InvalidInputError(f"unknown method(s) {unknown}; known: {sorted(METHODS)}")
-    trained = {}
-    for name in cfg.methods:
-        t0 = time.perf_counter()
-        trained[name] = METHODS[name].train(cfg.setup, demos, progress=progress)
-        trained[name].log.seconds = trained[name].log.seconds or time.perf_counter() - t0
-    return trained
 
 
 def _score(
@@ -307,31 +297,150 @@ def _versions() -> dict[str, str]:
     return out
 
 
+def config_from_json(text: str) -> ReproduceConfig:
+    """Rebuild a `ReproduceConfig` from ``json.dumps(asdict(cfg))`` (how sweep cells get it)."""
+    data = json.loads(text)
+    setup = data.pop("setup")
+    setup["shape"] = tuple(setup["shape"])
+    setup["hidden_sizes"] = tuple(setup["hidden_sizes"])
+    data["methods"] = tuple(data["methods"])
+    return ReproduceConfig(setup=TrainSetup(**setup), **data)
+
+
+@lru_cache(maxsize=2)
+def _demonstrations(setup: TrainSetup):
+    from irltp_lite.experts import generate_experts
+
+    s = setup
+    return generate_experts(s.n_scenarios, s.shape, s.density, s.seed, progress=False)
+
+
+@register_cell("reproduce_method")
+def reproduce_method(method: str, config: str) -> dict:
+    """Sweep cell: train ``method`` under the JSON ``config`` and score it with the harness.
+
+    Returns flat numbers (the summary, convergence, inference, training time) plus the training
+    curve and the Fig. 5 figures as JSON strings (sweep results hold scalars only).
+    """
+    from irltp_lite.baselines.registry import METHODS
+
+    cfg = config_from_json(config)
+    if method not in METHODS:
+        raise InvalidInputError(f"unknown method {method!r}; known: {sorted(METHODS)}")
+    t0 = time.perf_counter()
+    tm = METHODS[method].train(cfg.setup, _demonstrations(cfg.setup), progress=False)
+    tm.log.seconds = tm.log.seconds or time.perf_counter() - t0
+    scenarios = eval_scenarios(cfg.eval_config())
+    result = _score(method, tm, cfg, scenarios, _probe_observation(tm))
+    if method in FIG5_METHODS:
+        _fig5(result, tm, cfg)
+    return {
+        "family": result.family,
+        **{f"summary_{k}": v for k, v in result.summary.items()},
+        "convergence_episodes": result.convergence_episodes,
+        "inference_ms": result.inference_ms,
+        "train_seconds": result.train_seconds,
+        "task_returns_json": json.dumps(result.task_returns),
+        "fig5_json": json.dumps(result.fig5),
+    }
+
+
+def _result_from_record(method: str, r: dict) -> MethodResult:
+    summary = {
+        k.removeprefix("summary_"): (float("nan") if v is None else v)
+        for k, v in r.items()
+        if k.startswith("summary_")
+    }
+    nan = float("nan")
+    return MethodResult(
+        method,
+        r["family"],
+        summary,
+        nan if r["convergence_episodes"] is None else r["convergence_episodes"],
+        nan if r["inference_ms"] is None else r["inference_ms"],
+        r["train_seconds"],
+        json.loads(r["task_returns_json"]),
+        json.loads(r["fig5_json"]),
+    )
+
+
 def reproduce(
     cfg: ReproduceConfig,
     out: str | Path,
     *,
     progress: bool = True,
+    backend: str = "local",
+    workers: int | None = None,
+    address: str | None = None,
     log: Callable[[str], None] = print,
 ) -> dict[str, MethodResult]:
-    """Run the reproduction and write its tables and figures into ``out`` (created if needed)."""
-    from irltp_lite.experts import generate_experts
+    """Run the reproduction and write its tables and figures into ``out`` (created if needed).
+
+    Each method is one cell of an `irltp_lite.sweep` run (``out/sweep/cells/<id>.json``), on a
+    local process pool or a Ray cluster: a killed reproduction resumes where it stopped, and a
+    method that fails is reported without stopping the others.
+    """
+    from irltp_lite.sweep import parse_spec, result_path, run_sweep
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
-    s = cfg.setup
-    log(f"experts: {s.n_scenarios} demonstrations in {s.shape} {s.density} worlds")
-    demos = generate_experts(s.n_scenarios, s.shape, s.density, s.seed, progress=progress)
-    trained = _train_all(cfg, demos, progress=progress)
-    scenarios = eval_scenarios(cfg.eval_config())
-    probe = _probe_observations(trained)
+    config_json = json.dumps(asdict(cfg))
+    spec = parse_spec(
+        {
+            "cell": "reproduce_method",
+            "grid": {"method": list(cfg.methods)},
+            "fixed": {"config": config_json},
+        },
+        source="reproduce",
+    )
+    log(
+        f"reproduce: {len(cfg.methods)} methods, {cfg.setup.n_scenarios} demonstrations in "
+        f"{cfg.setup.shape} {cfg.setup.density} worlds, {cfg.eval_episodes} held-out episodes"
+    )
+    bar = None
+    if progress:
+        from tqdm.auto import tqdm
+
+        bar = tqdm(total=len(cfg.methods), desc="methods", unit="method")
+    summary = run_sweep(
+        spec,
+        out / "sweep",
+        backend=backend,
+        workers=workers,
+        address=address,
+        on_start=(lambda todo, skipped: bar.update(skipped)) if bar else None,
+        on_result=(lambda cell, rec: bar.update(1)) if bar else None,
+        merge=False,
+    )
+    if bar is not None:
+        bar.close()
     results = {}
-    for name, tm in trained.items():
-        log(f"evaluate: {name}")
-        results[name] = _score(name, tm, cfg, scenarios, probe.get(name))
-        if name in FIG5_METHODS:
-            _fig5(results[name], tm, cfg)
+    for cell in expand_cells(spec):
+        record = json.loads(result_path(out / "sweep", cell.id).read_text())
+        if record.get("status") == "ok":
+            results[cell.params["method"]] = _result_from_record(
+                cell.params["method"], record["result"]
+            )
+        else:
+            err = record.get("error") or {}
+            log(f"method {cell.params['method']} failed: {err.get('type')}: {err.get('message')}")
+    _write_outputs(cfg, out, results)
+    scenarios = eval_scenarios(cfg.eval_config())
+    config = {
+        "config": asdict(cfg),
+        "train_seeds": cfg.setup.train_seeds().tolist(),
+        "eval_seeds": [int(sc.seed) for sc in scenarios],
+        "versions": _versions(),
+        "failed_methods": [c.split("=", 1)[-1] for c in summary.failed_ids],
+        "seconds": time.perf_counter() - t0,
+    }
+    atomic_write_json(out / "config.json", config)
+    log(f"done in {config['seconds']:.0f} s: {out}")
+    return results
+
+
+def _write_outputs(cfg: ReproduceConfig, out: Path, results: dict[str, MethodResult]) -> None:
     _write_table(out, "table1", _rows(results, 1), "Table 1: our measurements beside the paper's")
     _write_table(out, "table2", _rows(results, 2), "Table 2: our measurements beside the paper's")
     atomic_write_json(
@@ -345,30 +454,17 @@ def reproduce(
     )
     _plot_fig4(out, results)
     _plot_fig5(out, results)
-    config = {
-        "config": asdict(cfg),
-        "train_seeds": s.train_seeds().tolist(),
-        "eval_seeds": [int(sc.seed) for sc in scenarios],
-        "versions": _versions(),
-        "seconds": time.perf_counter() - t0,
-    }
-    atomic_write_json(out / "config.json", config)
-    log(f"done in {config['seconds']:.0f} s: {out}")
-    return results
 
 
-def _probe_observations(trained: dict[str, TrainedMethod]) -> dict[str, np.ndarray]:
-    """One real observation per control policy, from its own evaluation environment."""
+def _probe_observation(tm: TrainedMethod) -> np.ndarray | None:
+    """One real observation for a control policy, from its own evaluation environment."""
     from irltp_lite.world import make_scenario
 
-    probes = {}
-    for name, tm in trained.items():
-        make_env = getattr(tm.method, "make_env", None)
-        if tm.predict_one is None or make_env is None:
-            continue
-        env = make_env(make_scenario((6, 6, 3), "simple", 0), EvalConfig(shape=(6, 6, 3)))
-        probes[name] = env.reset(seed=0)[0]
-    return probes
+    make_env = getattr(tm.method, "make_env", None)
+    if tm.predict_one is None or make_env is None:
+        return None
+    env = make_env(make_scenario((6, 6, 3), "simple", 0), EvalConfig(shape=(6, 6, 3)))
+    return env.reset(seed=0)[0]
 
 
 def with_methods(cfg: ReproduceConfig, methods: Sequence[str]) -> ReproduceConfig:

@@ -16,7 +16,14 @@ def _run(args: argparse.Namespace) -> int:
         if not names:
             raise InvalidInputError("--methods names no method")
         cfg = with_methods(cfg, names)
-    reproduce(cfg, args.out, progress=not args.no_progress)
+    reproduce(
+        cfg,
+        args.out,
+        progress=not args.no_progress,
+        backend=args.backend,
+        workers=args.workers,
+        address=args.address,
+    )
     return 0
 
 
@@ -32,5 +39,15 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--out", required=True, help="output folder (created if needed)")
     p.add_argument("--seed", type=int, default=0, help="master seed (default 0)")
     p.add_argument("--methods", default="", help="comma-separated subset, e.g. astar,sac,irltp")
+    p.add_argument(
+        "--backend",
+        choices=("local", "ray"),
+        default="local",
+        help="run the methods on a local process pool (default) or a Ray cluster",
+    )
+    p.add_argument(
+        "--workers", type=int, default=None, help="parallel methods (default: all cores)"
+    )
+    p.add_argument("--address", default=None, help="Ray cluster address (e.g. auto)")
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
     p.set_defaults(func=_run)

@@ -1,0 +1,41 @@
+"""`irltp irl fit`: learn one reward from expert cases (tabular or deep MaxEnt IRL) and score it."""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+
+def _fit(args: argparse.Namespace) -> int:
+    from irltp_lite.irl.fit import run_fit
+
+    if args.method == "deep":
+        import torch
+
+        torch.set_num_threads(1)  # the budget is one core (DESIGN.md §8)
+    out = run_fit(args.data, args.eval, method=args.method, seed=args.seed,
+                  progress=not args.json)
+    if args.json:
+        print(json.dumps(out))
+        return 0
+    ev = out["eval"]
+    print(f"{out['method']} MaxEnt IRL: {out['train_cases']} training cases, "
+          f"{out['iterations']} iterations ({'converged' if out['converged'] else 'not converged'}"
+          f"), {out['seconds']:.1f} s")
+    print(f"on {out['eval_cases']} evaluation cases: NLL {ev['nll_per_step']:.3f} nats/step "
+          f"(uniform {ev['uniform_nll_per_step']:.3f}), top-1 agreement "
+          f"{100 * ev['action_agreement']:.1f} %, greedy success {100 * ev['success_rate']:.1f} %"
+          f", length ratio {ev['length_ratio']:.3f}")
+    return 0
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    p = subparsers.add_parser("irl", help="inverse reinforcement learning on expert cases")
+    sub = p.add_subparsers(dest="irl_command", metavar="ACTION", required=True)
+    f = sub.add_parser("fit", help="learn one reward from TRAIN cases, score it on EVAL cases")
+    f.add_argument("--data", required=True, help="training cases: zip or folder[:LO-HI]")
+    f.add_argument("--eval", required=True, help="evaluation cases: zip or folder[:LO-HI]")
+    f.add_argument("--method", choices=("tabular", "deep"), default="tabular")
+    f.add_argument("--seed", type=int, default=0, help="split and initialisation seed")
+    f.add_argument("--json", action="store_true", help="print one JSON object")
+    f.set_defaults(func=_fit)

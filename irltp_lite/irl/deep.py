@@ -1,0 +1,185 @@
+"""Deep Maximum-Entropy IRL: an MLP reward trained by back-propagating the visitation difference.
+
+Wulfmeier et al. 2015 ("Maximum Entropy Deep Inverse Reinforcement Learning"), the deep reward
+network of IRL-TP §3.2: ``r_θ(s, a) = f_θ(φ(s), a)`` (Eq. 3), two hidden ReLU layers (Eq. 4) and a
+linear output (Eq. 5). The MaxEnt log-likelihood (Eq. 9) has gradient ``D_E − D_π`` with respect
+to each reward value (Eq. 10 per state or state-action), so ``∂L/∂θ = Σ (D_E − D_π) ∂r_θ/∂θ``:
+one backward pass of the network with that difference as the output gradient.
+"""
+
+from __future__ import annotations
+
+import copy
+from dataclasses import dataclass, field
+
+import numpy as np
+import torch
+from torch import nn
+
+from irltp_lite.errors import DivergenceError, InvalidInputError
+from irltp_lite.irl.maxent import (
+    IrlProblem,
+    _progress,
+    evaluate_reward,
+    expert_weights,
+    row_gradient,
+)
+
+
+class RewardNet(nn.Module):
+    """``r_θ(x)``: feature vector ``(N, D)`` -> reward ``(N,)`` (Eq. 3–5).
+
+    For ``r_θ(φ(s))`` feed state features; for ``r_θ(φ(s), a)`` feed φ(s) joined with the move
+    (one-hot and any move-dependent features), see `state_action_inputs`.
+
+    Args:
+        n_inputs: D.
+        hidden: widths of the two hidden ReLU layers (Eq. 4).
+    """
+
+    def __init__(self, n_inputs: int, hidden: tuple[int, int] = (64, 64)) -> None:
+        super().__init__()
+        if len(hidden) != 2:
+            raise InvalidInputError(f"RewardNet has two hidden layers, got hidden={hidden}")
+        self.body = nn.Sequential(
+            nn.Linear(n_inputs, hidden[0]), nn.ReLU(),  # Eq. 4, l = 1
+            nn.Linear(hidden[0], hidden[1]), nn.ReLU(),  # Eq. 4, l = 2
+            nn.Linear(hidden[1], 1),  # Eq. 5: linear output
+        )
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        return self.body(x).squeeze(-1)
+
+
+def state_action_inputs(
+    state_features: np.ndarray, n_actions: int, move_features: np.ndarray | None = None
+) -> np.ndarray:
+    """Inputs of ``r_θ(φ(s), a)``: ``(S, A, F + A [+ G])`` = φ(s) ⊕ one-hot(a) [⊕ φ(s, a)]."""
+    state_features = np.asarray(state_features, dtype=np.float64)
+    S = len(state_features)
+    parts = [np.broadcast_to(state_features[:, None, :], (S, n_actions, state_features.shape[1])),
+             np.broadcast_to(np.eye(n_actions), (S, n_actions, n_actions))]
+    if move_features is not None:
+        parts.append(np.asarray(move_features, dtype=np.float64))
+    return np.concatenate(parts, axis=2)
+
+
+@dataclass(frozen=True)
+class DeepMaxEntConfig:
+    """Hyper-parameters of deep MaxEnt IRL."""
+
+    hidden: tuple[int, int] = (64, 64)
+    """Widths of the two hidden ReLU layers."""
+    horizon: int = 26
+    """Time steps T of the finite-horizon MDP (absorbing goal)."""
+    gamma: float = 1.0
+    """Discount factor."""
+    causal: bool = True
+    """Maximum causal entropy backup (Ziebart 2010)."""
+    iterations: int = 200
+    """Maximum number of reward-network updates (one backward + forward pass each)."""
+    lr: float = 3e-3
+    """Adam step size."""
+    weight_decay: float = 1e-4
+    """L2 weight decay of Adam."""
+    patience: int = 10
+    """Early stopping: stop after this many validation checks without a better held-out NLL."""
+    eval_every: int = 2
+    """Check the held-out likelihood every this many iterations."""
+    tol: float = 1e-4
+    """Stop when the largest visitation gap ``max |D_E − D_π| / N`` is at most this."""
+    seed: int = 0
+    """Seed of the network initialisation."""
+
+
+@dataclass(frozen=True)
+class DeepMaxEntResult:
+    """The trained reward network (best held-out NLL) and its history."""
+
+    net: RewardNet
+    history: dict[str, list[float]] = field(repr=False)
+    iterations: int = 0
+    best_iteration: int = 0
+    converged: bool = False
+
+    def row_rewards(self, table: np.ndarray) -> np.ndarray:
+        """Reward ``(U,)`` of each feature row ``(U, D)``."""
+        return predict(self.net, table)
+
+
+def predict(net: RewardNet, table: np.ndarray) -> np.ndarray:
+    """``r_θ`` of feature rows ``(U, D)`` as float64 ``(U,)``."""
+    with torch.no_grad():
+        return net(torch.as_tensor(table, dtype=torch.float32)).double().numpy()
+
+
+def deep_maxent_irl(
+    problem: IrlProblem,
+    *,
+    config: DeepMaxEntConfig = DeepMaxEntConfig(),
+    validation: IrlProblem | None = None,
+    progress: bool = False,
+) -> DeepMaxEntResult:
+    """Train ``r_θ`` on the demonstrations of ``problem`` (from `build_problem`).
+
+    Each iteration: rewards of the distinct feature rows, soft value iteration and forward pass
+    (`evaluate_reward`), then one Adam step with ``∂NLL/∂r = (D_π − D_E) / N`` back-propagated
+    through the network. With ``validation`` the held-out NLL is checked every ``eval_every``
+    iterations; training stops after ``patience`` checks without improvement and the best
+    network is returned.
+
+    Raises:
+        DivergenceError: a non-finite reward or likelihood.
+    """
+    torch.manual_seed(config.seed)
+    net = RewardNet(problem.table.shape[1], config.hidden)
+    x = torch.as_tensor(problem.table, dtype=torch.float32)
+    x_val = None if validation is None else validation.table
+    opt = torch.optim.Adam(net.parameters(), lr=config.lr, weight_decay=config.weight_decay)
+    weights = expert_weights(problem, config.gamma)
+    kw = dict(horizon=config.horizon, gamma=config.gamma, causal=config.causal)
+    history: dict[str, list[float]] = {k: [] for k in ("nll", "nll_per_step", "grad_norm",
+                                                        "visit_gap")}
+    if validation is not None:
+        history["val_nll_per_step"] = []
+    best = (np.inf, copy.deepcopy(net.state_dict()), 0)
+    stale, converged, it = 0, False, 0
+    bar = _progress(config.iterations, progress, "deep maxent")
+    for it in range(1, config.iterations + 1):
+        r_rows = net(x)
+        reward = problem.reward(r_rows.detach().double().numpy())
+        if not np.isfinite(reward).all():
+            raise DivergenceError(f"reward network output is non-finite at iteration {it}")
+        ev = evaluate_reward(problem, reward, **kw)
+        diff = (ev.visitation - weights) / problem.n_trajectories  # ∂NLL/∂r(s, a)
+        grad_rows = row_gradient(problem, diff)
+        opt.zero_grad()
+        r_rows.backward(torch.as_tensor(grad_rows, dtype=torch.float32))  # D_π − D_E through r_θ
+        grad_norm = float(torch.sqrt(sum((p.grad**2).sum() for p in net.parameters())))
+        history["nll"].append(ev.nll)
+        history["nll_per_step"].append(ev.nll * problem.n_trajectories / problem.n_steps)
+        history["grad_norm"].append(grad_norm)
+        history["visit_gap"].append(float(np.abs(diff).max()))
+        if not np.isfinite(grad_norm):
+            raise DivergenceError(f"reward network gradient is non-finite at iteration {it}")
+        if validation is not None and (it % config.eval_every == 0 or it == 1):
+            val = evaluate_reward(validation, validation.reward(predict(net, x_val)), **kw)
+            score = val.nll * validation.n_trajectories / validation.n_steps
+            history["val_nll_per_step"].append(score)
+            if score < best[0]:
+                best, stale = (score, copy.deepcopy(net.state_dict()), it), 0
+            else:
+                stale += 1
+        elif validation is None:
+            best = (ev.nll, copy.deepcopy(net.state_dict()), it)
+        bar.update(1)
+        bar.set_postfix(nll=f"{history['nll_per_step'][-1]:.4f}")
+        if history["visit_gap"][-1] <= config.tol:
+            converged = True
+            break
+        if stale >= config.patience:
+            break
+        opt.step()
+    bar.close()
+    net.load_state_dict(best[1])
+    return DeepMaxEntResult(net, history, it, best[2], converged)
