@@ -39,7 +39,8 @@ class EvalConfig:
         density: obstacle preset or column density ρ (Eq. 16).
         episodes: number of held-out scenarios (one episode each).
         seed: selects the held-out scenario set (and the bootstrap).
-        goal_radius: distance (m) to the goal that counts as arrival.
+        goal_radius: distance (m) to the goal that counts as arrival (half the default hex
+            circumradius, as the environments' default).
         d_safe: clearance (cells, obstacles only) a corridor cell needs (Fig. 5).
         max_steps_factor: step limit = factor × (start–goal distance / cruise 3 m/s / dt) + 100.
         params: the UAV.
@@ -49,7 +50,7 @@ class EvalConfig:
     density: str | float = "dense"
     episodes: int = 100
     seed: int = 0
-    goal_radius: float = 1.0
+    goal_radius: float = 2.5
     d_safe: int = 2
     max_steps_factor: float = 4.0
     params: UAVParams = field(default_factory=UAVParams)

@@ -1,0 +1,358 @@
+"""Reinforcement-learning baselines of Tables 1–2 (IRL-TP paper §4): SAC, PPO, DQN, Q-learning.
+
+All of them optimise the hand-made reward (`envs.rewards.HandMadeReward`), the stand-in for the
+paper's "manually designed reward function":
+
+* **SAC** (Haarnoja 2018): our `irltp_lite.rl.SAC`, a control policy on `HexNav3D-v0`;
+* **PPO** (Schulman 2017): stable-baselines3, a control policy on `HexNav3D-v0`;
+* **DQN** (Mnih 2015): stable-baselines3 on `HexNav3DDiscrete-v0`; its greedy cell path on the
+  evaluation scenario is flown by the tracking controller (a cell-path method);
+* **Q-learning** (Watkins 1992): tabular, state = cell; a table cannot generalise across worlds,
+  so it learns each evaluation scenario from scratch with a fixed episode budget
+  (`irltp_lite.rl.qlearning`), then its greedy cell path is flown.
+
+Every continuous policy sees the same observation (`observation_wrapper`) in training and
+evaluation. This module also holds what the other baseline modules share: `CellPathMethod`,
+`policy_env`, `TqdmCallback`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from irltp_lite.baselines.base import TrainedMethod, TrainLog, TrainSetup, train_env
+from irltp_lite.evaluate import EvalConfig, PolicyMethod, fly_waypoints, scenario_env
+from irltp_lite.metrics import Episode
+from irltp_lite.world import Scenario
+
+# --- shared by every baseline ---------------------------------------------------------------
+
+
+GOAL_RADIUS = EvalConfig().goal_radius
+"""Success radius (m) of training episodes and expert replays: the harness's default (2.5 m,
+half a hex circumradius), so training and evaluation agree."""
+
+
+def observation_wrapper(env: gym.Env) -> gym.Env:
+    """The observation every continuous policy sees, in training and in evaluation alike:
+    `envs.corridor.CorridorObservation` (the raw observation plus the vector to a look-ahead
+    point on a unit-cost A* corridor), as IRL-TP's."""
+    from irltp_lite.envs.corridor import CorridorObservation
+
+    return CorridorObservation(env)
+
+
+def policy_env(scenario: Scenario, cfg: EvalConfig, **env_kwargs) -> gym.Env:
+    """`evaluate.scenario_env` wrapped exactly as the training env (`observation_wrapper`)."""
+    return observation_wrapper(scenario_env(scenario, cfg, **env_kwargs))
+
+
+def training_env(setup: TrainSetup, log: TrainLog, **env_kwargs) -> gym.Env:
+    """`base.train_env` (continuous, episodes logged into ``log``, success within
+    `GOAL_RADIUS`) with `observation_wrapper`."""
+    env_kwargs.setdefault("goal_radius", GOAL_RADIUS)
+    return observation_wrapper(train_env(setup, log, **env_kwargs))
+
+
+@dataclass
+class CellPathMethod:
+    """A method that plans a cell path by rolling out a discrete policy, then flies it.
+
+    ``plan(scenario, cfg) -> (cells (K, 3), collided)`` returns the cells visited from the start
+    and whether the rollout ended with an invalid move (into an obstacle or out of the world).
+    The path's cell centres are flown by the experts' tracking controller
+    (`evaluate.fly_waypoints`); a path that does not end at the goal is a failed episode, and an
+    invalid last move is counted as a collision (the policy steered into an obstacle).
+    """
+
+    name: str
+    plan: Callable[[Scenario, EvalConfig], tuple[np.ndarray, bool]]
+    family: str = "rl"
+
+    def episode(self, scenario: Scenario, cfg: EvalConfig) -> Episode:
+        t0 = time.perf_counter()
+        cells, collided = self.plan(scenario, cfg)
+        points = scenario.world.layout.cell_to_point(np.asarray(cells, dtype=np.int64))
+        ep = fly_waypoints(scenario, points, plan_seconds=time.perf_counter() - t0, cfg=cfg)
+        reached = len(cells) > 0 and np.array_equal(cells[-1], scenario.goal)
+        if not reached:
+            ep = dataclasses.replace(ep, success=False, collided=ep.collided or collided)
+        return ep
+
+
+def discrete_rollout(
+    env: gym.Env, act: Callable[[np.ndarray], int], *, max_moves: int
+) -> tuple[np.ndarray, bool]:
+    """Greedy rollout of ``act(obs) -> move`` in a `HexNav3DDiscreteEnv` fixed to one scenario.
+
+    Stops at the goal, at an invalid move, after ``max_moves``, or when a (cell, last move) pair
+    repeats (a deterministic policy on deterministic moves is then in a loop).
+
+    Returns:
+        ``(cells (K, 3), collided)``: the cells visited (start first) and whether the last move
+        was invalid.
+    """
+    obs, info = env.reset(seed=0)
+    cells = [info["cell"]]
+    seen = {(tuple(info["cell"]), -1)}
+    for _ in range(max_moves):
+        move = int(act(obs))
+        obs, _, terminated, truncated, info = env.step(move)
+        if info["invalid_move"]:
+            return np.array(cells), True
+        cells.append(info["cell"])
+        key = (tuple(info["cell"]), move)
+        if terminated or truncated or key in seen:
+            break
+        seen.add(key)
+    return np.array(cells), False
+
+
+def discrete_scenario_env(scenario: Scenario, cfg: EvalConfig, **env_kwargs) -> gym.Env:
+    """A `HexNav3DDiscreteEnv` fixed to ``scenario`` (one move per step, invalid moves end it)."""
+    from irltp_lite.envs.hexnav3d import HexNav3DDiscreteEnv
+
+    return HexNav3DDiscreteEnv(
+        world=scenario.world,
+        start=scenario.start,
+        goal=scenario.goal,
+        max_steps=max_moves_of(scenario),
+        **env_kwargs,
+    )
+
+
+def max_moves_of(scenario: Scenario) -> int:
+    """Move budget of a greedy cell rollout: 3 × the hex distance start–goal + 10."""
+    gap = int(scenario.world.layout.distance(scenario.start[None], scenario.goal[None])[0])
+    return 3 * gap + 10
+
+
+class TqdmCallback:
+    """A stable-baselines3 callback driving a tqdm bar (SB3's own bar needs ``rich``)."""
+
+    def __new__(cls, total: int, desc: str, enabled: bool):
+        from stable_baselines3.common.callbacks import BaseCallback
+        from tqdm.auto import tqdm
+
+        class _Bar(BaseCallback):
+            def _on_training_start(self) -> None:
+                self.bar = tqdm(total=total, desc=desc, disable=not enabled, mininterval=1.0)
+
+            def _on_step(self) -> bool:
+                self.bar.update(1)
+                return True
+
+            def _on_training_end(self) -> None:
+                self.bar.close()
+
+        return _Bar()
+
+
+def _finish(log: TrainLog, t0: float) -> TrainLog:
+    log.seconds = time.perf_counter() - t0
+    return log
+
+
+# --- SAC (ours) -----------------------------------------------------------------------------
+
+
+def sac_config(setup: TrainSetup, **overrides: Any):
+    """The `SACConfig` every SAC-based learner uses: the setup's network, batch and seed."""
+    from irltp_lite.rl import SACConfig
+
+    base = dict(
+        hidden_sizes=tuple(setup.hidden_sizes),
+        batch_size=setup.batch_size,
+        seed=setup.seed,
+        buffer_size=max(setup.env_steps, 1000),
+        learning_starts=min(1000, max(setup.env_steps // 10, setup.batch_size)),
+    )
+    return SACConfig(**{**base, **overrides})
+
+
+def train_sac(
+    setup: TrainSetup, demos: Sequence | None = None, *, progress: bool = False
+) -> TrainedMethod:
+    """SAC with the hand-made reward (Table 2 "SAC"): ``setup.env_steps`` env steps over the
+    training scenarios; the demonstrations are not used."""
+    from irltp_lite.rl import SAC
+
+    t0, log = time.perf_counter(), TrainLog()
+    agent = SAC(training_env(setup, log), sac_config(setup))
+    agent.learn(setup.env_steps, progress=progress)
+    method = PolicyMethod("sac", agent.predict, family="rl", make_env=policy_env)
+    return TrainedMethod(method, _finish(log, t0), agent.predict)
+
+
+# --- PPO (stable-baselines3) ----------------------------------------------------------------
+
+
+def _sb3_kwargs(setup: TrainSetup) -> dict:
+    return dict(
+        seed=setup.seed,
+        device="cpu",
+        verbose=0,
+        policy_kwargs=dict(net_arch=list(setup.hidden_sizes)),
+    )
+
+
+def sb3_predict_one(policy) -> Callable[[np.ndarray], np.ndarray]:
+    """Single-observation deterministic inference of an SB3 policy: one torch ``no_grad``
+    forward of ``policy._predict`` (SB3's ``predict`` minus its numpy/space checks)."""
+    import torch
+
+    def predict(obs: np.ndarray) -> np.ndarray:
+        with torch.no_grad():
+            x = torch.as_tensor(np.asarray(obs, dtype=np.float32)[None])
+            return policy._predict(x, deterministic=True)[0].numpy()
+
+    return predict
+
+
+def train_ppo(
+    setup: TrainSetup, demos: Sequence | None = None, *, progress: bool = False
+) -> TrainedMethod:
+    """PPO (stable-baselines3, continuous actions) with the hand-made reward (Tables 1–2)."""
+    import torch
+    from stable_baselines3 import PPO
+
+    torch.set_num_threads(1)
+    t0, log = time.perf_counter(), TrainLog()
+    batch = setup.batch_size
+    n_steps = max(batch, int(min(1024, max(64, setup.env_steps // 4))) // batch * batch)
+    model = PPO(
+        "MlpPolicy",
+        training_env(setup, log),
+        n_steps=n_steps,
+        batch_size=batch,
+        n_epochs=5,
+        **_sb3_kwargs(setup),
+    )
+    model.learn(setup.env_steps, callback=TqdmCallback(setup.env_steps, "PPO", progress))
+    predict = sb3_predict_one(model.policy)
+
+    def act(obs: np.ndarray) -> np.ndarray:
+        return np.clip(predict(obs), -1.0, 1.0)
+
+    method = PolicyMethod("ppo", act, family="rl", make_env=policy_env)
+    return TrainedMethod(method, _finish(log, t0), predict)
+
+
+# --- DQN (stable-baselines3, discrete moves) --------------------------------------------------
+
+
+def train_dqn(
+    setup: TrainSetup, demos: Sequence | None = None, *, progress: bool = False
+) -> TrainedMethod:
+    """DQN (stable-baselines3) on `HexNav3DDiscrete-v0` with the hand-made reward; evaluated as a
+    cell-path method (greedy moves on the evaluation scenario, then flown)."""
+    import torch
+    from stable_baselines3 import DQN
+
+    torch.set_num_threads(1)
+    t0, log = time.perf_counter(), TrainLog()
+    steps = setup.env_steps
+    model = DQN(
+        "MlpPolicy",
+        train_env(setup, log, discrete=True),
+        learning_rate=1e-3,
+        buffer_size=max(steps, 1000),
+        learning_starts=min(1000, max(steps // 10, setup.batch_size)),
+        batch_size=setup.batch_size,
+        train_freq=4,
+        target_update_interval=max(100, min(1000, steps // 20)),
+        exploration_fraction=0.3,
+        exploration_final_eps=0.05,
+        **_sb3_kwargs(setup),
+    )
+    model.learn(steps, callback=TqdmCallback(steps, "DQN", progress))
+    predict = sb3_predict_one(model.policy)
+
+    def plan(scenario: Scenario, cfg: EvalConfig) -> tuple[np.ndarray, bool]:
+        env = discrete_scenario_env(scenario, cfg)
+        return discrete_rollout(env, predict, max_moves=max_moves_of(scenario))
+
+    return TrainedMethod(CellPathMethod("dqn", plan, family="rl"), _finish(log, t0), predict)
+
+
+# --- tabular Q-learning, one scenario at a time ------------------------------------------------
+
+
+def train_qlearning(
+    setup: TrainSetup,
+    demos: Sequence | None = None,
+    *,
+    progress: bool = False,
+    episodes: int | None = None,
+) -> TrainedMethod:
+    """Tabular Q-learning (Table 1): the returned method learns **each evaluation scenario from
+    scratch** (a table over cells cannot transfer between worlds) with a fixed budget of
+    ``episodes`` episodes, then flies its greedy cell path.
+
+    "Training" here only produces the learning-curve log: the same per-scenario learner run on
+    training scenarios in turn (each from a fresh table) until ``setup.env_steps`` env steps are
+    spent, every episode logged (so the curve restarts every ``episodes`` episodes).
+
+    Args:
+        episodes: per-scenario episode budget; default ``max(50, min(500, env_steps // 100))``.
+    """
+    from irltp_lite.baselines.base import EpisodeRecorder
+    from irltp_lite.envs.hexnav3d import HexNav3DDiscreteEnv
+    from irltp_lite.rl.qlearning import QLearningConfig, greedy_cells, q_learning
+    from irltp_lite.world import make_scenario
+
+    t0, log = time.perf_counter(), TrainLog()
+    n_ep = episodes or int(max(50, min(500, setup.env_steps // 100)))
+    qcfg = QLearningConfig(episodes=n_ep, seed=setup.seed)
+    from tqdm.auto import tqdm
+
+    bar = tqdm(total=setup.env_steps, desc="Q-learning", disable=not progress, mininterval=1.0)
+    for seed in setup.train_seeds():
+        if log.env_steps >= setup.env_steps:
+            break
+        bar.update(log.env_steps - bar.n)
+        # One fixed training scenario per table (as `train_env`'s scenarios, recorded by its
+        # `EpisodeRecorder`), built once: a fixed world keeps the env's per-world tables.
+        sc = make_scenario(setup.shape, setup.density, int(seed))
+        env = HexNav3DDiscreteEnv(
+            world=sc.world, start=sc.start, goal=sc.goal, max_steps=setup.max_steps
+        )
+        q_learning(EpisodeRecorder(env, log), qcfg, max_env_steps=setup.env_steps - log.env_steps)
+    bar.update(log.env_steps - bar.n)
+    bar.close()
+
+    def plan(scenario: Scenario, cfg: EvalConfig) -> tuple[np.ndarray, bool]:
+        env = discrete_scenario_env(scenario, cfg)
+        seed = int(scenario.world.index(scenario.start)) * 7919 + int(
+            scenario.world.index(scenario.goal)
+        )
+        q = q_learning(env, dataclasses.replace(qcfg, seed=setup.seed + seed)).q
+        return greedy_cells(
+            q, scenario.world, scenario.start, scenario.goal, max_moves=max_moves_of(scenario)
+        )
+
+    method = CellPathMethod("qlearning", plan, family="rl")
+    return TrainedMethod(method, _finish(log, t0), None)
+
+
+__all__ = [
+    "CellPathMethod",
+    "TqdmCallback",
+    "discrete_rollout",
+    "observation_wrapper",
+    "policy_env",
+    "sac_config",
+    "sb3_predict_one",
+    "train_dqn",
+    "train_ppo",
+    "train_qlearning",
+    "train_sac",
+    "training_env",
+]
