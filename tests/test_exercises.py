@@ -47,3 +47,193 @@ def test_hex_round_hints_name_the_mistake():
 def test_hex_distance_hint_for_the_missing_half():
     with pytest.raises(ExerciseFailed, match="divide by 2"):
         check("hex_distance", lambda a, b: int(np.abs(a - b).sum()))
+
+
+# --- exercises 2-7: each known mistake gets its own hint ---------------------------------------
+
+
+def _svf(*, keep_absorbed=True, pull=False):
+    def expected_svf(next_state, policy, start_dist, horizon, absorbing):
+        D, visits = start_dist.copy(), np.zeros_like(start_dist)
+        for t in range(horizon):
+            visits += D
+            if pull:  # s and s' swapped
+                D_next = (policy[t] * D[next_state]).sum(axis=1)
+            else:
+                D_next = np.zeros_like(D)
+                np.add.at(D_next, next_state, D[:, None] * policy[t])
+            if keep_absorbed:
+                D_next[absorbing] += D[absorbing]
+            D = D_next
+        return visits
+
+    return expected_svf
+
+
+def _svf_states_outside_time(next_state, policy, start_dist, horizon, absorbing):
+    # yrlu/irl-imitation#1: mu[t, s_pre] of later states is still 0 when it is read
+    mu = np.zeros((horizon, len(start_dist)))
+    mu[0] = start_dist
+    for s in range(len(start_dist)):
+        for t in range(horizon - 1):
+            mu[t + 1, s] = (mu[t][:, None] * policy[t] * (next_state == s)).sum() + (
+                mu[t, s] if absorbing[s] else 0.0)
+    return mu.sum(axis=0)
+
+
+def test_svf_hints_name_the_mistake():
+    with pytest.raises(ExerciseFailed, match="absorbing goal vanished"):
+        check("expected_svf", _svf(keep_absorbed=False))
+    with pytest.raises(ExerciseFailed, match="s and s' swapped"):
+        check("expected_svf", _svf(pull=True))
+    with pytest.raises(ExerciseFailed, match="loop over time outside"):
+        check("expected_svf", _svf_states_outside_time)
+    with pytest.raises(ExerciseFailed, match="sum the state-action visits over actions"):
+        check("expected_svf", lambda next_state, policy, start_dist, horizon, absorbing:
+              np.zeros(next_state.shape))
+
+
+def _soft_vi(mode=""):
+    from scipy.special import logsumexp
+
+    def soft_value_iteration(next_state, valid, absorbing, reward, horizon):
+        S, A = next_state.shape
+        allowed = valid & ~absorbing[:, None]
+        V, policy = np.zeros((horizon + 1, S)), np.zeros((horizon, S, A))
+        for t in range(horizon - 1, -1, -1):
+            r = reward[next_state] if mode == "next_reward" else reward[:, None]
+            Q = np.where(allowed, r + V[t + 1][next_state], -np.inf)
+            if mode == "exp_space":
+                Z = (np.exp(Q) * allowed).sum(axis=1)
+                v, pi = np.log(Z), np.exp(Q) / Z[:, None]
+            else:
+                v = Q.max(axis=1) if mode == "hard_max" else logsumexp(Q, axis=1)
+                pi = np.exp(Q - logsumexp(Q, axis=1)[:, None])
+            v = np.where(absorbing, 0.0, v)
+            if mode == "z_score":
+                v = np.where(absorbing, 0.0, (v - v[~absorbing].mean()) / v[~absorbing].std())
+            V[t], policy[t] = v, np.where(allowed, np.nan_to_num(pi), 0.0)
+        return V[:horizon], policy
+
+    return soft_value_iteration
+
+
+@pytest.mark.parametrize("mode, hint", [
+    ("hard_max", "log-sum-exp"),
+    ("exp_space", "overflowed"),
+    ("z_score", "z-scored"),
+    ("next_reward", "R\\(s\\) vs R\\(s'\\)"),
+])
+def test_soft_value_iteration_hints_name_the_mistake(mode, hint):
+    with np.errstate(all="ignore"), pytest.raises(ExerciseFailed, match=hint):
+        check("soft_value_iteration", _soft_vi(mode))
+
+
+def _sac_target(combine=np.minimum, sign=1.0, mask="done", logp="logp_next"):
+    def soft_bellman_target(batch, gamma, alpha):
+        soft_value = combine(batch["q1_next"], batch["q2_next"]) - sign * alpha * batch[logp]
+        not_done = 1.0 if mask is None else 1.0 - batch[mask]
+        return batch["reward"] + gamma * not_done * soft_value
+
+    return soft_bellman_target
+
+
+@pytest.mark.parametrize("kwargs, hint", [
+    (dict(mask=None), "\\(1 - done\\)"),
+    (dict(combine=np.maximum), "MIN of the two target critics"),
+    (dict(sign=-1.0), "sign of the entropy term"),
+    (dict(logp="logp"), "NEXT action"),
+])
+def test_sac_target_hints_name_the_mistake(kwargs, hint):
+    with pytest.raises(ExerciseFailed, match=hint):
+        check("sac_target", _sac_target(**kwargs))
+
+
+def test_sac_target_reference_passes_and_column_output_is_caught():
+    check("sac_target", _sac_target())
+    with pytest.raises(ExerciseFailed, match="batch's shape"):
+        check("sac_target", lambda b, g, a: _sac_target()(b, g, a)[:, None])
+
+
+def test_silent_bug_half_fixes_get_a_shape_hint():
+    import torch
+
+    def all_columns(reward, done, q1, q2, logp_next, gamma=0.99, alpha=0.2):
+        # "fixed" by making everything (B, 1): no broadcast, but the wrong shape
+        return reward[:, None] + gamma * (1 - done[:, None]) * (torch.min(q1, q2)
+                                                                - alpha * logp_next[:, None])
+
+    with pytest.raises(ExerciseFailed, match="squeeze the critics' last dimension"):
+        check("silent_bug", all_columns)
+
+    def wrong_sign(reward, done, q1, q2, logp_next, gamma=0.99, alpha=0.2):
+        return reward + gamma * (1 - done) * (torch.min(q1, q2).squeeze(-1) + alpha * logp_next)
+
+    with pytest.raises(ExerciseFailed, match="shape is right now"):
+        check("silent_bug", wrong_sign)
+
+
+def _fake_entropy_results(exploration_zero=False, same=False):
+    from irltp_lite.exercises.ablation import ALPHAS
+
+    def entropy_ablation(config):
+        k = [0 if same else i for i in range(len(ALPHAS))]
+        return {name: {"success": 1.0, "return": -1.0 - k[i], "smoothness": 0.1,
+                       "exploration": 0.0 if exploration_zero else 0.1 * (k[i] + 1)}
+                for i, name in enumerate(ALPHAS)}
+
+    return entropy_ablation
+
+
+def test_entropy_ablation_hints_without_training():
+    with pytest.raises(ExerciseFailed, match="same numbers"):
+        check("entropy_ablation", _fake_entropy_results(same=True))
+    with pytest.raises(ExerciseFailed, match="deterministic=False"):
+        check("entropy_ablation", _fake_entropy_results(exploration_zero=True))
+    with pytest.raises(ExerciseFailed, match="keys"):
+        check("entropy_ablation", lambda config: {"alpha_auto": {}})
+
+
+@pytest.mark.slow
+def test_entropy_ablation_catches_numbers_not_measured():
+    # one SAC run (the checker's re-measurement of alpha_0.2): invented numbers are caught
+    with pytest.raises(ExerciseFailed, match="re-running that variant with the same seed"):
+        check("entropy_ablation", _fake_entropy_results())
+
+
+def test_reward_feature_ablation_hints():
+    from irltp_lite.exercises.core import load_module
+
+    solution = load_module(EXERCISES / "solutions" / "ex06_reward_feature_ablation.py")
+    cache = {}
+
+    def measured(config):  # the solution's numbers, measured once for both mutants
+        if config not in cache:
+            cache[config] = solution.reward_feature_ablation(config)
+        return {k: dict(v) for k, v in cache[config].items()}
+
+    def nothing_dropped(config):
+        result = measured(config)
+        result["no_clearance"] = dict(result["all_features"])
+        return result
+
+    with pytest.raises(ExerciseFailed, match="both variants gave the same numbers"):
+        check("reward_feature_ablation", nothing_dropped)
+
+    def swapped(config):  # the variants' numbers exchanged: the re-measurement disagrees
+        result = measured(config)
+        return {"all_features": result["no_clearance"], "no_clearance": result["all_features"]}
+
+    with pytest.raises(ExerciseFailed, match="re-running that variant"):
+        check("reward_feature_ablation", swapped)
+
+
+def test_every_exercise_is_registered_and_has_its_checker():
+    import importlib
+
+    from irltp_lite.exercises.core import CHECKERS
+
+    for name, (module, _) in CHECKERS.items():
+        assert callable(getattr(importlib.import_module(module), f"check_{name}")), name
+    listed = {n for stub in STUBS for n in load_module(stub).EXERCISES}
+    assert listed == set(CHECKERS), listed ^ set(CHECKERS)

@@ -14,6 +14,12 @@ from irltp_lite.errors import InvalidInputError
 CHECKERS: dict[str, tuple[str, str]] = {
     "hex_round": ("irltp_lite.exercises.hex", "cube_round"),
     "hex_distance": ("irltp_lite.exercises.hex", "hex_distance"),
+    "expected_svf": ("irltp_lite.exercises.svf", "expected_svf"),
+    "soft_value_iteration": ("irltp_lite.exercises.soft_vi", "soft_value_iteration"),
+    "sac_target": ("irltp_lite.exercises.sac_target", "soft_bellman_target"),
+    "entropy_ablation": ("irltp_lite.exercises.ablation", "entropy_ablation"),
+    "reward_feature_ablation": ("irltp_lite.exercises.ablation", "reward_feature_ablation"),
+    "silent_bug": ("irltp_lite.exercises.silent_bug", "critic_target"),
 }
 
 
