@@ -426,13 +426,9 @@ def save_demonstrations(path: str | os.PathLike, demos: list[Demonstration]) -> 
     arrays["layout_h_step"] = np.array([d.layout.h_step for d in demos], dtype=np.float64)
     arrays["layout_offset"] = np.array([d.layout.offset for d in demos], dtype=str)
     arrays["augmentation"] = np.array([d.augmentation for d in demos], dtype=str)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    try:
-        with open(tmp, "wb") as fh:
-            np.savez_compressed(fh, **arrays)
-        os.replace(tmp, path)
-    finally:
-        tmp.unlink(missing_ok=True)
+    from irltp_lite.fileio import atomic_write  # missing folder -> InvalidInputError, no debris
+
+    atomic_write(path, lambda fh: np.savez_compressed(fh, **arrays))
 
 
 def load_demonstrations(path: str | os.PathLike) -> list[Demonstration]:

@@ -380,8 +380,14 @@ def reproduce(
     local process pool or a Ray cluster: a killed reproduction resumes where it stopped, and a
     method that fails is reported without stopping the others.
     """
+    from irltp_lite.baselines.registry import METHODS
     from irltp_lite.sweep import parse_spec, result_path, run_sweep
 
+    unknown = [m for m in cfg.methods if m not in METHODS]
+    if unknown or not cfg.methods:
+        raise InvalidInputError(
+            f"unknown method(s) {unknown or '(none)'}; known: {', '.join(METHODS)}"
+        )
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()

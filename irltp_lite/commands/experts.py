@@ -39,6 +39,10 @@ def _generate(args: argparse.Namespace) -> int:
     if args.n < 1:
         raise InvalidInputError(f"--n must be >= 1, got {args.n}")
     resolve_density(args.density)  # fail fast with a clear message
+    from pathlib import Path
+
+    if not Path(args.out).resolve().parent.is_dir():  # before minutes of expert flights
+        raise InvalidInputError(f"--out {args.out}: output folder does not exist")
     t0 = time.perf_counter()
     demos = generate_experts(args.n, tuple(args.shape), args.density, args.seed,
                              progress=not args.no_progress)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 
 from irltp_lite.errors import InvalidInputError
 
@@ -16,7 +17,7 @@ def _run(args: argparse.Namespace) -> int:
         if not names:
             raise InvalidInputError("--methods names no method")
         cfg = with_methods(cfg, names)
-    reproduce(
+    results = reproduce(
         cfg,
         args.out,
         progress=not args.no_progress,
@@ -24,6 +25,13 @@ def _run(args: argparse.Namespace) -> int:
         workers=args.workers,
         address=args.address,
     )
+    failed = [m for m in cfg.methods if m not in results]
+    if failed:
+        print(
+            f"irltp: {len(failed)} method(s) failed: {', '.join(failed)}; see {args.out}/sweep/cells",
+            file=sys.stderr,
+        )
+        return 1
     return 0
 
 

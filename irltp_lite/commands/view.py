@@ -29,7 +29,11 @@ def _case(spec: str):  # noqa: ANN202 (the dataset's Case type is imported lazil
     path, _, case_id = spec.rpartition(":")
     if not path or not case_id.isdigit():
         raise InvalidInputError(f"--case must be PATH:ID (e.g. cases.zip:3), got {spec!r}")
-    return load_cases(f"{path}:{case_id}-{case_id}").cases[0]
+    cases = load_cases(f"{path}:{case_id}-{case_id}")
+    if not cases.cases:  # the file is there but invalid: say why instead of an IndexError
+        bad = cases.invalid[0] if cases.invalid else {"file": "?", "reason": "not found"}
+        raise InvalidInputError(f"--case {spec}: {bad['file']}: {bad['reason']}")
+    return cases.cases[0]
 
 
 def _run(args: argparse.Namespace) -> int:

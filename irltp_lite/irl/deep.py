@@ -91,6 +91,26 @@ class DeepMaxEntConfig:
     seed: int = 0
     """Seed of the network initialisation."""
 
+    def __post_init__(self) -> None:  # bad hyper-parameters fail here, naming the field
+        hidden = self.hidden
+        if not hidden or any(isinstance(h, bool) or int(h) != h or h < 1 for h in hidden):
+            raise InvalidInputError(
+                f"DeepMaxEntConfig.hidden must be positive layer widths, got {hidden!r}"
+            )
+        if not (np.isfinite(self.lr) and self.lr > 0):
+            raise InvalidInputError(
+                f"DeepMaxEntConfig.lr must be a positive finite number, got {self.lr!r}"
+            )
+        for name in ("iterations", "weight_decay", "tol"):
+            if not getattr(self, name) >= 0:
+                raise InvalidInputError(
+                    f"DeepMaxEntConfig.{name} must be >= 0, got {getattr(self, name)!r}"
+                )
+        if self.eval_every < 1:
+            raise InvalidInputError(
+                f"DeepMaxEntConfig.eval_every must be >= 1, got {self.eval_every}"
+            )
+
 
 @dataclass(frozen=True)
 class DeepMaxEntResult:

@@ -162,10 +162,13 @@ def run_fit(
 
     t0 = time.perf_counter()
     config = config or FitConfig(method=method, seed=seed)
-    train = load_cases(train_spec, layout="axial").cases
-    evaluation = load_cases(eval_spec, layout="axial").cases
+    train_set = load_cases(train_spec, layout="axial")
+    eval_set = load_cases(eval_spec, layout="axial")
+    train, evaluation = train_set.cases, eval_set.cases
     if not train or not evaluation:
-        raise InvalidInputError(f"no valid cases in {train_spec if not train else eval_spec}")
+        spec, bad = (train_spec, train_set) if not train else (eval_spec, eval_set)
+        why = f" (first: {bad.invalid[0]['file']}: {bad.invalid[0]['reason']})" if bad.invalid else ""
+        raise InvalidInputError(f"no valid cases in {spec}{why}")
     row_reward, summary = fit_reward(train, config, progress=progress)
     horizon = max(summary["horizon"], 2 * max(len(c.path) for c in evaluation))
     eval_problem = cases_problem(evaluation, config.method)

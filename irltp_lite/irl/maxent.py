@@ -560,6 +560,17 @@ class MaxEntConfig:
     """With a validation problem: stop after this many iterations without a better held-out
     NLL and return the best θ (None = no early stopping)."""
 
+    def __post_init__(self) -> None:  # bad hyper-parameters fail here, naming the field
+        if not (np.isfinite(self.lr) and self.lr > 0):
+            raise InvalidInputError(
+                f"MaxEntConfig.lr must be a positive finite number, got {self.lr!r}"
+            )
+        for name in ("iterations", "tol", "l2"):
+            if not getattr(self, name) >= 0:
+                raise InvalidInputError(
+                    f"MaxEntConfig.{name} must be >= 0, got {getattr(self, name)!r}"
+                )
+
 
 @dataclass(frozen=True)
 class MaxEntResult:

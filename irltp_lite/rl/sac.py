@@ -11,10 +11,9 @@ from __future__ import annotations
 import copy
 import math
 import os
-import tempfile
+import pickle
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import asdict, dataclass
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -144,6 +143,9 @@ class SAC:
         self._np_rng = np.random.default_rng(cfg.seed)  # exploration noise, batch indices, resets
         self._predict_rng = np.random.default_rng([cfg.seed, 1])  # stochastic predict only
         self._torch_gen = torch.Generator(self.device).manual_seed(cfg.seed)  # update noise
+        from irltp_lite.resources import check_sac_memory
+
+        check_sac_memory(cfg, o, a)  # refuse a buffer the machine cannot hold, before allocating
         self.buffer = ReplayBuffer(o, a, cfg.buffer_size, cfg.batch_size)
         self._np_actor = self.actor.numpy_weights()
         self.num_timesteps = 0
@@ -186,6 +188,8 @@ class SAC:
         RNG of its own, so calling it never changes a later training run.
         """
         a = self._actor_numpy(obs, deterministic, self._predict_rng)
+        if not np.isfinite(a).all():  # NaN/inf in, NaN out: name the input instead
+            raise InvalidInputError("SAC.predict: observation has NaN or inf entries")
         return self.action_center + self.action_scale * a
 
     # ---------------------------------------------------------------- training
@@ -214,6 +218,8 @@ class SAC:
         """
         if self.env is None:
             raise InvalidInputError("SAC.learn: no env (pass env= to SAC.load)")
+        if isinstance(total_steps, bool) or int(total_steps) != total_steps or total_steps < 0:
+            raise InvalidInputError(f"SAC.learn: total_steps must be >= 0, got {total_steps!r}")
         from tqdm.auto import tqdm
 
         cfg, env, buf = self.config, self.env, self.buffer
@@ -422,6 +428,8 @@ class SAC:
             raise InvalidInputError(
                 f"SAC.pretrain_bc: obs shape {tuple(x.shape)}, expected {(len(a), self.obs_dim)}"
             )
+        if not torch.isfinite(x).all():
+            raise InvalidInputError("SAC.pretrain_bc: obs has NaN or inf entries")
         u = torch.as_tensor(np.arctanh(a), device=self.device)
         opt = torch.optim.Adam(self.actor.parameters(), lr or self.config.lr)
         bs, losses = batch_size or self.config.batch_size, []
@@ -471,25 +479,22 @@ class SAC:
             },
             "buffer": self.buffer.state_dict() if include_buffer else None,
         }
-        path = Path(path)
-        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-        try:
-            with os.fdopen(fd, "wb") as f:
-                torch.save(state, f)
-                f.flush()
-                os.fsync(f.fileno())
-            os.replace(tmp, path)
-        except BaseException:
-            Path(tmp).unlink(missing_ok=True)
-            raise
+        from irltp_lite.fileio import atomic_write  # missing folder -> InvalidInputError
+
+        atomic_write(path, lambda f: torch.save(state, f))
 
     @classmethod
     def load(cls, path: str | os.PathLike, env=None, reward_fn: RewardFn | None = None) -> SAC:
         """Rebuild an agent saved by `save`; with ``env`` it can keep training (spaces must match)."""
         try:
             state = torch.load(path, map_location="cpu", weights_only=True)
-        except (OSError, RuntimeError, EOFError) as exc:
-            raise InvalidInputError(f"SAC.load: cannot read checkpoint {path}: {exc}") from exc
+        except (OSError, RuntimeError, EOFError, ValueError, pickle.UnpicklingError) as exc:
+            reason = (str(exc).splitlines() or [type(exc).__name__])[0][:100]
+            raise InvalidInputError(
+                f"SAC.load: cannot read checkpoint {path} (truncated or corrupt: {reason})"
+            ) from None
+        if not isinstance(state, dict):
+            raise InvalidInputError(f"SAC.load: {path} is not a SAC checkpoint")
         if state.get("schema_version") != SCHEMA_VERSION:
             raise SchemaVersionError(
                 f"SAC.load: {path} has schema {state.get('schema_version')}, "

@@ -11,6 +11,7 @@ one value the interval is undefined (written as empty / null / NaN).
 from __future__ import annotations
 
 import csv
+import io
 import json
 import math
 from pathlib import Path
@@ -18,6 +19,7 @@ from typing import Any
 
 import numpy as np
 
+from irltp_lite.fileio import atomic_write, atomic_write_text
 from irltp_lite.sweep import is_done, read_result, result_path, write_result
 from irltp_lite.sweep.spec import SweepSpec, expand, value_token
 
@@ -125,34 +127,35 @@ def write_summary(out_dir: str | Path, spec: SweepSpec) -> list[dict[str, Any]]:
             "interval": "mean ± t(0.975, n-1)·s/sqrt(n) over the ok cells of each group",
         },
     )
-    with open(out_dir / "summary.csv", "w", newline="") as fh:
-        writer = csv.writer(fh)
+    fh = io.StringIO(newline="")  # built in memory, then written atomically (no half files)
+    writer = csv.writer(fh)
+    writer.writerow(
+        [
+            *spec.group_by,
+            "n_cells",
+            "n_ok",
+            "n_failed",
+            "n_missing",
+            *(f"{m}_{s}" for m in names for s in ("mean", "ci95", "n")),
+        ]
+    )
+    for r in rows:
+        stats = [r["metrics"].get(m, {}) for m in names]
         writer.writerow(
             [
-                *spec.group_by,
-                "n_cells",
-                "n_ok",
-                "n_failed",
-                "n_missing",
-                *(f"{m}_{s}" for m in names for s in ("mean", "ci95", "n")),
+                *(value_token(v) for v in r["group"].values()),
+                r["n_cells"],
+                r["n_ok"],
+                r["n_failed"],
+                r["n_missing"],
+                *(
+                    x
+                    for s in stats
+                    for x in (s.get("mean", ""), _blank(s.get("half_width")), s.get("n", 0))
+                ),
             ]
         )
-        for r in rows:
-            stats = [r["metrics"].get(m, {}) for m in names]
-            writer.writerow(
-                [
-                    *(value_token(v) for v in r["group"].values()),
-                    r["n_cells"],
-                    r["n_ok"],
-                    r["n_failed"],
-                    r["n_missing"],
-                    *(
-                        x
-                        for s in stats
-                        for x in (s.get("mean", ""), _blank(s.get("half_width")), s.get("n", 0))
-                    ),
-                ]
-            )
+    atomic_write_text(out_dir / "summary.csv", fh.getvalue())
     lines = [
         f"Sweep `{spec.cell}`: mean ± 95 % t-interval over the other grid keys (n = ok cells)",
         "",
@@ -167,7 +170,7 @@ def write_summary(out_dir: str | Path, spec: SweepSpec) -> list[dict[str, Any]]:
             + " | ".join(cells)
             + " |"
         )
-    (out_dir / "summary.md").write_text("\n".join(lines) + "\n")
+    atomic_write_text(out_dir / "summary.md", "\n".join(lines) + "\n")
     plot_summary(rows, out_dir / "summary.png", title=f"sweep {spec.cell}")
     return rows
 
@@ -197,5 +200,5 @@ def plot_summary(rows: list[dict[str, Any]], path: str | Path, *, title: str = "
         ax.set_title(name, fontsize=9)
     fig.suptitle(title, fontsize=10)
     fig.tight_layout()
-    fig.savefig(path, dpi=100)
+    atomic_write(path, lambda f: fig.savefig(f, format="png", dpi=100))
     plt.close(fig)

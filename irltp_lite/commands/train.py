@@ -1,0 +1,267 @@
+"""`irltp train sac …`: a resumable SAC run (IRL-TP §3.3, Alg. 1's inner loop) with checkpoints.
+
+The run is cut into chunks of ``--checkpoint-every`` env steps. Each chunk starts a fresh
+episode (``SAC.learn(reset_env=True)``: the reset seed comes from the agent's own RNG) and ends
+with an atomic checkpoint (`irltp_lite.checkpoint`) holding the agent (weights, optimisers,
+replay buffer, RNG states, counters), so a run killed anywhere and resumed with ``--resume``
+finishes bit-identical to an uninterrupted run with the same ``--checkpoint-every``.
+
+Files in ``--out``: ``checkpoint.pt`` (the last good one; replaced atomically) and, at the end,
+``result.json`` (episode returns, steps, SHA-256 of the final weights). Exit status: 0 done,
+2 bad input (one line on stderr, nothing written), 3 divergence (NaN/inf: the message names the
+quantity and the step; ``checkpoint.pt`` still holds the last good state).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from irltp_lite.errors import DivergenceError, InvalidInputError
+
+CHECKPOINT = "checkpoint.pt"
+RESULT = "result.json"
+KIND = "train-sac"
+EXIT_DIVERGED = 3
+CONTINUOUS_ENVS = ("irltp_lite/HexNav3D-v0", "irltp_lite/HexNav2D-v0")
+
+
+def make_env(env_id: str, shape: tuple[int, ...], density: str | float, max_steps: int):
+    """The training env (module-level so tests can wrap it, e.g. to inject a NaN reward)."""
+    import gymnasium
+
+    import irltp_lite.envs  # noqa: F401 (registers the ids)
+
+    if env_id not in CONTINUOUS_ENVS:
+        raise InvalidInputError(f"--env {env_id!r}: SAC needs one of {', '.join(CONTINUOUS_ENVS)}")
+    shape = tuple(shape[:2]) if env_id.endswith("2D-v0") else tuple(shape)
+    return gymnasium.make(
+        env_id, shape=shape, density=density, max_steps=max_steps, disable_env_checker=True
+    )
+
+
+def weights_sha256(agent) -> str:
+    """SHA-256 over the actor's and critics' parameters (names sorted, float32 bytes)."""
+    import hashlib
+
+    h = hashlib.sha256()
+    for prefix, module in (("actor", agent.actor), ("critic", agent.critic)):
+        for name, tensor in sorted(module.state_dict().items()):
+            h.update(f"{prefix}.{name}".encode())
+            h.update(tensor.detach().cpu().contiguous().numpy().tobytes())
+    return h.hexdigest()
+
+
+def _run_spec(args: argparse.Namespace) -> dict:
+    """What must match between a run and the checkpoint it resumes (everything but --steps)."""
+    return {
+        "env": args.env,
+        "shape": list(args.shape),
+        "density": args.density,
+        "max_steps": args.max_steps,
+        "checkpoint_every": args.checkpoint_every,
+    }
+
+
+def _config(args: argparse.Namespace):
+    from irltp_lite.rl import SACConfig
+
+    try:
+        hidden = tuple(int(h) for h in args.hidden.split(",") if h.strip())
+    except ValueError:
+        raise InvalidInputError(
+            f"--hidden must be comma-separated integers, got {args.hidden!r}"
+        ) from None
+    return SACConfig(
+        lr=args.lr,
+        gamma=args.gamma,
+        batch_size=args.batch_size,
+        buffer_size=args.buffer_size,
+        hidden_sizes=hidden,
+        learning_starts=args.learning_starts,
+        seed=args.seed,
+    )
+
+
+def _agent_state(agent, folder: Path) -> dict:
+    """The agent as `SAC.save` writes it (one format for the agent: SAC's own, schema-checked)."""
+    import tempfile
+
+    import torch
+
+    with tempfile.TemporaryDirectory(dir=folder, prefix=".sac-") as tmp:
+        agent.save(Path(tmp) / "agent.pt")
+        return torch.load(Path(tmp) / "agent.pt", map_location="cpu", weights_only=True)
+
+
+def _agent_from_state(state: dict, env, path: Path):
+    import io
+
+    import torch
+
+    from irltp_lite.rl import SAC
+
+    buf = io.BytesIO()
+    torch.save(state, buf)
+    buf.seek(0)
+    try:
+        return SAC.load(buf, env)
+    except InvalidInputError as err:
+        raise type(err)(f"checkpoint {path}: {err}") from None
+
+
+def _save(agent, out: Path, run: dict) -> Path:
+    import torch
+
+    from irltp_lite.checkpoint import save_checkpoint
+
+    for module in (agent.actor, agent.critic, agent.critic_target):
+        for name, p in module.state_dict().items():
+            if not torch.isfinite(p).all():  # never let a diverged state replace a good one
+                raise DivergenceError(
+                    f"network weight {name} is not finite at env step {agent.num_timesteps}"
+                )
+    return save_checkpoint(
+        out / CHECKPOINT,
+        {"run": run, "sac": _agent_state(agent, out), "step": agent.num_timesteps},
+        kind=KIND,
+    )
+
+
+def _remove_debris(out: Path) -> None:
+    """Temporary files a SIGKILL left mid-write (an exception would have removed them)."""
+    import shutil
+
+    for p in out.glob(f".{CHECKPOINT}.*.tmp"):
+        p.unlink(missing_ok=True)
+    for p in out.glob(f".{RESULT}.*.tmp"):
+        p.unlink(missing_ok=True)
+    for p in out.glob(".sac-*"):
+        shutil.rmtree(p, ignore_errors=True)
+
+
+def _train_sac(args: argparse.Namespace) -> int:
+    from tqdm.auto import tqdm
+
+    from irltp_lite.checkpoint import load_checkpoint
+    from irltp_lite.fileio import atomic_write_json
+    from irltp_lite.resources import check_sac_memory, format_bytes
+    from irltp_lite.rl import SAC
+
+    if args.steps < 1:
+        raise InvalidInputError(f"--steps must be >= 1, got {args.steps}")
+    if args.checkpoint_every < 1:
+        raise InvalidInputError(f"--checkpoint-every must be >= 1, got {args.checkpoint_every}")
+    out, run = Path(args.out), _run_spec(args)
+    ckpt_path = out / CHECKPOINT
+    if out.exists() and not out.is_dir():
+        raise InvalidInputError(f"--out {out} is a file, need a folder")
+    if ckpt_path.exists() and not args.resume:
+        raise InvalidInputError(f"{ckpt_path} exists: pass --resume, or choose another --out")
+    config = _config(args)  # bad hyper-parameters fail here, before anything is written
+    env = make_env(args.env, tuple(args.shape), args.density, args.max_steps)
+    env.reset(seed=args.seed)  # a bad grid or density fails here, before the folder exists
+    buffer_bytes = check_sac_memory(
+        config, env.observation_space.shape[0], env.action_space.shape[0]
+    )
+    if args.resume and ckpt_path.exists():
+        ckpt = load_checkpoint(ckpt_path, kind=KIND)
+        if ckpt.state["run"] != run:
+            raise InvalidInputError(
+                f"checkpoint {ckpt_path} was written by another run: {ckpt.state['run']}"
+            )
+        agent = _agent_from_state(ckpt.state["sac"], env, ckpt_path)
+        if agent.config != config:
+            raise InvalidInputError(
+                f"checkpoint {ckpt_path}: hyper-parameters differ from the command line"
+            )
+        print(f"resuming from {ckpt_path} at step {agent.num_timesteps}", file=sys.stderr)
+    else:
+        agent = SAC(env, config)
+    out.mkdir(parents=True, exist_ok=True)
+    _remove_debris(out)
+    if args.progress:
+        print(f"replay buffer: {config.buffer_size} transitions, {format_bytes(buffer_bytes)} "
+              "preallocated (bounded: the oldest are overwritten)", file=sys.stderr)
+    every, last_good = args.checkpoint_every, agent.num_timesteps if ckpt_path.exists() else None
+    bar = tqdm(total=args.steps, initial=min(agent.num_timesteps, args.steps), unit="step",
+               desc="train sac", disable=not args.progress, mininterval=1.0, file=sys.stderr)
+
+    def tick(info) -> None:
+        if info.step % 50 == 0:
+            bar.update(info.step - bar.n)
+
+    try:
+        while agent.num_timesteps < args.steps:
+            n = min(every - agent.num_timesteps % every, args.steps - agent.num_timesteps)
+            agent.learn(n, callback=tick, progress=False, reset_env=True)
+            _save(agent, out, run)
+            last_good = agent.num_timesteps
+            bar.set_postfix(checkpoint=last_good, refresh=False)
+    except DivergenceError as err:
+        bar.close()
+        kept = (f"last good checkpoint {ckpt_path} (step {last_good})" if last_good is not None
+                else "no checkpoint was written yet")
+        print(f"irltp: error: training diverged: {err}; {kept}", file=sys.stderr)
+        return EXIT_DIVERGED
+    bar.update(agent.num_timesteps - bar.n)
+    bar.close()
+    returns = [float(r) for r in agent.episode_returns]
+    last = returns[-10:]
+    result = {
+        "method": "sac",
+        **run,
+        "seed": args.seed,
+        "steps": agent.num_timesteps,
+        "updates": agent.n_updates,
+        "episodes": len(returns),
+        "episode_returns": returns,
+        "mean_return_last10": sum(last) / len(last) if last else None,
+        "buffer_bytes": buffer_bytes,
+        "weights_sha256": weights_sha256(agent),
+    }
+    atomic_write_json(out / RESULT, result)
+    if args.json:
+        print(json.dumps(result))
+    else:
+        print(f"sac: {result['steps']} steps, {result['episodes']} episodes, mean return (last "
+              f"10) {result['mean_return_last10']}, weights {result['weights_sha256'][:12]}; "
+              f"{out / RESULT}")
+    return 0
+
+
+def _density(text: str) -> str | float:
+    try:
+        return float(text)
+    except ValueError:
+        return text
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    p = subparsers.add_parser("train", help="resumable training runs with atomic checkpoints")
+    sub = p.add_subparsers(dest="train_command", metavar="METHOD", required=True)
+    s = sub.add_parser(
+        "sac",
+        help="SAC on a continuous hex env",
+        description="Exit 0 done, 2 bad input, 3 diverged (NaN/inf; last good checkpoint kept).",
+    )
+    s.add_argument("--env", default="irltp_lite/HexNav3D-v0", help="a continuous env id")
+    s.add_argument("--steps", type=int, required=True, help="total env steps")
+    s.add_argument("--seed", type=int, default=0)
+    s.add_argument("--out", required=True, help="folder for checkpoint.pt and result.json")
+    s.add_argument("--checkpoint-every", type=int, default=1000, help="env steps per checkpoint")
+    s.add_argument("--resume", action="store_true", help="continue from OUT/checkpoint.pt")
+    s.add_argument("--shape", type=int, nargs=3, default=[6, 6, 4], metavar=("C", "R", "L"))
+    s.add_argument("--density", type=_density, default="dense")
+    s.add_argument("--max-steps", type=int, default=300, help="episode step limit")
+    s.add_argument("--hidden", default="64,64", help="hidden layer widths, e.g. 64,64")
+    s.add_argument("--lr", type=float, default=3e-4)
+    s.add_argument("--gamma", type=float, default=0.99)
+    s.add_argument("--batch-size", type=int, default=64)
+    s.add_argument("--buffer-size", type=int, default=100_000)
+    s.add_argument("--learning-starts", type=int, default=100)
+    s.add_argument("--no-progress", dest="progress", action="store_false")
+    s.add_argument("--json", action="store_true", help="print result.json on stdout")
+    s.set_defaults(func=_train_sac)

@@ -1,0 +1,322 @@
+"""Checkpoints survive faults: SIGKILL mid-run then --resume gives the uninterrupted result;
+foreign, truncated and corrupt checkpoints get one clear line; NaN stops training and keeps the
+last good checkpoint; a replay buffer bigger than the machine is refused before anything starts."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import gymnasium
+import numpy as np
+import pytest
+import torch
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from irltp_lite import checkpoint as ck
+from irltp_lite.cli import main
+from irltp_lite.commands import train
+from irltp_lite.errors import DivergenceError, InvalidInputError, SchemaVersionError
+from irltp_lite.resources import (
+    ResourceError,
+    available_memory_bytes,
+    check_memory,
+    check_sac_memory,
+    replay_buffer_nbytes,
+)
+from irltp_lite.rl import SAC, ReplayBuffer, SACConfig
+
+torch.set_num_threads(1)
+TINY = ["--shape", "4", "4", "3", "--hidden", "16,16", "--batch-size", "32",
+        "--learning-starts", "50", "--max-steps", "100", "--no-progress"]
+
+
+KILL_RUN = 500  # steps of the run that is killed: room for the kill to land midway
+
+
+def _train(out, steps=KILL_RUN, every=100, *extra):
+    return ["train", "sac", "--steps", str(steps), "--checkpoint-every", str(every),
+            "--out", str(out), *TINY, *extra]
+
+
+@pytest.fixture(scope="module")
+def uninterrupted(tmp_path_factory):
+    out = tmp_path_factory.mktemp("full")
+    assert main(_train(out)) == 0
+    return json.loads((out / "result.json").read_text())
+
+
+# --- checkpoint module ----------------------------------------------------------------------
+
+
+def test_round_trip_restores_every_rng(tmp_path):
+    import random
+
+    gen, tgen = np.random.default_rng(7), torch.Generator().manual_seed(3)
+    ck.save_checkpoint(tmp_path / "c.pt", {"w": torch.arange(3.0), "n": 5}, kind="unit",
+                       generators={"np": gen, "tg": tgen})
+    expected = (gen.random(4), torch.rand(2, generator=tgen), random.random(), torch.rand(2))
+    gen.random(9), torch.rand(5, generator=tgen), random.random(), torch.rand(3)  # move on
+    c = ck.load_checkpoint(tmp_path / "c.pt", kind="unit")
+    ck.restore_rng_states(c.rng, {"np": gen, "tg": tgen})
+    got = (gen.random(4), torch.rand(2, generator=tgen), random.random(), torch.rand(2))
+    np.testing.assert_array_equal(got[0], expected[0])
+    assert torch.equal(got[1], expected[1]) and got[2] == expected[2]
+    assert torch.equal(got[3], expected[3])
+    assert c.state["n"] == 5 and torch.equal(c.state["w"], torch.arange(3.0))
+    assert [p.name for p in tmp_path.iterdir()] == ["c.pt"]  # no temporary debris
+
+
+def _payload(tmp_path, **override):
+    payload = {"format": ck.FORMAT, "schema_version": ck.SCHEMA_VERSION, "kind": "unit",
+               "rng": ck.rng_states(), "state": {}} | override
+    path = tmp_path / "c.pt"
+    torch.save(payload, path)
+    return path
+
+
+@pytest.mark.parametrize(
+    ("override", "error", "words"),
+    [
+        ({"schema_version": 99}, SchemaVersionError, "schema version 99"),
+        ({"kind": "other"}, InvalidInputError, "kind 'other'"),
+        ({"format": "x"}, InvalidInputError, "not an irltp_lite checkpoint"),
+        ({"state": [1]}, InvalidInputError, "missing state"),
+    ],
+)
+def test_foreign_checkpoints_are_refused_naming_the_file(tmp_path, override, error, words):
+    path = _payload(tmp_path, **override)
+    with pytest.raises(error) as exc:
+        ck.load_checkpoint(path, kind="unit")
+    assert str(path) in str(exc.value) and words in str(exc.value)
+    assert "\n" not in str(exc.value)
+
+
+@pytest.mark.parametrize("cut", [0, 10, 200, -30])
+def test_truncated_checkpoint_is_one_clear_line(tmp_path, cut):
+    good = _payload(tmp_path)
+    data = good.read_bytes()
+    bad = tmp_path / "bad.pt"
+    bad.write_bytes(data[:cut] if cut >= 0 else data[:cut])
+    with pytest.raises(InvalidInputError, match="truncated or corrupt") as exc:
+        ck.load_checkpoint(bad, kind="unit")
+    assert str(bad) in str(exc.value) and "\n" not in str(exc.value)
+
+
+@pytest.fixture(scope="module")
+def ckpt_bytes(tmp_path_factory):
+    path = tmp_path_factory.mktemp("fz") / "c.pt"
+    ck.save_checkpoint(path, {"w": torch.ones(4)}, kind="unit")
+    return path.read_bytes()
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(data=st.data())
+def test_fuzz_mutated_checkpoints_give_only_typed_errors(tmp_path, ckpt_bytes, data):
+    raw = bytearray(ckpt_bytes)
+    for _ in range(data.draw(st.integers(1, 8))):
+        i = data.draw(st.integers(0, len(raw) - 1))
+        raw[i] = data.draw(st.integers(0, 255))
+    raw = raw[: data.draw(st.integers(0, len(raw)))]
+    path = tmp_path / "m.pt"
+    path.write_bytes(bytes(raw))
+    try:
+        c = ck.load_checkpoint(path, kind="unit")
+    except InvalidInputError as err:  # SchemaVersionError is one too
+        assert "\n" not in str(err)
+    else:  # a mutation that missed every byte torch reads: the content must be intact
+        assert torch.equal(c.state["w"], torch.ones(4))
+
+
+# --- kill and resume ------------------------------------------------------------------------
+
+
+@pytest.mark.slow
+def test_sigkill_then_resume_equals_uninterrupted(tmp_path, uninterrupted):
+    out = tmp_path / "killed"
+    cmd = [sys.executable, "-m", "irltp_lite", *_train(out)]
+    env = dict(os.environ, OMP_NUM_THREADS="1")
+    child = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)
+    deadline = time.monotonic() + 50
+    while not (out / "checkpoint.pt").exists() and child.poll() is None:
+        assert time.monotonic() < deadline, "no checkpoint appeared"
+        time.sleep(0.02)
+    os.kill(child.pid, signal.SIGKILL)
+    assert child.wait() == -signal.SIGKILL
+    assert not (out / "result.json").exists()
+    step = ck.load_checkpoint(out / "checkpoint.pt", kind=train.KIND).state["step"]
+    assert 100 <= step < KILL_RUN  # really interrupted midway, at a checkpoint boundary
+    assert main(_train(out, KILL_RUN, 100, "--resume")) == 0
+    assert json.loads((out / "result.json").read_text()) == uninterrupted
+    assert sorted(p.name for p in out.iterdir()) == ["checkpoint.pt", "result.json"]
+
+
+def test_resume_refuses_another_run_and_fresh_run_refuses_to_overwrite(tmp_path, capsys):
+    out = tmp_path / "r"
+    assert main(_train(out, 100, 100)) == 0
+    capsys.readouterr()
+    assert main(_train(out, 200, 100)) == 2  # no --resume: would clobber the checkpoint
+    assert "pass --resume" in capsys.readouterr().err
+    assert main(_train(out, 200, 50, "--resume")) == 2  # other --checkpoint-every
+    assert "another run" in capsys.readouterr().err
+    assert main(_train(out, 200, 100, "--resume", "--lr", "1e-3")) == 2
+    assert "hyper-parameters differ" in capsys.readouterr().err
+
+
+def test_resume_clears_the_debris_of_a_kill_during_a_write(tmp_path):
+    out = tmp_path / "d"
+    assert main(_train(out, 100, 100)) == 0
+    (out / ".checkpoint.pt.x1y2.tmp").write_bytes(b"half a checkpoint")  # what SIGKILL leaves
+    (out / ".sac-abc").mkdir()
+    (out / ".sac-abc" / "agent.pt").write_bytes(b"half an agent")
+    assert main(_train(out, 200, 100, "--resume")) == 0
+    assert sorted(p.name for p in out.iterdir()) == ["checkpoint.pt", "result.json"]
+    assert json.loads((out / "result.json").read_text())["steps"] == 200
+
+
+def test_resume_of_corrupt_checkpoint_exits_2_and_keeps_it(tmp_path, capsys):
+    out = tmp_path / "c"
+    out.mkdir()
+    (out / "checkpoint.pt").write_bytes(b"PK\x03\x04 not really a zip")
+    assert main(_train(out, 100, 100, "--resume")) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "truncated or corrupt" in err and "checkpoint.pt" in err
+    assert sorted(p.name for p in out.iterdir()) == ["checkpoint.pt"]
+
+
+# --- divergence -----------------------------------------------------------------------------
+
+
+class NanRewardAfter(gymnasium.Wrapper):
+    """Env reward becomes NaN from the ``at``-th step on (counted over the wrapper's life)."""
+
+    def __init__(self, env, at):
+        super().__init__(env)
+        self.at, self.t = at, 0
+
+    def step(self, action):
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        self.t += 1
+        return obs, (float("nan") if self.t >= self.at else reward), terminated, truncated, info
+
+
+def test_nan_reward_stops_with_quantity_step_and_keeps_last_good_checkpoint(
+    tmp_path, monkeypatch, capsys
+):
+    real = train.make_env
+    monkeypatch.setattr(train, "make_env", lambda *a: NanRewardAfter(real(*a), at=250))
+    out = tmp_path / "nan"
+    assert main(_train(out, 400, 100)) == train.EXIT_DIVERGED
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0, err
+    assert "env reward is not finite at env step 249" in err
+    assert "last good checkpoint" in err and "(step 200)" in err
+    assert not (out / "result.json").exists()
+    c = ck.load_checkpoint(out / "checkpoint.pt", kind=train.KIND)
+    agent = train._agent_from_state(c.state["sac"], real(*_env_args()), out)
+    assert agent.num_timesteps == 200
+    assert all(torch.isfinite(p).all() for p in agent.actor.parameters())
+    assert np.isfinite(agent.predict(np.zeros(agent.obs_dim, np.float32))).all()
+
+
+def _env_args():
+    return "irltp_lite/HexNav3D-v0", (4, 4, 3), "dense", 100
+
+
+@pytest.mark.parametrize("bad", [float("nan"), float("inf")])
+def test_nan_or_inf_reward_fn_is_named_with_its_step(bad):
+    calls = []
+
+    def reward_fn(obs, action, next_obs):
+        calls.append(1)
+        return np.full(len(obs), bad if len(calls) > 3 else 0.0)
+
+    agent = SAC(train.make_env(*_env_args()), SACConfig(hidden_sizes=(8,), batch_size=8,
+                learning_starts=10, buffer_size=100), reward_fn=reward_fn)
+    with pytest.raises(DivergenceError, match=r"reward \(reward_fn\) is not finite at env step 14"):
+        agent.learn(50, progress=False)
+
+
+# --- resources ------------------------------------------------------------------------------
+
+
+def test_replay_buffer_bytes_are_stated_and_bounded():
+    buf = ReplayBuffer(31, 3, 1000, 8)
+    assert buf.nbytes == replay_buffer_nbytes(31, 3, 1000) == 1000 * (2 * 31 + 3 + 2) * 4
+    for i in range(2500):  # wrapping around never grows the array
+        buf.add(np.zeros(31), np.zeros(3), np.zeros(31), float(i), False)
+    assert buf.nbytes == 268_000 and len(buf) == 1000
+
+
+def test_available_memory_reads_meminfo_then_sysconf(tmp_path):
+    meminfo = tmp_path / "meminfo"
+    meminfo.write_text("MemTotal: 100 kB\nMemAvailable:    2048 kB\n")
+    assert available_memory_bytes(meminfo) == 2048 * 1024
+    phys = os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    assert available_memory_bytes(tmp_path / "missing") == phys
+    assert 0 < available_memory_bytes() <= phys
+
+
+def test_oversized_buffer_is_refused_naming_bytes_needed_and_available():
+    with pytest.raises(ResourceError) as exc:
+        check_sac_memory(SACConfig(buffer_size=10**12), 31, 3, available=8 * 2**30)
+    msg = str(exc.value)
+    assert "268000000000000 bytes" in msg and str(8 * 2**30) in msg and "buffer_size" in msg
+    assert check_memory(100, "x", available=1000) == 100
+    with pytest.raises(ResourceError):
+        check_memory(900, "x", available=1000)  # over the 80 % share
+
+
+def test_train_with_huge_buffer_exits_2_before_writing(tmp_path, capsys):
+    out = tmp_path / "huge"
+    assert main(_train(out, 100, 100, "--buffer-size", str(10**12))) == 2
+    err = capsys.readouterr().err
+    assert "needs 268000000000000 bytes" in err and "available" in err
+    assert not out.exists()
+
+
+def _small_agent(**kw):
+    cfg = dict(hidden_sizes=(8,), batch_size=8, learning_starts=10, buffer_size=200) | kw
+    return SAC(train.make_env(*_env_args()), SACConfig(**cfg))
+
+
+@pytest.mark.parametrize(
+    ("module", "message"),
+    [  # the action is checked before its env step, the Q-values in the update after it
+        ("critic", "Q-values is not finite at env step 13"),
+        ("actor", "action is not finite at env step 12"),
+    ],
+)
+def test_nan_in_q_values_or_actions_is_named(module, message):
+    agent = _small_agent()
+    agent.learn(12, progress=False)  # past learning_starts: the actor acts, updates run
+    with torch.no_grad():
+        next(getattr(agent, module).parameters()).fill_(float("nan"))
+    with pytest.raises(DivergenceError, match=message):
+        agent.learn(5, progress=False)
+
+
+def test_poisoned_weights_never_replace_the_last_good_checkpoint(tmp_path):
+    agent = _small_agent()
+    agent.learn(12, progress=False)
+    train._save(agent, tmp_path, {"run": 1})
+    good = (tmp_path / "checkpoint.pt").read_bytes()
+    with torch.no_grad():
+        next(agent.critic.parameters())[0] = float("inf")
+    with pytest.raises(DivergenceError, match=r"network weight .* is not finite at env step 12"):
+        train._save(agent, tmp_path, {"run": 1})
+    assert (tmp_path / "checkpoint.pt").read_bytes() == good
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["checkpoint.pt"]
+
+
+def test_sac_construction_refuses_a_buffer_the_machine_cannot_hold():
+    env = train.make_env(*_env_args())
+    with pytest.raises(ResourceError, match=r"SAC replay buffer \(1000000000000 transitions x 67"):
+        SAC(env, SACConfig(buffer_size=10**12))
+    agent = SAC(env, SACConfig(buffer_size=1000, hidden_sizes=(4,)))  # a sane one is built
+    assert agent.buffer.nbytes == replay_buffer_nbytes(31, 3, 1000)
