@@ -401,7 +401,7 @@ def reproduce(
         source="reproduce",
     )
     log(
-        f"reproduce: {len(cfg.methods)} methods, {cfg.setup.n_scenarios} demonstrations in "
+        f"reproduce: {len(cfg.methods)} method(s), {cfg.setup.n_scenarios} demonstrations in "
         f"{cfg.setup.shape} {cfg.setup.density} worlds, {cfg.eval_episodes} held-out episodes"
     )
     bar = None
@@ -463,12 +463,14 @@ def _write_outputs(cfg: ReproduceConfig, out: Path, results: dict[str, MethodRes
 
 
 def _probe_observation(tm: TrainedMethod) -> np.ndarray | None:
-    """One real observation for a control policy, from its own evaluation environment."""
+    """One real observation for a policy's inference timing, from its own evaluation env
+    (control policies carry ``make_env``; cell-path policies such as DQN fly the discrete env)."""
+    from irltp_lite.baselines.rl import discrete_scenario_env
     from irltp_lite.world import make_scenario
 
-    make_env = getattr(tm.method, "make_env", None)
-    if tm.predict_one is None or make_env is None:
+    if tm.predict_one is None:
         return None
+    make_env = getattr(tm.method, "make_env", None) or discrete_scenario_env
     env = make_env(make_scenario((6, 6, 3), "simple", 0), EvalConfig(shape=(6, 6, 3)))
     return env.reset(seed=0)[0]
 
