@@ -245,31 +245,29 @@ def _write_table(out: Path, stem: str, rows: list[dict], title: str) -> None:
 
 
 def _plot_fig4(out: Path, results: dict[str, MethodResult]) -> None:
-    import matplotlib
+    from matplotlib.figure import Figure  # no pyplot: leaves a notebook's backend alone
 
-    matplotlib.use("Agg", force=False)
     from irltp_lite.viz.mpl import plot_learning_curves
 
     curves = {n: np.asarray(r.task_returns) for n, r in results.items() if len(r.task_returns) > 1}
     if not curves:
         return
+    fig = Figure(figsize=(7, 4))
     ax = plot_learning_curves(
-        curves, window=10, xlabel="training episode", ylabel="task reward (ours)"
+        curves, window=10, ax=fig.subplots(), xlabel="training episode", ylabel="task reward (ours)"
     )
     ax.set_title("Fig. 4 (ours): task reward during training")
-    atomic_write(out / "fig4.png", lambda f: ax.figure.savefig(f, format="png", dpi=100))
+    atomic_write(out / "fig4.png", lambda f: fig.savefig(f, format="png", dpi=100))
 
 
 def _plot_fig5(out: Path, results: dict[str, MethodResult]) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure
 
     names = [n for n in FIG5_METHODS if n in results and results[n].fig5]
     if not names:
         return
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4))
+    fig = Figure(figsize=(11, 4))
+    axes = fig.subplots(1, 2)
     width = 0.8 / len(names)
     x = np.arange(len(FIG5_DENSITIES))
     for i, n in enumerate(names):
@@ -281,7 +279,6 @@ def _plot_fig5(out: Path, results: dict[str, MethodResult]) -> None:
     axes[0].legend()
     fig.suptitle("Fig. 5 (ours)")
     atomic_write(out / "fig5.png", lambda f: fig.savefig(f, format="png", dpi=100))
-    plt.close(fig)
 
 
 def _versions() -> dict[str, str]:

@@ -1,0 +1,208 @@
+# ---
+# jupyter:
+#   jupytext:
+#     formats: ipynb,py:percent
+#     text_representation:
+#       extension: .py
+#       format_name: percent
+#       format_version: '1.3'
+#       jupytext_version: 1.19.8
+#   kernelspec:
+#     display_name: Python 3
+#     language: python
+#     name: python3
+# ---
+
+# %% [markdown]
+# # 03 · Deep MaxEnt IRL and the potential map
+#
+# IRL-TP's reward is a **neural network** of the state features (§3.2):
+# $r_\theta(s) = f_\theta(\phi(s))$ (Eq. 3), two hidden ReLU layers (Eq. 4) and a linear output
+# (Eq. 5). Deep MaxEnt IRL (Wulfmeier et al. 2015) keeps the MaxEnt likelihood of notebook 02:
+# its gradient with respect to each state's reward is the visitation difference
+# $D_E(s) - D_\pi(s)$ (Eq. 10 per state), so
+#
+# $$\frac{\partial L}{\partial \theta} = \sum_s \big(D_E(s) - D_\pi(s)\big)\,\frac{\partial r_\theta(s)}{\partial \theta}:$$
+#
+# one backward pass of the network with the visitation difference as its output gradient
+# (`irl.deep.deep_maxent_irl`).
+#
+# The paper draws the learned reward over the hex cells as a **potential map** (light blue
+# "potential zones" against red "high-risk zones", Fig. 2). Here: expert demonstrations in
+# several dense 3D scenarios, one reward network over the named cell features
+# (`features.cell_features`: obstacle, clearance, risk, local density, goal distance and
+# bearing, altitude, ...), compared with a linear reward on the same features, and drawn as a
+# potential map in a scenario it has never seen.
+
+# %%
+import os
+
+import matplotlib.pyplot as plt
+import numpy as np
+import torch
+
+from irltp_lite.experts import expert_demonstration
+from irltp_lite.features import CELL_FEATURE_NAMES, cell_features
+from irltp_lite.irl.deep import DeepMaxEntConfig, deep_maxent_irl, predict
+from irltp_lite.irl.maxent import MaxEntConfig, build_problem, evaluate_reward, maxent_irl
+from irltp_lite.mdp import TabularMDP, trajectory_from_cells
+from irltp_lite.viz import plot_potential_map
+from irltp_lite.world import make_scenario
+
+QUICK = os.environ.get("IRLTP_QUICK") == "1"
+torch.set_num_threads(1)
+SHAPE = (10, 10, 5)
+N_TRAIN, N_VAL, N_TEST = (8, 3, 3) if QUICK else (60, 15, 20)
+ITERATIONS = 100 if QUICK else 300
+
+# %% [markdown]
+# ## Demonstrations
+#
+# The safety-aware expert of notebook 00 in `N_TRAIN + N_VAL + N_TEST` dense scenarios; its
+# planned cell paths are the discrete demonstrations. Each scenario is its own MDP (its own
+# obstacles and goal); `build_problem` stacks them so that one reward explains all of them.
+
+
+# %%
+def problem_of(seeds) -> tuple:
+    scenarios = [make_scenario(SHAPE, "dense", seed=int(s)) for s in seeds]
+    demos = [expert_demonstration(sc) for sc in scenarios]
+    mdps = [
+        TabularMDP.from_world(sc.world, sc.goal, start=sc.start, features=False) for sc in scenarios
+    ]
+    trajs = [
+        [trajectory_from_cells(sc.world, d.cells)] for sc, d in zip(scenarios, demos, strict=True)
+    ]
+    feats = [cell_features(sc.world, sc.goal) for sc in scenarios]
+    return build_problem(mdps, trajs, features=feats, kind="state"), scenarios, demos
+
+
+seeds = np.arange(N_TRAIN + N_VAL + N_TEST) + 1000
+train, _, train_demos = problem_of(seeds[:N_TRAIN])
+val, _, _ = problem_of(seeds[N_TRAIN : N_TRAIN + N_VAL])
+test, test_scenarios, test_demos = problem_of(seeds[N_TRAIN + N_VAL :])
+horizon = 2 * max(len(d.cells) for d in train_demos + test_demos)
+print(
+    f"{N_TRAIN} training, {N_VAL} validation, {N_TEST} test scenarios; "
+    f"{train.table.shape[0]} distinct feature rows of {len(CELL_FEATURE_NAMES)} features; "
+    f"horizon {horizon}"
+)
+
+# %% [markdown]
+# ## Training the reward network
+#
+# Each iteration: rewards of all distinct feature rows, soft value iteration and the forward
+# pass on every training MDP, then one Adam step with $D_\pi - D_E$ back-propagated. The
+# validation scenarios' likelihood is checked as training goes and the best network is kept
+# (early stopping).
+
+# %%
+deep_cfg = DeepMaxEntConfig(
+    hidden=(32, 32) if QUICK else (64, 64),
+    horizon=horizon,
+    iterations=ITERATIONS,
+    lr=3e-3,
+    patience=30,
+    seed=0,
+)
+deep = deep_maxent_irl(train, config=deep_cfg, validation=val)
+linear = maxent_irl(
+    train, config=MaxEntConfig(horizon=horizon, iterations=ITERATIONS, lr=0.1), validation=val
+)
+print(
+    f"deep: {deep.iterations} iterations (best {deep.best_iteration}); "
+    f"linear: {linear.iterations} iterations"
+)
+
+# %%
+fig, ax = plt.subplots(figsize=(7, 4))
+ax.plot(deep.history["nll_per_step"], color="#08306b", label="deep, training")
+val_x = np.linspace(1, len(deep.history["nll_per_step"]), len(deep.history["val_nll_per_step"]))
+ax.plot(val_x, deep.history["val_nll_per_step"], color="#08306b", ls="--", label="deep, validation")
+ax.plot(linear.history["nll_per_step"], color="#d7301f", label="linear, training")
+ax.plot(linear.history["val_nll_per_step"], color="#d7301f", ls="--", label="linear, validation")
+ax.set(xlabel="iteration", ylabel="NLL per expert move (nats)", title="MaxEnt likelihood (Eq. 9)")
+ax.legend()
+ax.grid(alpha=0.3)
+plt.show()
+
+# %% [markdown]
+# ## Held-out scenarios
+#
+# The per-move negative log-likelihood of the test experts' moves under each reward (lower is
+# better; a zero reward is the uniform random walk over valid moves).
+
+
+# %%
+def nll_per_step(reward_rows: np.ndarray) -> float:
+    ev = evaluate_reward(test, test.reward(reward_rows), horizon=horizon)
+    return ev.nll * test.n_trajectories / test.n_steps
+
+
+scores = {
+    "zero reward": nll_per_step(np.zeros(len(test.table))),
+    "linear θ·φ(s)": nll_per_step(test.table @ linear.theta),
+    "deep r_θ(φ(s))": nll_per_step(predict(deep.net, test.table)),
+}
+for name, value in scores.items():
+    print(f"{name:>16}: {value:.3f} nats per move")
+assert scores["deep r_θ(φ(s))"] < scores["zero reward"]
+
+# %% [markdown]
+# **A deeper reward is not automatically a better one.** In our runs the linear reward
+# generalises at least as well as the network on these 11 hand-made features (test NLL per
+# move, linear vs deep: 0.26 vs 0.32 in quick mode, 0.34 vs 0.46 in the full run with 60
+# training scenarios; CPU, seed 0). The expert's own cost — a step cost plus a clearance
+# penalty — is nearly linear in these features, so a network has little to add and more to
+# overfit. IRL-TP's reward network (notebook 05) reads continuous transition features instead.
+
+# %% [markdown]
+# ## The potential map
+#
+# The learned reward of every cell of a test scenario, level by level, with obstacles hatched
+# red and the expert's flight in dark blue. Cells far from obstacles and toward the goal should
+# be the "potential zones" the expert flies through.
+
+# %%
+scenario, demo = test_scenarios[0], test_demos[0]
+phi = cell_features(scenario.world, scenario.goal)
+potential = predict(deep.net, phi)
+fig = plot_potential_map(
+    scenario.world,
+    potential,
+    trajectories=[demo.positions],
+    start=scenario.start,
+    goal=scenario.goal,
+    label="learned r_θ(φ(s))",
+)
+fig.set_size_inches(13, 8)
+fig.suptitle("potential map of the deep reward in an unseen dense scenario")
+plt.show()
+
+# %% [markdown]
+# Which features does the network respond to? The reward's sensitivity to each feature,
+# averaged over the free cells of the test scenario (a finite difference of +0.1 in one
+# feature at a time):
+
+# %%
+free = ~scenario.world.occupancy.reshape(-1)
+base = predict(deep.net, phi[free])
+sensitivity = []
+for k in range(len(CELL_FEATURE_NAMES)):
+    bumped = phi[free].copy()
+    bumped[:, k] += 0.1
+    sensitivity.append(float(np.mean(predict(deep.net, bumped) - base)) / 0.1)
+fig, ax = plt.subplots(figsize=(8, 3.5))
+ax.bar(
+    CELL_FEATURE_NAMES,
+    sensitivity,
+    color=["#d7301f" if s < 0 else "#a6d8f0" for s in sensitivity],
+    edgecolor="black",
+)
+ax.set(ylabel="∂r / ∂φ_k (mean over free cells)", title="what the learned reward rewards")
+ax.tick_params(axis="x", rotation=40)
+plt.show()
+
+# %% [markdown]
+# **Next:** `04` trains the SAC policy that IRL-TP runs under such a reward; `05` closes the loop
+# (Algorithm 1) in 3D.

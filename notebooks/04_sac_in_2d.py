@@ -1,0 +1,241 @@
+# ---
+# jupyter:
+#   jupytext:
+#     formats: ipynb,py:percent
+#     text_representation:
+#       extension: .py
+#       format_name: percent
+#       format_version: '1.3'
+#       jupytext_version: 1.19.8
+#   kernelspec:
+#     display_name: Python 3
+#     language: python
+#     name: python3
+# ---
+
+# %% [markdown]
+# # 04 · SAC in the 2D pymunk world
+#
+# IRL-TP's policy is a **Soft Actor-Critic** agent (§3.3): it maximises reward plus entropy,
+#
+# $$\pi^* = \arg\max_\pi\ \mathbb{E}_{\tau\sim\pi}\Big[\sum_t \gamma^t \big(r(s_t,a_t) + \alpha\,\mathcal{H}(\pi(\cdot|s_t))\big)\Big] \qquad \text{(Eq. 11)},$$
+#
+# with twin critics regressed on the soft Bellman target
+# $y = r + \gamma\,(\min_i \bar Q_i(s', a') - \alpha \log\pi(a'|s'))$ (Eq. 12), Polyak-averaged
+# target critics (Alg. 1 line 22) and a temperature α tuned to a target entropy.
+#
+# Here SAC learns to fly the pymunk disc of notebook 01 to its goal under the environment's
+# hand-made reward (progress to the goal, a time cost, goal bonus, collision and proximity
+# penalties: `envs.rewards.HandMadeReward`). We train it twice:
+#
+# * **from scratch**;
+# * **with an expert initialisation**, as IRL-TP does (§3.4): a few expert flights are stored in
+#   the replay buffer (`SAC.prefill`) and the actor is first fitted to them by behaviour cloning
+#   (`SAC.pretrain_bc`).
+#
+# In quick mode (`IRLTP_QUICK=1`) both runs are far too short to learn the task: they show the
+# mechanics and the curves. Run the notebook without it for a real training run (an estimated
+# 10–20 minutes on two cores, not measured).
+
+# %%
+import math
+import os
+
+import gymnasium as gym
+import matplotlib.pyplot as plt
+import numpy as np
+import torch
+
+import irltp_lite.envs  # noqa: F401  (registers the irltp_lite/ environments)
+from irltp_lite import metrics
+from irltp_lite.planners import astar
+from irltp_lite.rl import SAC, SACConfig
+from irltp_lite.uav import TrackingController, TrackingGains, UAVParams
+from irltp_lite.viz import plot_learning_curves, plot_level
+from irltp_lite.world import make_scenario
+
+QUICK = os.environ.get("IRLTP_QUICK") == "1"
+torch.set_num_threads(1)
+SEED = 0
+TOTAL_STEPS = 600 if QUICK else 20_000
+N_EXPERT_FLIGHTS = 2 if QUICK else 10
+CONFIG = SACConfig(
+    hidden_sizes=(64, 64) if QUICK else (128, 128),
+    batch_size=64 if QUICK else 128,
+    learning_starts=100 if QUICK else 1_000,
+    buffer_size=100_000,
+    seed=SEED,
+)
+
+# %% [markdown]
+# ## The task
+#
+# One fixed 6 × 6 scenario (the same world, start and goal every episode), at most 250 steps of
+# 0.1 s.
+
+# %%
+scenario = make_scenario((6, 6, 1), "medium", seed=1)
+world, start, goal = scenario.world, scenario.start, scenario.goal
+
+
+def make_env() -> gym.Env:
+    return gym.make("irltp_lite/HexNav2D-v0", world=world, start=start, goal=goal, max_steps=250)
+
+
+env = make_env()
+sim = env.unwrapped
+print(f"observation {env.observation_space.shape}, action {env.action_space}")
+ax = plot_level(world, 0, start=start, goal=goal, title="the 2D task")
+plt.show()
+
+# %% [markdown]
+# ## Expert flights
+#
+# The path follower of notebook 01 (A* + `uav.TrackingController`), recorded as
+# `(obs, action, next_obs, reward, terminated)` transitions.
+
+# %%
+path = astar(world, start, goal)
+params = UAVParams(
+    dt=sim.dt, max_accel=sim.max_accel, max_speed=sim.max_speed, drag=-math.log(sim.damping)
+)
+rng = np.random.default_rng(SEED)
+expert = {k: [] for k in ("obs", "action", "next_obs", "reward", "terminated")}
+expert_returns = []
+for _ in range(N_EXPERT_FLIGHTS):
+    speed = float(rng.uniform(2.3, 3.0))  # a little diversity between flights
+    tracker = TrackingController(path.points, params, TrackingGains(cruise_speed=speed))
+    obs, info = env.reset()
+    ret = 0.0
+    while True:
+        pos, vel = np.append(info["position"], 0.0), np.append(info["velocity"], 0.0)
+        action = tracker(pos, vel)[:2].astype(np.float32)
+        next_obs, reward, terminated, truncated, info = env.step(action)
+        for key, value in zip(expert, (obs, action, next_obs, reward, terminated), strict=True):
+            expert[key].append(value)
+        ret += reward
+        obs = next_obs
+        if terminated or truncated:
+            break
+    assert info["success"], "the expert flight should reach the goal"
+    expert_returns.append(ret)
+expert = {k: np.asarray(v) for k, v in expert.items()}
+print(
+    f"{N_EXPERT_FLIGHTS} expert flights, {len(expert['obs'])} transitions, "
+    f"returns {np.round(expert_returns, 2)}"
+)
+
+# %% [markdown]
+# ## Training
+#
+# A callback records the temperature α as training goes (automatic tuning drives the policy's
+# entropy toward −|A| = −2).
+
+
+# %%
+def train(agent: SAC) -> dict:
+    alphas = []
+
+    def record(info) -> None:
+        if info.step % 25 == 0:
+            alphas.append((info.step, agent.alpha))
+
+    agent.learn(TOTAL_STEPS, callback=record, progress=False)
+    return {"returns": np.array(agent.episode_returns), "alpha": np.array(alphas)}
+
+
+scratch_agent = SAC(make_env(), CONFIG)
+scratch = train(scratch_agent)
+
+init_agent = SAC(make_env(), CONFIG)
+init_agent.prefill(expert)
+bc_losses = init_agent.pretrain_bc(expert["obs"], expert["action"], epochs=20 if QUICK else 100)
+init = train(init_agent)
+print(
+    f"behaviour-cloning NLL {bc_losses[0]:.2f} -> {bc_losses[-1]:.2f}; episodes: "
+    f"scratch {len(scratch['returns'])}, expert-init {len(init['returns'])}"
+)
+
+# %% [markdown]
+# ## Learning curves
+#
+# Episode returns under the hand-made reward (a moving average over 5 episodes), with the
+# expert's return for reference, and the temperature α.
+
+# %%
+fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(12, 4))
+curves = {"SAC from scratch": scratch["returns"], "SAC + expert init": init["returns"]}
+curves = {k: v for k, v in curves.items() if len(v)}
+if curves:
+    plot_learning_curves(curves, window=5, ax=ax1, ylabel="episode return")
+ax1.axhline(np.mean(expert_returns), color="black", ls=":", label="expert")
+ax1.legend()
+ax1.set_title("return per episode")
+for run, name in ((scratch, "SAC from scratch"), (init, "SAC + expert init")):
+    ax2.plot(run["alpha"][:, 0], run["alpha"][:, 1], label=name)
+ax2.set(xlabel="env step", ylabel="α", title="automatic temperature", yscale="log")
+ax2.legend()
+ax2.grid(alpha=0.3)
+plt.show()
+
+# %% [markdown]
+# ## The learned policies, flown deterministically
+#
+# `SAC.predict` runs the actor in numpy (no torch overhead): the mean action, squashed by tanh.
+
+
+# %%
+def rollout(agent: SAC) -> metrics.Episode:
+    obs, info = env.reset()
+    positions, actions, clearances = [info["position"]], [], [info["clearance"]]
+    while True:
+        action = agent.predict(obs)
+        obs, _, terminated, truncated, info = env.step(action)
+        positions.append(info["position"])
+        actions.append(action)
+        clearances.append(info["clearance"])
+        if terminated or truncated:
+            break
+    xy = np.asarray(positions)
+    return metrics.Episode(
+        np.column_stack([xy, np.zeros(len(xy))]),
+        np.asarray(actions),
+        np.asarray(clearances),
+        0.0,
+        sim.dt,
+        bool(info["success"]),
+        bool(info["collision"]),
+    )
+
+
+flights = {"SAC from scratch": rollout(scratch_agent), "SAC + expert init": rollout(init_agent)}
+fig, axes = plt.subplots(1, 2, figsize=(12, 4.8))
+for ax, (name, ep) in zip(axes, flights.items(), strict=True):
+    outcome = "success" if ep.success else ("collision" if ep.collided else "time out")
+    plot_level(
+        world,
+        0,
+        path=path.cells,
+        trajectories=[ep.positions],
+        start=start,
+        goal=goal,
+        ax=ax,
+        title=f"{name}: {outcome}, {ep.n_steps} steps",
+    )
+plt.show()
+for name, ep in flights.items():
+    summary = metrics.summarize([ep])
+    print(
+        f"{name:>18}: success {summary['success_rate']:.0%}, "
+        f"min clearance {summary['min_distance']:.2f} m, smoothness {summary['smoothness']:.4f}"
+    )
+env.close()
+
+# %% [markdown]
+# **What to look at.** With the expert in the buffer and a cloned actor, the agent starts near
+# the expert's behaviour instead of at a random walk: IRL-TP's "expert-based initialisation",
+# which the paper credits for its lower convergence figure in Table 2 (~340 episodes against
+# SAC's ~540). In quick mode neither run has had time to learn the task; run the notebook
+# without `IRLTP_QUICK` to compare how many episodes each needs.
+#
+# **Next:** `05` runs the same agent in 3D, under a *learned* reward.

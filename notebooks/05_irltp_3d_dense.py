@@ -1,0 +1,199 @@
+# ---
+# jupyter:
+#   jupytext:
+#     formats: ipynb,py:percent
+#     text_representation:
+#       extension: .py
+#       format_name: percent
+#       format_version: '1.3'
+#       jupytext_version: 1.19.8
+#   kernelspec:
+#     display_name: Python 3
+#     language: python
+#     name: python3
+# ---
+
+# %% [markdown]
+# # 05 · IRL-TP on the 3D dense-obstacle experiment (Algorithm 1)
+#
+# IRL-TP alternates the two halves of notebooks 03 and 04 (§3.4, Algorithm 1):
+#
+# * **inner loop** (lines 7–24): K SAC steps in the 3D world `HexNav3D-v0`, the rewards of
+#   each sampled mini-batch computed by the current reward network r_θ (line 12);
+# * **outer loop** (lines 25–29): the feature expectation μ_π of the agent's trajectories
+#   (Eq. 7) against the expert's μ_E (Eq. 6), a reward step along the MaxEnt gradient
+#   E_E[∇r_θ] − E_π[∇r_θ] (Eq. 10; μ_E − μ_π for a linear reward, Eq. 13), until
+#   ‖μ_E − μ_π‖₂ ≤ ε (Eq. 14);
+# * **expert-based initialisation**: behaviour cloning of the actor and the expert's transitions
+#   in the replay buffer before the first step.
+#
+# The package runs it as `baselines.irltp_method.train_irltp` (the trainer is
+# `irl.irltp.IRLTP`); episodes end on success or collision, and both lead to absorbing states
+# (see `irl.irltp`'s docstring for why a learned reward needs them; by default their rewards
+# bound the learned per-step reward, `IRLTPConfig.terminal`). We train it and a
+# plain SAC baseline (the hand-made reward, no expert) on the same dense scenarios with the same
+# budget, and score both with the one evaluation harness (`irltp_lite.evaluate`) on held-out
+# scenarios, next to the expert.
+#
+# Quick mode trains for a few hundred steps: it shows the pipeline, not the paper's numbers.
+# The full run (no `IRLTP_QUICK`) took about 9 minutes on two shared cores.
+
+# %%
+import os
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+from irltp_lite import paper
+from irltp_lite.baselines.base import TrainSetup
+from irltp_lite.baselines.irltp_method import IRLTPConfig, train_irltp
+from irltp_lite.baselines.rl import train_sac
+from irltp_lite.evaluate import EvalConfig, PlannerMethod, eval_scenarios, evaluate
+from irltp_lite.experts import generate_experts, plan_expert_path, summarize_demonstrations
+from irltp_lite.viz import plot_learning_curves, plot_levels, plot_metric_bars
+
+QUICK = os.environ.get("IRLTP_QUICK") == "1"
+SETUP = TrainSetup(
+    shape=(8, 8, 4) if QUICK else (10, 10, 5),
+    density="dense",
+    n_scenarios=8 if QUICK else 200,
+    env_steps=750 if QUICK else 30_000,
+    hidden_sizes=(64, 64) if QUICK else (128, 128),
+    batch_size=64 if QUICK else 128,
+    max_steps=300 if QUICK else 400,
+    seed=0,
+)
+CONFIG = IRLTPConfig(steps_per_iteration=250 if QUICK else 1_000, bc_epochs=10 if QUICK else 20)
+EVAL = EvalConfig(shape=SETUP.shape, density="dense", episodes=4 if QUICK else 50, seed=0)
+
+# %% [markdown]
+# ## Expert demonstrations in the training scenarios
+#
+# One safety-aware expert flight per training scenario (the paper uses 500 scenarios, §4);
+# the scenario seeds are the ones every learner trains on (`TrainSetup.train_seeds`).
+
+# %%
+demos = generate_experts(SETUP.n_scenarios, SETUP.shape, SETUP.density, SETUP.seed, progress=False)
+print(summarize_demonstrations(demos))
+first = demos[0]
+fig = plot_levels(
+    first.world,
+    path=first.cells,
+    trajectories=[first.positions],
+    start=first.start,
+    goal=first.goal,
+    figsize=(11, 7),
+)
+fig.suptitle("a training scenario and its expert flight")
+plt.show()
+
+# %% [markdown]
+# ## Training IRL-TP and the SAC baseline
+#
+# Same scenarios, same number of environment steps, same network sizes.
+
+# %%
+irltp = train_irltp(SETUP, demos, CONFIG, progress=False)
+sac = train_sac(SETUP, progress=False)
+trainer = irltp.method.trainer
+print(
+    f"IRL-TP: {trainer.iteration} outer iterations of K = {CONFIG.steps_per_iteration} steps, "
+    f"converged (Eq. 14) = {trainer.converged}, {irltp.log.episodes} training episodes, "
+    f"{irltp.log.seconds:.0f} s; SAC: {sac.log.episodes} episodes, {sac.log.seconds:.0f} s"
+)
+
+# %% [markdown]
+# What the outer loop logs, per iteration: the feature-expectation gap of Eq. 14, the rewards of
+# the absorbing goal and crash states, SAC's temperature α, and the share of the agent's
+# finished episodes that reached the goal.
+
+# %%
+hist = {k: np.array([row[k] for row in trainer.history]) for k in trainer.history[0]}
+fig, axes = plt.subplots(1, 3, figsize=(15, 3.8))
+axes[0].plot(hist["iteration"], hist["feature_gap"], "o-", color="#08306b")
+axes[0].axhline(CONFIG.epsilon, color="black", ls=":", label="ε")
+axes[0].set(xlabel="outer iteration", ylabel="‖μ_E − μ_π‖₂", title="feature gap (Eq. 14)")
+axes[0].legend()
+axes[1].plot(hist["iteration"], hist["r_goal"], "o-", label="r_θ(goal)", color="#2ca02c")
+axes[1].plot(hist["iteration"], hist["r_crash"], "o-", label="r_θ(crash)", color="#d7301f")
+axes[1].set(xlabel="outer iteration", ylabel="reward", title="absorbing states")
+axes[1].legend()
+axes[2].plot(hist["iteration"], hist["alpha"], "o-", label="α", color="#6a3d9a")
+axes[2].plot(hist["iteration"], hist["terminal_success"], "s--", label="goal share of endings")
+axes[2].set(xlabel="outer iteration", title="temperature and success while training")
+axes[2].legend()
+for ax in axes:
+    ax.grid(alpha=0.3)
+plt.show()
+
+# %% [markdown]
+# The task return of every training episode under the hand-made reward — what the paper's
+# Fig. 4 plots — whatever reward each learner optimises:
+
+# %%
+curves = {
+    name: np.asarray(tm.log.task_return)
+    for name, tm in (("IRL-TP", irltp), ("SAC", sac))
+    if tm.log.episodes
+}
+ax = plot_learning_curves(curves, window=5, xlabel="training episode", ylabel="task return")
+ax.set_title("task return during training (cf. Fig. 4)")
+plt.show()
+
+# %% [markdown]
+# ## Held-out scenarios
+#
+# Every method flies the same held-out dense scenarios (seeds disjoint from training); the
+# expert is the safety-aware planner + tracking controller itself.
+
+# %%
+expert = PlannerMethod("expert", lambda w, s, g: plan_expert_path(w, s, g)[1], family="expert")
+scenarios = eval_scenarios(EVAL)
+results = {}
+for method in (expert, irltp.method, sac.method):
+    episodes, summary = evaluate(method, EVAL, scenarios=scenarios)
+    results[method.name] = (episodes, summary)
+    print(
+        f"{method.name:>7}: success {summary['success_rate']:.0%} "
+        f"[{summary['success_ci_low']:.0%}, {summary['success_ci_high']:.0%}], collisions/100 "
+        f"{summary['collisions_per_100']:.0f}, length {summary['trajectory_length']:.1f} m, "
+        f"min distance {summary['min_distance']:.2f} m, smoothness {summary['smoothness']:.4f}"
+    )
+
+# %% [markdown]
+# Success rates beside the paper's (black diamonds: the paper's Table 2, measured in a
+# different, unpublished simulator — compare rankings and ratios, not absolute values):
+
+# %%
+table = {name: {"success_rate": 100 * s["success_rate"]} for name, (_, s) in results.items()}
+reference = {"irltp": paper.PAPER_TABLE2["irltp"][0], "sac": paper.PAPER_TABLE2["sac"][0]}
+ax = plot_metric_bars(
+    table, "success_rate", highlight="irltp", reference=reference, ylabel="success rate (%)"
+)
+ax.set_title(f"held-out dense scenarios ({EVAL.episodes} episodes; ours) vs paper (◆)")
+plt.show()
+
+# %% [markdown]
+# The IRL-TP policy's first held-out flight:
+
+# %%
+episode, scenario = results["irltp"][0][0], scenarios[0]
+outcome = "success" if episode.success else ("collision" if episode.collided else "time out")
+fig = plot_levels(
+    scenario.world,
+    trajectories=[episode.positions],
+    start=scenario.start,
+    goal=scenario.goal,
+    figsize=(11, 7),
+)
+fig.suptitle(f"IRL-TP on a held-out scenario: {outcome} after {episode.n_steps} steps")
+plt.show()
+
+# %% [markdown]
+# **Reading it.** In quick mode neither learner has had time to learn to fly (a few hundred
+# steps against the paper's hundreds of episodes): expect failures, and only compare the
+# curves' shapes. Our full run of this notebook (200 training scenarios, 30,000 env steps per
+# learner, 50 held-out dense scenarios, seed 0) gave IRL-TP 6 % success (95 % interval 0–12 %),
+# SAC 0 % and the expert 100 %: far below the paper's 93.7 % and 87.6 % (Table 2), with the
+# same ranking of the two learners. `irltp reproduce --full` (notebook 08) trains every method
+# of Tables 1–2 at full budget.

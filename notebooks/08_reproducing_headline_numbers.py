@@ -1,0 +1,181 @@
+# ---
+# jupyter:
+#   jupytext:
+#     formats: ipynb,py:percent
+#     text_representation:
+#       extension: .py
+#       format_name: percent
+#       format_version: '1.3'
+#       jupytext_version: 1.19.8
+#   kernelspec:
+#     display_name: Python 3
+#     language: python
+#     name: python3
+# ---
+
+# %% [markdown]
+# # 08 · Reproducing the headline numbers (Tables 1–2, Figs. 4–5)
+#
+# The paper's headline claims (§4): IRL-TP reaches 97.6 % success with the shortest, smoothest
+# learned trajectories among 12 methods in the 3D dense-obstacle experiment (Table 1), 93.7 %
+# against DQN/PPO/SAC/BC/GAIL with the largest clearance and fewest collisions (Table 2), the
+# fastest corridor generation with the largest safe area (Fig. 5), and 1.6× / 1.3× the RL
+# baselines' task reward early / late in training (abstract, Fig. 4).
+#
+# `irltp_lite.reproduce.reproduce(config, out)` (the `irltp reproduce` command) trains every
+# method on the same scenarios with the same budget, scores all of them with one evaluation
+# harness on the same held-out scenarios, and writes the tables with **the paper's values
+# beside ours, labelled as the paper's**. The paper's simulator is not public: compare rankings
+# and ratios, never absolute values.
+#
+# Quick mode runs a handful of methods on tiny budgets (the pipeline, not the result). Without
+# it this notebook runs `ReproduceConfig.quick()` (every method, ≤ 10 min on two cores);
+# `irltp reproduce --full --out DIR` is the full run (hours).
+
+# %%
+import dataclasses
+import json
+import os
+import tempfile
+from pathlib import Path
+
+import matplotlib.pyplot as plt
+import numpy as np
+from IPython import get_ipython
+from IPython.display import Image, Markdown, display
+
+from irltp_lite import paper
+from irltp_lite.baselines.base import TrainSetup
+from irltp_lite.reproduce import ReproduceConfig, reproduce
+from irltp_lite.viz import plot_metric_bars
+
+QUICK = os.environ.get("IRLTP_QUICK") == "1"
+if QUICK:
+    CONFIG = ReproduceConfig(
+        setup=TrainSetup(
+            shape=(8, 8, 4),
+            n_scenarios=6,
+            env_steps=500,
+            hidden_sizes=(64, 64),
+            batch_size=64,
+            max_steps=200,
+            seed=0,
+        ),
+        eval_episodes=3,
+        seed=0,
+        methods=("greedy", "astar", "dp", "sac", "irltp"),
+        first_episodes=5,
+    )
+else:
+    CONFIG = ReproduceConfig.quick(seed=0)
+OUT = Path(tempfile.mkdtemp(prefix="irltp_reproduce_"))  # tables and figures go here
+print(json.dumps(dataclasses.asdict(CONFIG)["setup"]), "methods:", CONFIG.methods)
+
+# %% [markdown]
+# ## The run
+
+# %%
+results = reproduce(CONFIG, OUT, progress=False)
+plt.close("all")  # the figures reproduce() saved to OUT are shown below, from their files
+if get_ipython() is not None:  # reproduce() selects Agg to write its PNGs: inline figures again
+    get_ipython().run_line_magic("matplotlib", "inline")
+print(sorted(p.name for p in OUT.iterdir()))
+failed = json.loads((OUT / "config.json").read_text())["failed_methods"]
+print("methods that failed in this run (their errors are logged above):", failed or "none")
+if QUICK:  # the short run must not lose a method silently
+    assert not failed, f"methods failed: {failed}"
+
+# %% [markdown]
+# ## Table 1 (ours beside the paper's)
+#
+# `ours_*` columns are measured by this run, `paper_*` columns are the paper's published values.
+
+# %%
+display(Markdown((OUT / "table1.md").read_text()))
+
+# %% [markdown]
+# ## Table 2
+
+# %%
+if (OUT / "table2.md").exists():
+    display(Markdown((OUT / "table2.md").read_text()))
+else:
+    print("no Table 2 method in this run")
+
+# %% [markdown]
+# ## Success rates, ours and the paper's
+#
+# Bars: this run's success rate per method; black diamonds: the paper's Table 1 value (a
+# different simulator).
+
+# %%
+table1 = json.loads((OUT / "table1.json").read_text())
+ours = {row["method"]: {"success_rate": row["ours_success_rate"] or 0.0} for row in table1}
+reference = {
+    m: v[paper.PAPER_TABLE1_COLUMNS.index("success_rate")]
+    for m, v in paper.PAPER_TABLE1.items()
+    if m in ours
+}
+ax = plot_metric_bars(
+    ours, "success_rate", highlight="irltp", reference=reference, ylabel="success rate (%)"
+)
+ax.set_title(f"Table 1 success: ours ({CONFIG.eval_episodes} held-out episodes) vs paper (◆)")
+plt.show()
+
+# %% [markdown]
+# ## Ratios, not absolute values
+#
+# The paper's lengths and energies come from its own worlds; what can carry over is how methods
+# compare. Each method's trajectory length relative to A*'s, ours against the paper's (a
+# method on the diagonal keeps the paper's ratio; NaN when a method never succeeded here).
+
+
+# %%
+def ratio_to_astar(rows: list[dict], key: str) -> dict[str, float]:
+    by = {r["method"]: np.nan if r.get(key) is None else float(r[key]) for r in rows}  # JSON null
+    base = by.get("astar", np.nan)
+    return {m: v / base for m, v in by.items() if m != "astar"}
+
+
+ours_ratio = ratio_to_astar(table1, "ours_trajectory_length")
+paper_ratio = ratio_to_astar(table1, "paper_trajectory_length")
+fig, ax = plt.subplots(figsize=(5, 5))
+for m in ours_ratio:
+    ax.scatter(paper_ratio.get(m, np.nan), ours_ratio[m], color="#08306b")
+    ax.annotate(
+        m,
+        (paper_ratio.get(m, np.nan), ours_ratio[m]),
+        fontsize=8,
+        xytext=(3, 3),
+        textcoords="offset points",
+    )
+lims = [0.7, 1.3]
+ax.plot(lims, lims, color="black", ls=":", lw=1)
+ax.set(
+    xlim=lims,
+    xlabel="paper: length / A* length",
+    ylabel="ours: length / A* length",
+    title="trajectory length relative to A*",
+)
+ax.grid(alpha=0.3)
+plt.show()
+print({m: (round(paper_ratio.get(m, np.nan), 3), round(v, 3)) for m, v in ours_ratio.items()})
+
+# %% [markdown]
+# ## The abstract's reward ratios and Figs. 4–5
+#
+# IRL-TP's task return over the first training episodes and at the end of training, divided by
+# the RL baselines' mean (paper: 1.6× and 1.3×), then the figures the run wrote.
+
+# %%
+ratios = json.loads((OUT / "reward_ratios.json").read_text())
+print("ours:", ratios["ours"] or "(needs irltp and an RL baseline)", "| paper:", ratios["paper"])
+for name in ("fig4.png", "fig5.png"):
+    if (OUT / name).exists():
+        display(Image(filename=str(OUT / name)))
+
+# %% [markdown]
+# **What carries over.** Read the tables for rankings: which methods succeed more, fly shorter,
+# keep more clearance. In quick mode the learners have had a few hundred steps and the held-out
+# set is three scenarios, so their rows mean little; the planners' rows are already stable.
+# `irltp reproduce --full` is the run to quote.

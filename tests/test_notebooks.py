@@ -1,0 +1,121 @@
+"""The course notebooks: each executes headless in quick mode, emits figures, and stays paired.
+
+Every ``notebooks/NN_topic.ipynb`` is run with nbclient (kernel ``python3``, working directory
+``notebooks/``, ``IRLTP_QUICK=1``, ``MPLBACKEND`` unset so the inline backend emits PNGs), two
+kernels at a time. Each notebook must run without an error and produce at least one
+``image/png`` output; all of them together must finish within the CI budget. The ``.ipynb``
+files must carry no stored outputs and the same cells as their jupytext ``py:percent`` twins.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+import pytest
+
+nbformat = pytest.importorskip("nbformat")
+jupytext = pytest.importorskip("jupytext")
+
+NOTEBOOK_DIR = Path(__file__).resolve().parents[1] / "notebooks"
+NOTEBOOKS = sorted(NOTEBOOK_DIR.glob("[0-9][0-9]_*.ipynb"))
+CELL_TIMEOUT_S = 300
+TOTAL_BUDGET_S = 600  # all notebooks together, in CI (issue 6)
+WORKERS = 2
+
+
+def _kernel_env() -> dict[str, str]:
+    env = dict(os.environ)
+    env.pop("MPLBACKEND", None)  # the inline backend then emits image/png outputs
+    env["IRLTP_QUICK"] = "1"
+    env.setdefault("OMP_NUM_THREADS", "1")
+    env.setdefault("MKL_NUM_THREADS", "1")
+    return env
+
+
+def _execute(path: Path) -> tuple[object, float, str | None]:
+    """Run one notebook; returns ``(executed notebook, seconds, error text or None)``."""
+    from nbclient import NotebookClient
+    from nbclient.exceptions import CellExecutionError
+
+    nb = nbformat.read(path, as_version=4)
+    client = NotebookClient(
+        nb,
+        kernel_name="python3",
+        timeout=CELL_TIMEOUT_S,
+        resources={"metadata": {"path": str(NOTEBOOK_DIR)}},
+    )
+    t0 = time.perf_counter()
+    error = None
+    try:
+        client.execute(env=_kernel_env())
+    except CellExecutionError as exc:  # the cell's traceback, in full
+        error = str(exc)
+    except Exception as exc:  # noqa: BLE001 - a timeout or a dead kernel is a failure too
+        error = f"{type(exc).__name__}: {exc}"
+    return nb, time.perf_counter() - t0, error
+
+
+@pytest.fixture(scope="module")
+def executed() -> dict[str, tuple[object, float, str | None]]:
+    """Every notebook executed once, ``WORKERS`` kernels at a time; name -> result."""
+    t0 = time.perf_counter()
+    with ThreadPoolExecutor(max_workers=WORKERS) as pool:
+        results = dict(zip([p.name for p in NOTEBOOKS], pool.map(_execute, NOTEBOOKS), strict=True))
+    results["__total__"] = (None, time.perf_counter() - t0, None)
+    timings = {name: round(sec, 1) for name, (_, sec, _) in results.items()}
+    print(f"\nnotebook execution seconds (IRLTP_QUICK=1, {WORKERS} workers): {timings}")
+    return results
+
+
+def _outputs(nb) -> list[dict]:
+    return [out for cell in nb.cells if cell.cell_type == "code" for out in cell.get("outputs", [])]
+
+
+def test_notebooks_exist():
+    names = [p.stem for p in NOTEBOOKS]
+    assert names, f"no notebooks found in {NOTEBOOK_DIR}"
+    assert all(p.with_suffix(".py").exists() for p in NOTEBOOKS), "every .ipynb needs its .py twin"
+    assert len(set(n[:2] for n in names)) == len(names), f"duplicate notebook numbers: {names}"
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
+def test_paired_and_stripped(path: Path):
+    """The .ipynb has no outputs and the same cells (type and source) as its .py:percent twin."""
+    nb = nbformat.read(path, as_version=4)
+    formats = nb.metadata.get("jupytext", {}).get("formats", "")
+    assert set(formats.split(",")) == {"ipynb", "py:percent"}, f"{path.name} is not paired"
+    for i, cell in enumerate(nb.cells):
+        if cell.cell_type == "code":
+            assert cell.get("outputs") == [], f"{path.name} cell {i} has stored outputs"
+            assert cell.get("execution_count") is None, f"{path.name} cell {i} has a count"
+    as_py = jupytext.read(path.with_suffix(".py"))
+    as_nb = jupytext.read(path)
+    py_cells = [(c.cell_type, c.source.strip()) for c in as_py.cells]
+    nb_cells = [(c.cell_type, c.source.strip()) for c in as_nb.cells]
+    assert py_cells == nb_cells, (
+        f"{path.name} is out of sync with {path.with_suffix('.py').name}: run "
+        f"`jupytext --sync notebooks/{path.with_suffix('.py').name}`"
+    )
+    assert "sys.path" not in path.with_suffix(".py").read_text(), "import the installed package"
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
+def test_notebook_executes_with_figures(path: Path, executed):
+    nb, seconds, error = executed[path.name]
+    assert error is None, f"{path.name} failed after {seconds:.0f} s:\n{error}"
+    outputs = _outputs(nb)
+    errors = [o for o in outputs if o.get("output_type") == "error"]
+    assert not errors, f"{path.name}: error outputs {[e.get('ename') for e in errors]}"
+    pngs = [o for o in outputs if "image/png" in o.get("data", {})]
+    assert pngs, f"{path.name} produced no image/png output (no figure was shown)"
+    assert all(len(o["data"]["image/png"]) > 1000 for o in pngs), f"{path.name}: empty figure"
+
+
+@pytest.mark.slow
+def test_all_notebooks_within_budget(executed):
+    _, total, _ = executed["__total__"]
+    assert total <= TOTAL_BUDGET_S, f"notebooks took {total:.0f} s > {TOTAL_BUDGET_S} s together"
