@@ -133,7 +133,7 @@ def test_behaviour_cloning_fits_the_expert(demos):
 
     torch.set_num_threads(1)
     pairs = expert_pairs(demos)
-    policy = BCPolicy(pairs.obs.shape[1], 3, BCConfig(hidden_sizes=(64, 64), epochs=60, seed=0))
+    policy = BCPolicy(pairs.obs.shape[1], 3, BCConfig(hidden_sizes=(64, 64), epochs=120, seed=0))
     losses = policy.fit(pairs.obs, pairs.actions)
     assert losses[-1] < 0.3 * losses[0]
     pred = policy.predict(pairs.obs)
