@@ -15,6 +15,7 @@ import numpy as np
 from irltp_lite.errors import InvalidInputError
 from irltp_lite.hexgrid import SQRT3, cube_distance
 from irltp_lite.uav import UAVParams
+from irltp_lite.world import bfs_layers
 
 # Clearance (in cells) at which the normalised clearance feature saturates to 1.
 CLEARANCE_CAP = 4
@@ -74,13 +75,7 @@ def clearance(world, *, include_boundary: bool = True) -> np.ndarray:
         first = first[dist[first] < 0]
         dist[first] = 1
         frontier, depth = first, 1
-    while frontier.size:
-        depth += 1
-        nxt = table[frontier].ravel()
-        nxt = np.unique(nxt[nxt >= 0])
-        nxt = nxt[dist[nxt] < 0]
-        dist[nxt] = depth
-        frontier = nxt
+    bfs_layers(table, dist, frontier, depth)
     dist[dist < 0] = sum(world.shape)
     return dist
 
@@ -236,14 +231,19 @@ def distance_to_obstacles(
 # min(size, h_step) of a point inside it: the planar ring 1 on levels -1, 0, +1, and straight up
 # and down. Every other prism is at least one hex edge (size) or one level (h_step) away.
 _NEAR_OFFSETS = np.array(
-    [[*d, dl] for dl in (-1, 0, 1) for d in ([1, 0, -1], [1, -1, 0], [0, -1, 1],
-                                          [-1, 0, 1], [-1, 1, 0], [0, 1, -1])]
+    [
+        [*d, dl]
+        for dl in (-1, 0, 1)
+        for d in ([1, 0, -1], [1, -1, 0], [0, -1, 1], [-1, 0, 1], [-1, 1, 0], [0, 1, -1])
+    ]
     + [[0, 0, 0, 1], [0, 0, 0, -1]],
     dtype=np.int64,
 )
 
 
-def local_obstacle_distance(world, points: np.ndarray, *, include_boundary: bool = True) -> np.ndarray:
+def local_obstacle_distance(
+    world, points: np.ndarray, *, include_boundary: bool = True
+) -> np.ndarray:
     """Fast `distance_to_obstacles` for nearby obstacles: exact below ``min(size, h_step)``.
 
     Only the 20 cells around each point's own cell Hex(p) are examined (the planar ring on its
@@ -272,7 +272,9 @@ def local_obstacle_distance(world, points: np.ndarray, *, include_boundary: bool
     inside = world.in_bounds(nbrs)
     blocked = ~world.is_free(nbrs) & (inside | include_boundary)
     centres = lay.cell_to_point(nbrs.reshape(-1, 3)).reshape(nbrs.shape)
-    d_xy = _hexagon_distance(pts[:, None, 0] - centres[..., 0], pts[:, None, 1] - centres[..., 1], lay.size)
+    d_xy = _hexagon_distance(
+        pts[:, None, 0] - centres[..., 0], pts[:, None, 1] - centres[..., 1], lay.size
+    )
     d_z = np.maximum(np.abs(pts[:, None, 2] - centres[..., 2]) - 0.5 * lay.h_step, 0.0)
     dist = np.where(blocked, np.sqrt(d_xy**2 + d_z**2), np.inf).min(axis=1)
     own_blocked = ~world.is_free(own) & (world.in_bounds(own) | include_boundary)
@@ -288,7 +290,9 @@ def ray_directions(n_planar: int = 8, n_vertical: int = 1) -> np.ndarray:
     Default: 8 × 3 + 2 = 26 rays.
     """
     if n_planar < 1 or n_vertical < 0:
-        raise InvalidInputError(f"need n_planar >= 1, n_vertical >= 0, got {n_planar}, {n_vertical}")
+        raise InvalidInputError(
+            f"need n_planar >= 1, n_vertical >= 0, got {n_planar}, {n_vertical}"
+        )
     az = 2.0 * np.pi * np.arange(n_planar) / n_planar
     k = np.arange(-n_vertical, n_vertical + 1)
     el = k * (0.5 * np.pi / (n_vertical + 1))

@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from irltp_lite.errors import InvalidInputError
+from irltp_lite.world import bfs_layers
 
 
 @dataclass(frozen=True, eq=False)
@@ -134,19 +135,14 @@ def corridor_cells(
     ring = neighbor_table[visited].ravel()
     candidates = np.unique(np.concatenate([visited, ring[ring >= 0]]))
     safe = candidates[clearance[candidates] >= d_safe]
-    # connectivity: grow from the safe trajectory cells through safe candidates
-    inside = np.zeros(len(clearance), dtype=bool)
-    inside[safe] = True
-    kept = np.zeros(len(clearance), dtype=bool)
+    # connectivity: grow from the safe trajectory cells through safe candidates only
+    blocked = np.iinfo(np.int64).max  # cells that are not safe candidates are never entered
+    dist = np.full(len(clearance), blocked)
+    dist[safe] = -1
     frontier = np.intersect1d(visited, safe)
-    kept[frontier] = True
-    while frontier.size:
-        nxt = neighbor_table[frontier].ravel()
-        nxt = np.unique(nxt[nxt >= 0])
-        nxt = nxt[inside[nxt] & ~kept[nxt]]
-        kept[nxt] = True
-        frontier = nxt
-    return np.flatnonzero(kept)
+    dist[frontier] = 0
+    bfs_layers(neighbor_table, dist, frontier)
+    return np.flatnonzero((dist >= 0) & (dist != blocked))
 
 
 METRIC_NAMES = (

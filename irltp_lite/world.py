@@ -266,7 +266,15 @@ def bfs_distances(world: HexWorld, source: np.ndarray | int) -> np.ndarray:
     if world.occupancy.reshape(-1)[src]:
         return dist
     dist[src] = 0
-    frontier, depth = np.array([src]), 0
+    return bfs_layers(table, dist, np.array([src]))
+
+
+def bfs_layers(
+    table: np.ndarray, dist: np.ndarray, frontier: np.ndarray, depth: int = 0
+) -> np.ndarray:
+    """Grow breadth-first layers from ``frontier`` (cells at ``depth``) over a next-index
+    ``table`` ``(n, k)`` (``-1`` = no edge), writing each newly reached cell's depth into
+    ``dist`` in place; only cells with ``dist < 0`` are entered. Vectorised one layer a pass."""
     while frontier.size:
         depth += 1
         nxt = table[frontier].ravel()

@@ -28,7 +28,6 @@ import os
 import selectors
 import subprocess
 import sys
-import tempfile
 import time
 import warnings
 import webbrowser
@@ -50,6 +49,7 @@ with warnings.catch_warnings():  # meshcat 0.3.2 imports the deprecated zmq.even
     from meshcat.servers.tree import SceneTree, find_node, walk
 
 from irltp_lite.errors import InvalidInputError, IrltpError
+from irltp_lite.fileio import atomic_write_text
 from irltp_lite.hexgrid import HexLayout
 
 LOOPBACK = "127.0.0.1"
@@ -651,18 +651,7 @@ class Scene:
         path = Path(path)
         if not path.parent.is_dir():
             raise InvalidInputError(f"cannot write {path}: folder {path.parent} does not exist")
-        text = self.static_html()
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-        try:
-            with os.fdopen(fd, "w", encoding="utf-8") as handle:
-                handle.write(text)
-                handle.flush()
-                os.fsync(handle.fileno())
-            os.replace(tmp, path)
-        except BaseException:
-            Path(tmp).unlink(missing_ok=True)
-            raise
-        return path
+        return atomic_write_text(path, self.static_html())
 
     def show(self, height: int = 400) -> Any:
         """The page in a notebook cell (an iframe of `static_html`; no server needed)."""
