@@ -297,6 +297,33 @@ def test_prefill_and_behaviour_cloning(rng):
         agent.pretrain_bc(obs, np.zeros((512, 2)))
 
 
+def test_mse_cloning_warmup_and_bc_term_keep_the_cloned_actor(rng):
+    from dataclasses import replace
+
+    obs = rng.uniform(-1, 1, (512, 1)).astype(np.float32)
+    actions = GAIN * obs
+    agent = SAC(BanditEnv(), replace(small_config(), actor_warmup=50, learning_starts=0))
+    losses = agent.pretrain_bc(obs, actions, epochs=30, batch_size=128, objective="mse")
+    assert losses[-1] < 0.05 * losses[0]
+    np.testing.assert_allclose(agent.predict(OBS_GRID), GAIN * OBS_GRID, atol=0.1)
+    before = [p.detach().clone() for p in agent.actor.parameters()]
+    agent.learn(50, progress=False)  # 50 updates of warm-up: critics only
+    assert agent.n_updates == 50
+    assert all(torch.equal(a, b) for a, b in zip(before, agent.actor.parameters(), strict=True))
+    # a reward that pays the opposite action: the BC term holds the actor near the expert's
+    anti = lambda o, a, o2: -((a[:, 0] + GAIN * o[:, 0]) ** 2)  # noqa: E731
+    pulled = {}
+    for weight in (0.0, 10.0):
+        agent = SAC(BanditEnv(), replace(small_config(), bc_weight=weight), reward_fn=anti)
+        agent.pretrain_bc(obs, actions, epochs=30, batch_size=128, objective="mse")
+        agent.set_bc_data(obs, actions)
+        agent.learn(300, progress=False)
+        pulled[weight] = float(np.abs(agent.predict(OBS_GRID) - GAIN * OBS_GRID).mean())
+    assert pulled[10.0] < 0.5 * pulled[0.0]
+    with pytest.raises(InvalidInputError, match="objective"):
+        agent.pretrain_bc(obs, actions, objective="l1")
+
+
 @pytest.mark.parametrize(
     ("field", "value"),
     [

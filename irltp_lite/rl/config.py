@@ -36,6 +36,12 @@ class SACConfig:
     """Starting value of α when `alpha` is ``"auto"`` (SB3's ``"auto"`` starts at 1)."""
     target_entropy: float | None = None
     """Target entropy of the env-space action density; ``None`` means −|A| (action dim)."""
+    actor_warmup: int = 0
+    """Gradient steps in which only the critics learn (the actor and α stay put): an actor
+    initialised by behaviour cloning is otherwise dragged away by a still-random critic."""
+    bc_weight: float = 0.0
+    """λ of a behaviour-cloning term λ·E‖ã(s_E) − a_E‖² on expert pairs (`SAC.set_bc_data`)
+    added to the actor loss; ã is the deterministic (tanh-mean) action. 0 turns it off."""
     seed: int = 0
     """Seed of network initialisation, exploration noise, mini-batch indices and env resets."""
     device: str = "cpu"
@@ -57,7 +63,9 @@ class SACConfig:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < 1:
                 raise bad(name, "must be a positive integer")
-        for name in ("learning_starts", "gradient_steps", "seed"):
+        if not (math.isfinite(self.bc_weight) and self.bc_weight >= 0):
+            raise bad("bc_weight", "must be a finite number >= 0")
+        for name in ("learning_starts", "gradient_steps", "seed", "actor_warmup"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < 0:
                 raise bad(name, "must be a non-negative integer")

@@ -150,6 +150,7 @@ class SAC:
         self._np_actor = self.actor.numpy_weights()
         self.num_timesteps = 0
         self.n_updates = 0
+        self._bc_data: tuple[torch.Tensor, torch.Tensor] | None = None
         self.episode_returns: list[float] = []
         self.episode_lengths: list[int] = []
         self.last_losses: dict[str, torch.Tensor] = {}
@@ -332,9 +333,16 @@ class SAC:
         critic_loss.backward()
         self.critic_optimizer.step()
 
+        polyak_update(self._critic_params, self._target_params, cfg.tau)  # lines 21–22
+        self.n_updates += 1
+        if self.n_updates <= cfg.actor_warmup:  # critic warm-up: the actor and α wait
+            self.last_losses = {"critic": critic_loss.detach()}
+            return
         # Lines 19–20 with the updated critics; detach=True: no gradient reaches their weights.
         q_pi = self.critic(torch.cat([obs, a_pi], 1), detach=True)
         actor_loss = (alpha * logp_pi - torch.amin(q_pi, 0)).mean()
+        if cfg.bc_weight > 0 and self._bc_data is not None:
+            actor_loss = actor_loss + cfg.bc_weight * self._bc_loss(len(batch))
         if not torch.isfinite(actor_loss):
             self._diverged("log-prob" if not torch.isfinite(logp_pi).all() else "actor loss")
         self.actor_optimizer.zero_grad(set_to_none=True)
@@ -351,13 +359,32 @@ class SAC:
             if not math.isfinite(self.log_alpha):
                 self._diverged("log_alpha")
 
-        polyak_update(self._critic_params, self._target_params, cfg.tau)  # lines 21–22
-        self.n_updates += 1
         self.last_losses = {"critic": critic_loss.detach(), "actor": actor_loss.detach()}
         if self.device.type != "cpu":
             self._np_actor = [(w.copy(), b.copy()) for w, b in self.actor.numpy_weights()]
 
     # ---------------------------------------------------------------- expert-based initialisation
+    def set_bc_data(self, obs, actions) -> None:
+        """Expert pairs for the actor's behaviour-cloning term (`SACConfig.bc_weight`); actions in
+        env units. Not saved with the agent: set them again after `load`."""
+        x = np.asarray(obs, np.float32)
+        a = self._normalise_actions(actions, "SAC.set_bc_data")
+        if x.shape != (len(a), self.obs_dim) or not np.isfinite(x).all():
+            raise InvalidInputError(
+                f"SAC.set_bc_data: obs must be finite, shape {(len(a), self.obs_dim)}, got {x.shape}"
+            )
+        self._bc_data = (
+            torch.as_tensor(x, device=self.device),
+            torch.as_tensor(np.clip(a, -1.0, 1.0), device=self.device),
+        )
+
+    def _bc_loss(self, n: int) -> torch.Tensor:
+        """Mean squared gap between the deterministic action and the expert's on ``n`` pairs."""
+        obs, act = self._bc_data
+        idx = torch.from_numpy(self._np_rng.integers(0, len(act), n)).to(self.device)
+        mu, _ = self.actor(obs[idx])
+        return (torch.tanh(mu) - act[idx]).square().sum(1).mean()
+
     def prefill(self, transitions: Mapping[str, np.ndarray]) -> int:
         """Store expert transitions in the replay buffer (IRL-TP's expert-based initialisation).
 
@@ -404,8 +431,11 @@ class SAC:
         batch_size: int | None = None,
         lr: float | None = None,
         clip: float = 1e-6,
+        objective: str = "nll",
     ) -> list[float]:
-        """Behaviour-cloning pre-training of the actor: maximise log π(a_E | s_E) of expert pairs.
+        """Behaviour-cloning pre-training of the actor on expert pairs: maximise log π(a_E | s_E)
+        (``objective="nll"``) or fit the deterministic action, min ‖tanh(μ(s_E)) − a_E‖²
+        (``"mse"``: what `predict` returns converges much faster than the full density).
 
         Expert actions are mapped to (−1, 1), clipped into [−1 + clip, 1 − clip] so that atanh is
         finite (atanh is fine here: these are given actions, not our own tanh samples). A fresh
@@ -418,10 +448,15 @@ class SAC:
             batch_size: mini-batch size (default: config.batch_size).
             lr: Adam learning rate (default: config.lr).
             clip: margin keeping the squashed actions inside (−1, 1).
+            objective: ``"nll"`` or ``"mse"``.
 
         Returns:
-            The mean negative log-likelihood of each epoch.
+            The mean loss of each epoch.
         """
+        if objective not in ("nll", "mse"):
+            raise InvalidInputError(
+                f"SAC.pretrain_bc: objective must be 'nll' or 'mse', got {objective!r}"
+            )
         x = torch.as_tensor(np.asarray(obs, np.float32), device=self.device)
         a = np.clip(self._normalise_actions(actions, "SAC.pretrain_bc"), -1 + clip, 1 - clip)
         if x.shape != (len(a), self.obs_dim):
@@ -439,8 +474,13 @@ class SAC:
             for start in range(0, len(a), bs):
                 idx = order[start : start + bs]
                 mu, log_std = self.actor(x[idx])
-                eps = (u[idx] - mu) / log_std.exp()
-                loss = -squashed_gaussian_log_prob(u[idx], eps, log_std, self.log_scale_sum).mean()
+                if objective == "mse":
+                    loss = (torch.tanh(mu) - torch.tanh(u[idx])).square().sum(1).mean()
+                else:
+                    eps = (u[idx] - mu) / log_std.exp()
+                    loss = -squashed_gaussian_log_prob(
+                        u[idx], eps, log_std, self.log_scale_sum
+                    ).mean()
                 opt.zero_grad(set_to_none=True)
                 loss.backward()
                 opt.step()
