@@ -1,0 +1,248 @@
+"""Ablations of IRL-TP (paper §3.3–3.4): entropy temperature, reward features, expert init.
+
+* ``entropy``: SAC's automatic temperature against fixed α ∈ {0, 0.05, 0.2} (Eq. 11);
+* ``features``: the reward network without the clearance/risk, heading or kinematics groups of
+  φ(s, a) (§3.2, `irl.reward_net.FEATURE_GROUPS`);
+* ``init``: the expert-based initialisation (behaviour cloning + expert transitions in the
+  replay buffer) on and off (§4).
+
+Every variant trains on the same `TrainSetup` and expert demonstrations and is scored by the one
+harness (`evaluate.evaluate`) on the same held-out scenarios; each table row holds the harness
+metrics plus the convergence episode (`metrics.convergence_episode` of the training log).
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import io
+import json
+import math
+import os
+import tempfile
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from irltp_lite.baselines.base import TrainSetup
+from irltp_lite.errors import InvalidInputError
+from irltp_lite.evaluate import EvalConfig, eval_scenarios, evaluate
+from irltp_lite.irl.irltp import IRLTPConfig
+from irltp_lite.irl.reward_net import ALL_GROUPS
+from irltp_lite.metrics import convergence_episode
+
+KINDS = ("entropy", "features", "init")
+COLUMNS = (
+    "variant",
+    "success_rate",
+    "success_ci_low",
+    "success_ci_high",
+    "collisions_per_100",
+    "trajectory_length",
+    "min_distance",
+    "smoothness",
+    "instability",
+    "convergence_episodes",
+    "train_episodes",
+    "train_success",
+    "outer_iterations",
+    "final_feature_gap",
+    "train_seconds",
+)
+
+
+def _without(group: str) -> tuple[str, ...]:
+    return tuple(g for g in ALL_GROUPS if g != group)
+
+
+def variants(kind: str) -> dict[str, dict[str, Any]]:
+    """The variants of one ablation: name -> `IRLTPConfig` field overrides."""
+    table = {
+        "entropy": {
+            "alpha_auto": {"alpha": "auto"},
+            "alpha_0": {"alpha": 0.0},
+            "alpha_0.05": {"alpha": 0.05},
+            "alpha_0.2": {"alpha": 0.2},
+        },
+        "features": {
+            "all_features": {"feature_groups": ALL_GROUPS},
+            "no_clearance": {"feature_groups": _without("clearance")},
+            "no_heading": {"feature_groups": _without("heading")},
+            "no_kinematics": {"feature_groups": _without("kinematics")},
+        },
+        "init": {
+            "expert_init": {"expert_init": True},
+            "no_init": {"expert_init": False},
+        },
+    }
+    if kind not in table:
+        raise InvalidInputError(f"unknown ablation {kind!r}; choose one of {', '.join(KINDS)}")
+    return table[kind]
+
+
+def run_ablation(
+    kind: str,
+    setup: TrainSetup,
+    eval_cfg: EvalConfig,
+    *,
+    base: IRLTPConfig = IRLTPConfig(),
+    demos: Sequence | None = None,
+    only: Sequence[str] | None = None,
+    progress: bool = False,
+) -> list[dict[str, Any]]:
+    """Train and score every variant of ``kind``; returns one row (dict over `COLUMNS`) each.
+
+    Args:
+        kind: ``"entropy"``, ``"features"`` or ``"init"``.
+        setup: training scenarios and budgets (shared by all variants).
+        eval_cfg: the held-out scenarios (shared by all variants).
+        base: the IRL-TP configuration the variants modify.
+        demos: expert demonstrations of the setup's scenarios (generated when None).
+        only: restrict to these variant names.
+    """
+    from irltp_lite.baselines.irltp_method import train_irltp
+    from irltp_lite.experts import generate_experts
+
+    chosen = variants(kind)
+    if only:
+        missing = set(only) - set(chosen)
+        if missing:
+            raise InvalidInputError(f"unknown {kind} variants {sorted(missing)}")
+        chosen = {k: v for k, v in chosen.items() if k in only}
+    if demos is None:
+        demos = generate_experts(
+            setup.n_scenarios, setup.shape, setup.density, setup.seed, progress=progress
+        )
+    scenarios = eval_scenarios(eval_cfg)
+    rows = []
+    for name, overrides in chosen.items():
+        trained = train_irltp(
+            setup, demos, dataclasses.replace(base, **overrides), progress=progress
+        )
+        _, summary = evaluate(trained.method, eval_cfg, scenarios=scenarios)
+        trainer, log = trained.method.trainer, trained.log
+        row = {k: summary.get(k, float("nan")) for k in COLUMNS if k in summary}
+        row.update(
+            variant=name,
+            # metrics.convergence_episode returns the episode count when the final moving
+            # success rate is 0: no convergence then, so NaN.
+            convergence_episodes=(
+                convergence_episode(log.success) if any(log.success[-20:]) else math.nan
+            ),
+            train_episodes=log.episodes,
+            train_success=float(sum(log.success) / max(log.episodes, 1)),
+            outer_iterations=trainer.iteration,
+            final_feature_gap=trainer.history[-1]["feature_gap"] if trainer.history else math.nan,
+            train_seconds=log.seconds,
+        )
+        rows.append({k: row.get(k, math.nan) for k in COLUMNS})
+    return rows
+
+
+def _atomic_write_text(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` via a temporary file and `os.replace` (all or nothing)."""
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            f.write(text)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def _fmt(value: Any) -> str:
+    if isinstance(value, float):
+        return "nan" if math.isnan(value) else f"{value:.4g}"
+    return str(value)
+
+
+def to_markdown(rows: Sequence[dict[str, Any]], title: str) -> str:
+    """A markdown table of ``rows`` over `COLUMNS`."""
+    lines = [f"# {title}", "", "| " + " | ".join(COLUMNS) + " |", "|" + "---|" * len(COLUMNS)]
+    lines += ["| " + " | ".join(_fmt(r[c]) for c in COLUMNS) + " |" for r in rows]
+    return "\n".join(lines) + "\n"
+
+
+def write_tables(
+    rows: Sequence[dict[str, Any]], out_dir: str | os.PathLike, kind: str, meta: dict
+) -> list[Path]:
+    """Write ``ablation_<kind>.{md,csv,json}`` atomically into ``out_dir``; returns the paths."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    buf = io.StringIO()
+    writer = csv.DictWriter(buf, fieldnames=COLUMNS)
+    writer.writeheader()
+    writer.writerows(rows)
+    clean = [
+        {k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in r.items()}
+        for r in rows
+    ]
+    paths = [out / f"ablation_{kind}.{ext}" for ext in ("md", "csv", "json")]
+    title = f"IRL-TP ablation: {kind} (held-out {meta.get('density', '')} scenarios)"
+    _atomic_write_text(paths[0], to_markdown(rows, title))
+    _atomic_write_text(paths[1], buf.getvalue())
+    _atomic_write_text(
+        paths[2],
+        json.dumps({"kind": kind, "meta": meta, "rows": clean}, indent=2, default=str) + "\n",
+    )
+    return paths
+
+
+def quick_setup(seed: int = 0, *, quick: bool = True) -> tuple[TrainSetup, EvalConfig, IRLTPConfig]:
+    """Budgets of ``irltp ablate``: ``quick`` 6x6x4 dense worlds, 30 training scenarios, 30k env
+    steps and 30 held-out scenarios per variant (~1.5–3 min a variant on 2 shared cores); else
+    10x10x5 (the harness default), 150 scenarios, 100k steps, 100 held-out scenarios (~8 min a
+    variant), the budget of ``irltp bench irltp``."""
+    if quick:
+        setup = TrainSetup(
+            shape=(6, 6, 4),
+            density="dense",
+            n_scenarios=30,
+            seed=seed,
+            env_steps=30_000,
+            hidden_sizes=(64, 64),
+            batch_size=64,
+            max_steps=200,
+        )
+        return (
+            setup,
+            EvalConfig(shape=(6, 6, 4), episodes=30, seed=seed),
+            IRLTPConfig(steps_per_iteration=1000, bc_epochs=15, reward_steps=20, reward_lr=3e-3),
+        )
+    setup = TrainSetup(
+        shape=(10, 10, 5),
+        density="dense",
+        n_scenarios=150,
+        seed=seed,
+        env_steps=100_000,
+        hidden_sizes=(128, 128),
+        batch_size=128,
+        max_steps=400,
+    )
+    return (
+        setup,
+        EvalConfig(episodes=100, seed=seed),
+        IRLTPConfig(steps_per_iteration=1000, bc_epochs=20, reward_steps=20, reward_lr=3e-3),
+    )
+
+
+def ablation_cell(kind: str, variant: str, seed: int = 0, quick: bool = True) -> dict[str, Any]:
+    """One ablation variant as a sweep cell: the table row (numbers, and the variant name).
+
+    Registered with `irltp_lite.sweep.cells.register_cell` as ``"ablation"``; a sweep spec
+    names it ``"irltp_lite.ablations:ablation"`` so workers import this module first.
+    """
+    setup, eval_cfg, base = quick_setup(int(seed), quick=bool(quick))
+    (row,) = run_ablation(kind, setup, eval_cfg, base=base, only=[variant])
+    return {k: (float(v) if isinstance(v, int | float) else v) for k, v in row.items()}
+
+
+try:  # the sweep package is optional here: register the cell when it is there
+    from irltp_lite.sweep.cells import register_cell
+except ImportError:  # pragma: no cover - sweep not installed
+    pass
+else:
+    register_cell("ablation")(ablation_cell)

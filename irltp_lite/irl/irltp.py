@@ -1,0 +1,504 @@
+"""IRL-TP (paper §3.4, Algorithm 1): deep MaxEnt reward learning alternated with SAC.
+
+Outer loop (IRL): K SAC steps under the current reward r_θ (Alg. 1 lines 7–24; rewards are
+computed when mini-batches are sampled, line 12), the agent's trajectories of those K steps give
+μ_π (Eq. 7, line 26), and the reward network takes a gradient step on the sample estimate of
+the MaxEnt log-likelihood gradient E_E[∇r_θ] − E_π[∇r_θ] (Eq. 10; for a linear reward exactly
+μ_E − μ_π, Eq. 13; line 28), until ‖μ_E − μ_π‖₂ ≤ ε (Eq. 14, line 29) or the budget ends.
+
+Terminal states. Episodes end on success *and* on collision. With the usual "no bootstrap after
+a terminal state", the sign of a learned reward decides the policy: negative everywhere teaches
+the agent to crash early (ending the episode stops the losses), positive everywhere to loiter and
+never reach the goal (we saw both). We use absorbing states (Kostrikov et al. 2019, "DAC"):
+after a success the episode enters an absorbing *goal* state, after a collision an absorbing
+*crash* state, and stays there forever; their discounted visits count in μ (weight γ^{T+1}
+after a terminal step at t = T, indicator columns `reward_net.TERMINAL_NAMES`), and SAC sees
+the terminal transition's reward plus the absorbing state's value ``γ r_abs / (1 − γ)``.
+``terminal`` chooses their rewards:
+
+* ``"bounds"`` (default): the per-step reward is ``B (0.98 tanh(f_θ / B) − 1)``, inside
+  [−1.98B, −0.02B] even when tanh saturates in float32; the goal state gets 0, above that range,
+  and the crash state −2B, below it. Then, for any
+  learned f_θ, reaching the goal beats flying on, which beats crashing (a crash's value −2Bγ/(1−γ)
+  is below that of any flight), so neither crashing early nor loitering can be optimal; what
+  the reward learns is *how* to fly (the only task knowledge put in is "goal good, crash bad").
+* ``"learned"``: both absorbing rewards are r_θ of their indicator rows, learned like any other
+  (the expert raises r(goal), the agent's crashes lower r(crash)); in our runs this let the agent
+  loiter in expert-like states, worth as much per step as the goal.
+* ``"none"``: plain terminal transitions (the pitfall above, for comparison).
+
+An output-magnitude penalty λ · mean f_θ² and Adam weight decay keep f_θ, the paper's
+linear-output network (Eq. 5), small.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import gymnasium as gym
+import numpy as np
+import torch
+
+from irltp_lite.errors import DivergenceError, InvalidInputError
+from irltp_lite.irl.reward_net import (
+    ALL_GROUPS,
+    TransitionFeatures,
+    discount_weights,
+    feature_expectation,
+    make_reward_net,
+)
+from irltp_lite.rl import SAC, SACConfig
+from irltp_lite.transitions import Transitions
+
+
+@dataclass(frozen=True)
+class IRLTPConfig:
+    """Hyper-parameters of IRL-TP (Algorithm 1)."""
+
+    outer_iterations: int = 200
+    """Largest number of outer (IRL) iterations; training may stop earlier at ε."""
+    steps_per_iteration: int = 1000
+    """K: SAC env steps per outer iteration (Alg. 1 line 7)."""
+    epsilon: float = 0.05
+    """ε of Eq. 14 on the (1 − γ)-normalised, expert-standardised feature expectations."""
+    reward_hidden: tuple[int, int] | None = (64, 64)
+    """Widths of r_θ's two hidden ReLU layers (Eq. 4); ``None`` is the linear reward of Eq. 13."""
+    reward_lr: float = 3e-3
+    """Adam learning rate of the reward network (α of Eq. 13)."""
+    reward_weight_decay: float = 1e-4
+    """L2 weight decay of the reward's Adam."""
+    output_penalty: float = 0.1
+    """λ of the output-magnitude penalty λ · (mean f_θ(E)² + mean f_θ(π)² [+ Σ_abs f_θ²])."""
+    reward_bound: float | None = 1.0
+    """B of the bounded reward (module docstring); None: f_θ itself (not with "bounds")."""
+    terminal: str = "bounds"
+    """Absorbing-state rewards: ``"bounds"``, ``"learned"`` or ``"none"`` (module docstring)."""
+    reward_steps: int = 20
+    """Reward gradient steps per outer iteration (on the same expert and agent samples)."""
+    feature_groups: tuple[str, ...] = ALL_GROUPS
+    """Reward-feature groups kept (`reward_net.ALL_GROUPS`; the ablations drop some)."""
+    alpha: float | str = "auto"
+    """SAC temperature: ``"auto"`` (tuned to −|A|) or a fixed α ≥ 0."""
+    initial_alpha: float = 0.05
+    """Starting α when tuned."""
+    expert_init: bool = True
+    """Expert-based initialisation: behaviour cloning of the actor and expert transitions in the
+    replay buffer."""
+    bc_epochs: int = 30
+    """Behaviour-cloning epochs over the expert pairs (with ``expert_init``)."""
+    bc_objective: str = "mse"
+    """`SAC.pretrain_bc` objective: ``"mse"`` fits the deterministic action that is flown
+    (30 epochs: 20/20 held-out dense 8×8×4 successes), ``"nll"`` the whole density (75 % after
+    100 epochs on the same data)."""
+    actor_warmup: int = 1000
+    """SAC gradient steps that train only the critics (with ``expert_init``): a random critic
+    would otherwise drag the cloned actor away (0/20 successes after 1,000 steps without)."""
+    bc_weight: float = 5.0
+    """λ of the behaviour-cloning term kept in the actor loss (with ``expert_init``; 0: off).
+    Quick setting (8×8×4 dense, 100 demonstrations, 4,000 steps): 18/20 held-out successes with
+    λ = 1, 20/20 with λ = 5."""
+    gamma: float = 0.95
+    """Discount γ of SAC (Eq. 11–12), and of the feature expectations unless `feature_gamma`.
+    0.95 rather than 0.99: the crash value −2Bγ/(1−γ) is −38 instead of −198, which kept the
+    critic losses small and gave 17 % instead of 3 % held-out success on 6x6x4 (20k steps)."""
+    feature_gamma: float | None = 0.99
+    """Discount of the feature expectations (Eq. 6–7) when it differs from SAC's (None: γ)."""
+    hidden_sizes: tuple[int, ...] = (128, 128)
+    """SAC actor/critic hidden layers."""
+    batch_size: int = 128
+    """SAC mini-batch size."""
+    lr: float = 3e-4
+    """SAC learning rate β."""
+    buffer_size: int = 200_000
+    """Replay-buffer capacity."""
+    learning_starts: int = 500
+    """Random-action steps before SAC updates when there is no expert initialisation."""
+    train_freq: int = 2
+    """Env steps between SAC gradient rounds."""
+    gradient_steps: int = 1
+    """SAC gradient steps per round."""
+    seed: int = 0
+    """Seed of the SAC agent and of the reward network."""
+
+    def __post_init__(self) -> None:
+        for name in ("outer_iterations", "steps_per_iteration", "reward_steps", "batch_size"):
+            if getattr(self, name) < 1:
+                raise InvalidInputError(
+                    f"IRLTPConfig.{name} must be >= 1, got {getattr(self, name)}"
+                )
+        if not (self.epsilon >= 0 and self.reward_lr > 0 and self.output_penalty >= 0):
+            raise InvalidInputError("IRLTPConfig: epsilon, output_penalty >= 0 and reward_lr > 0")
+        if self.feature_gamma is not None and not 0.0 < self.feature_gamma < 1.0:
+            raise InvalidInputError(
+                f"IRLTPConfig.feature_gamma must lie in (0, 1), got {self.feature_gamma}"
+            )
+        if self.terminal not in ("bounds", "learned", "none"):
+            raise InvalidInputError(
+                f"IRLTPConfig.terminal: bounds|learned|none, got {self.terminal!r}"
+            )
+        if self.terminal == "bounds" and not (self.reward_bound or 0) > 0:
+            raise InvalidInputError('IRLTPConfig: terminal="bounds" needs a reward_bound > 0')
+        if not set(self.feature_groups) <= set(ALL_GROUPS) or not self.feature_groups:
+            raise InvalidInputError(
+                f"IRLTPConfig.feature_groups must be a non-empty subset of {ALL_GROUPS}, "
+                f"got {self.feature_groups}"
+            )
+
+    def sac_config(self) -> SACConfig:
+        """The inner SAC's configuration."""
+        return SACConfig(
+            gamma=self.gamma,
+            lr=self.lr,
+            batch_size=self.batch_size,
+            buffer_size=self.buffer_size,
+            hidden_sizes=tuple(self.hidden_sizes),
+            learning_starts=0 if self.expert_init else self.learning_starts,
+            train_freq=self.train_freq,
+            gradient_steps=self.gradient_steps,
+            alpha=self.alpha,
+            initial_alpha=self.initial_alpha,
+            actor_warmup=self.actor_warmup if self.expert_init else 0,
+            bc_weight=self.bc_weight if self.expert_init else 0.0,
+            seed=self.seed,
+        )
+
+
+class TrajectoryRecorder(gym.Wrapper):
+    """Records every step ``(obs, action, next_obs, t, episode, terminated, success)`` the
+    agent takes (the trajectory buffer D_π of Alg. 1 lines 6, 23); `drain` empties it."""
+
+    def __init__(self, env: gym.Env):
+        super().__init__(env)
+        self._rows: list[tuple] = []
+        self._obs: np.ndarray | None = None
+        self._t = 0
+        self._episode = -1
+
+    def reset(self, **kwargs):
+        obs, info = self.env.reset(**kwargs)
+        self._obs, self._t = obs, 0
+        self._episode += 1
+        return obs, info
+
+    def step(self, action):
+        next_obs, reward, terminated, truncated, info = self.env.step(action)
+        act = np.asarray(action, dtype=np.float32).reshape(-1)
+        row = (self._obs, act, next_obs, self._t, self._episode, terminated, info["success"])
+        self._rows.append(row)
+        self._obs, self._t = next_obs, self._t + 1
+        return next_obs, reward, terminated, truncated, info
+
+    def drain(self) -> dict[str, np.ndarray]:
+        """The recorded rows as arrays (``obs`` (N, D), ``action`` (N, A), ``next_obs``, ``t``,
+        ``episode``, ``terminated``, ``success`` (N,)), and forget them."""
+        rows, self._rows = self._rows, []
+        if not rows:
+            raise InvalidInputError("TrajectoryRecorder.drain: no steps were recorded")
+        cols = list(zip(*rows, strict=True))
+        keys = ("obs", "action", "next_obs", "t", "episode", "terminated", "success")
+        return {k: np.asarray(c) for k, c in zip(keys, cols, strict=True)}
+
+
+@dataclass
+class Samples:
+    """Weighted feature rows of one side (expert or agent) of the reward update."""
+
+    x: torch.Tensor  # (N, F) standardised φ, absorbing rows appended
+    w: torch.Tensor  # (N,) weights of Eq. 6–7 (absorbing rows: γ^{T+1} / M)
+    mu: np.ndarray = field(repr=False)  # (F,) μ = w @ x
+
+
+def weighted_samples(
+    feats: TransitionFeatures,
+    x: np.ndarray,
+    t: np.ndarray,
+    episode: np.ndarray,
+    terminated: np.ndarray,
+    success: np.ndarray,
+    gamma: float,
+    absorbing: bool,
+) -> Samples:
+    """Rows and weights of μ (Eq. 6–7) for transitions ``x`` ``(N, F)`` with time steps ``t``,
+    episode ids, terminal and success flags ``(N,)``; absorbing states are appended."""
+    w = discount_weights(t, episode, gamma)
+    x = np.asarray(x, dtype=np.float32)
+    if absorbing:
+        n_episodes = max(len(np.unique(episode)), 1)
+        term = np.flatnonzero(terminated)
+        if len(term):
+            kinds = np.where(np.asarray(success)[term], 0, 1)
+            table = np.stack([feats.absorbing("goal"), feats.absorbing("crash")])
+            x = np.concatenate([x, table[kinds]])
+            w = np.concatenate([w, np.power(gamma, t[term] + 1.0) / n_episodes])
+    mu = feature_expectation(x, w)
+    return Samples(torch.as_tensor(x), torch.as_tensor(w, dtype=torch.float32), mu)
+
+
+STEP_SQUASH = 0.98
+"""Per-step rewards of ``terminal="bounds"`` stay 2 % of B inside the absorbing rewards."""
+
+
+def bounded(r: torch.Tensor, bound: float | None) -> torch.Tensor:
+    """``B · tanh(r / B)``: ≈ r for |r| ≪ B, never beyond ±B (identity for ``B = None``)."""
+    return r if bound is None else bound * torch.tanh(r / bound)
+
+
+def reward_values(
+    net: torch.nn.Module, x: torch.Tensor, bound: float | None = None, terminal: str = "learned"
+) -> tuple[torch.Tensor, torch.Tensor]:
+    """Rewards ``(N,)`` of feature rows ``x`` ``(N, F)`` and the network outputs f_θ ``(N,)``.
+
+    ``"bounds"``: ``B (0.98 tanh(f/B) − 1)``, absorbing goal rows 0 and crash rows −2B (the last two
+    columns of ``x`` mark them); otherwise `bounded` f_θ for every row (module docstring).
+    """
+    f = net(x)
+    if terminal != "bounds":
+        return bounded(f, bound), f
+    r = bound * (STEP_SQUASH * torch.tanh(f / bound) - 1.0)  # in [−1.98B, −0.02B]
+    r = torch.where(x[:, -2] > 0.5, torch.zeros_like(r), r)
+    r = torch.where(x[:, -1] > 0.5, torch.full_like(r, -2.0 * bound), r)
+    return r, f
+
+
+def reward_loss(
+    net: torch.nn.Module,
+    expert: Samples,
+    agent: Samples,
+    output_penalty: float,
+    bound: float | None = None,
+    terminal: str = "learned",
+    absorbing_x: torch.Tensor | None = None,
+):
+    """Negative sample log-likelihood gradient objective (Eq. 9–10) plus the output penalty.
+
+    ``L(θ) = −(Σ_E w r_θ(x) − Σ_π w r_θ(x)) + λ (mean_E f_θ² + mean_π f_θ² [+ Σ_abs f_θ²])``
+    with r_θ from `reward_values`; for ``λ = 0``, ``B = None`` and a linear ``f_θ = θ·x``,
+    ``−∇L = μ_E − μ_π`` exactly (Eq. 13).
+
+    Args:
+        absorbing_x: ``(2, F)`` absorbing rows to penalise too (``"learned"``: they carry large
+            weights).
+
+    Returns:
+        ``(loss, reward_gap)``: the scalar tensor, and ``Σ_E w r − Σ_π w r`` (float).
+    """
+    r_e, f_e = reward_values(net, expert.x, bound, terminal)
+    r_a, f_a = reward_values(net, agent.x, bound, terminal)
+    gap = (expert.w * r_e).sum() - (agent.w * r_a).sum()
+    loss = -gap
+    if output_penalty > 0:
+        penalty = f_e.square().mean() + f_a.square().mean()
+        if absorbing_x is not None:
+            penalty = penalty + net(absorbing_x).square().sum()
+        loss = loss + output_penalty * penalty
+    return loss, float(gap.detach())
+
+
+class IRLTP:
+    """Algorithm 1 on a corridor-wrapped `HexNav3DEnv` (or a wrapper of it).
+
+    Args:
+        env: the training environment; its ``observation_names`` must include the corridor
+            features (`envs.corridor.CorridorObservation`).
+        expert: the expert demonstrations replayed in the same observation space
+            (`transitions.expert_transitions`).
+        config: hyper-parameters.
+        goal_radius: the env's success radius (m), to tell goal from crash terminals.
+    """
+
+    def __init__(
+        self, env: gym.Env, expert: Transitions, config: IRLTPConfig, *, goal_radius: float = 1.0
+    ):
+        self.config = cfg = config
+        torch.set_num_threads(1)
+        names = getattr(env, "observation_names", None) or env.unwrapped.observation_names
+        self.features = feats = TransitionFeatures(names, cfg.feature_groups)
+        feats.fit(feats.raw(expert.obs, expert.actions, expert.next_obs))
+        self._goal_cols = list(feats.layout.goal)
+        self.feature_gamma = cfg.gamma if cfg.feature_gamma is None else cfg.feature_gamma
+        self.goal_radius = float(goal_radius)
+        self.expert = weighted_samples(  # Alg. 1 line 4: μ_E (Eq. 6)
+            feats,
+            feats(expert.obs, expert.actions, expert.next_obs),
+            expert.t,
+            expert.episode,
+            expert.terminated,
+            expert.terminated,  # every stored expert flight ends at the goal
+            self.feature_gamma,
+            cfg.terminal != "none",
+        )
+        self.recorder = TrajectoryRecorder(env)
+        self.agent = SAC(self.recorder, cfg.sac_config(), reward_fn=self.sac_reward)
+        self.reward_net = make_reward_net(feats.n_features, cfg.reward_hidden, cfg.seed)
+        self.reward_optimizer = torch.optim.Adam(
+            self.reward_net.parameters(), cfg.reward_lr, weight_decay=cfg.reward_weight_decay
+        )
+        self._absorbing_x = torch.as_tensor(
+            np.stack([feats.absorbing("goal"), feats.absorbing("crash")])
+        )
+        self._refresh_absorbing()
+        self.history: list[dict[str, float]] = []
+        self.converged = False
+        self.iteration = 0
+        self.bc_losses: list[float] = []
+        if cfg.expert_init:  # expert-based initialisation
+            self.bc_losses = self.agent.pretrain_bc(
+                expert.obs, expert.actions, cfg.bc_epochs, objective=cfg.bc_objective
+            )
+            self.agent.set_bc_data(expert.obs, expert.actions)
+            self.agent.prefill(
+                {
+                    "obs": expert.obs,
+                    "action": expert.actions,
+                    "next_obs": expert.next_obs,
+                    "terminated": expert.terminated,
+                }
+            )
+        self._extent = None
+
+    # ------------------------------------------------------------------ rewards
+    def _refresh_absorbing(self) -> None:
+        cfg = self.config
+        with torch.no_grad():
+            r, _ = reward_values(self.reward_net, self._absorbing_x, cfg.reward_bound, cfg.terminal)
+            r = r.double().numpy()
+        if not np.isfinite(r).all():
+            raise DivergenceError(
+                f"absorbing-state reward is not finite at outer iteration {self.iteration}"
+            )
+        self._r_goal, self._r_crash = float(r[0]), float(r[1])
+
+    def reward(self, obs: np.ndarray, action: np.ndarray, next_obs: np.ndarray) -> np.ndarray:
+        """r_θ(φ(s), a) ``(N,)`` of transition batches (bounded; no terminal term)."""
+        x = torch.as_tensor(self.features(obs, action, next_obs))
+        with torch.no_grad():
+            r, _ = reward_values(self.reward_net, x, self.config.reward_bound, self.config.terminal)
+            return r.numpy()
+
+    def sac_reward(self, obs: np.ndarray, action: np.ndarray, next_obs: np.ndarray) -> np.ndarray:
+        """The reward SAC learns from (Alg. 1 line 12): r_θ, plus on terminal transitions the
+        absorbing state's value γ r_abs / (1 − γ) (module docstring)."""
+        r = self.reward(obs, action, next_obs)
+        if not np.isfinite(r).all():
+            raise DivergenceError(
+                f"reward network output is not finite at env step {self.agent.num_timesteps} "
+                f"(outer iteration {self.iteration})"
+            )
+        if self.config.terminal == "none":
+            return r
+        buf = self.agent.buffer
+        # The mini-batch being scored is buf._batch (SAC._sample_reward): read its terminal flags.
+        terminated = buf._batch[: len(r), buf.terminated_col] > 0.5
+        if terminated.any():
+            at_goal = self._at_goal(next_obs[terminated])
+            value = np.where(at_goal, self._r_goal, self._r_crash)
+            gamma = self.config.gamma
+            r = r.copy()
+            r[terminated] += gamma / (1.0 - gamma) * value
+        return r
+
+    def _at_goal(self, next_obs: np.ndarray) -> np.ndarray:
+        """Whether each observation is within the goal radius (from the goal-vector columns)."""
+        if self._extent is None:
+            low, high = self.recorder.unwrapped.scenario.world.bounds
+            self._extent = (high - low).astype(np.float64)
+        gap = np.asarray(next_obs, dtype=np.float64)[:, self._goal_cols] * self._extent
+        return np.linalg.norm(gap, axis=1) <= self.goal_radius + 1e-3
+
+    # ------------------------------------------------------------------ Algorithm 1
+    def agent_samples(self, rows: dict[str, np.ndarray]) -> Samples:
+        """μ_π's weighted rows (Eq. 7) of the trajectories recorded in one outer iteration."""
+        x = self.features(rows["obs"], rows["action"], rows["next_obs"])
+        return weighted_samples(
+            self.features,
+            x,
+            rows["t"],
+            rows["episode"],
+            rows["terminated"],
+            rows["success"],
+            self.feature_gamma,
+            self.config.terminal != "none",
+        )
+
+    def update_reward(self, agent: Samples) -> dict[str, float]:
+        """Alg. 1 line 28: ``reward_steps`` Adam steps on `reward_loss` (Eq. 10, 13)."""
+        gap = float("nan")
+        for _ in range(self.config.reward_steps):
+            loss, gap = reward_loss(
+                self.reward_net,
+                self.expert,
+                agent,
+                self.config.output_penalty,
+                self.config.reward_bound,
+                self.config.terminal,
+                self._absorbing_x if self.config.terminal == "learned" else None,
+            )
+            if not torch.isfinite(loss):
+                raise DivergenceError(
+                    f"reward loss is not finite at outer iteration {self.iteration}"
+                )
+            self.reward_optimizer.zero_grad(set_to_none=True)
+            loss.backward()
+            self.reward_optimizer.step()
+        self._refresh_absorbing()
+        return {"reward_loss": float(loss.detach()), "reward_gap": gap}
+
+    def outer_iteration(self) -> dict[str, float]:
+        """One outer iteration: K SAC steps, μ_π, reward update; returns its log row."""
+        cfg, t0 = self.config, time.perf_counter()
+        episodes_before = len(self.agent.episode_returns)
+        self.agent.learn(cfg.steps_per_iteration, progress=False)  # lines 7–24
+        rows = self.recorder.drain()
+        agent = self.agent_samples(rows)  # lines 25–26
+        feature_gap = float(np.linalg.norm(self.expert.mu - agent.mu))  # Eq. 14
+        self.iteration += 1
+        log = {"iteration": self.iteration, "env_steps": self.agent.num_timesteps}
+        log["feature_gap"] = feature_gap
+        if feature_gap <= cfg.epsilon:
+            self.converged = True
+            with torch.no_grad():
+                _, log["reward_gap"] = reward_loss(
+                    self.reward_net, self.expert, agent, 0.0, cfg.reward_bound, cfg.terminal
+                )
+        else:
+            log.update(self.update_reward(agent))  # lines 27–28
+        ends = rows["terminated"].astype(bool)
+        finished = len(self.agent.episode_returns) - episodes_before
+        losses = self.agent.last_losses
+        log.update(
+            {
+                "episodes": finished,
+                "terminal_success": float(np.mean(rows["success"][ends])) if ends.any() else 0.0,
+                "critic_loss": float(losses.get("critic", float("nan"))),
+                "actor_loss": float(losses.get("actor", float("nan"))),  # none during warm-up
+                "alpha": self.agent.alpha,
+                "r_goal": self._r_goal,
+                "r_crash": self._r_crash,
+                "seconds": time.perf_counter() - t0,
+            }
+        )
+        for key in ("feature_gap", "reward_gap"):
+            if not math.isfinite(log[key]):
+                raise DivergenceError(f"{key} is not finite at outer iteration {self.iteration}")
+        self.history.append(log)
+        return log
+
+    def train(self, progress: bool = False) -> IRLTP:
+        """Alg. 1 lines 5–29: outer iterations until ‖μ_E − μ_π‖₂ ≤ ε or the budget."""
+        from tqdm.auto import tqdm
+
+        bar = tqdm(total=self.config.outer_iterations, desc="IRL-TP", disable=not progress)
+        try:
+            while self.iteration < self.config.outer_iterations and not self.converged:
+                log = self.outer_iteration()
+                bar.update(1)
+                bar.set_postfix(gap=f"{log['feature_gap']:.3f}", alpha=f"{log['alpha']:.3f}")
+        finally:
+            bar.close()
+        return self
+
+    def predict(self, obs: np.ndarray) -> np.ndarray:
+        """Deterministic action of the trained policy (SAC's numpy path)."""
+        return self.agent.predict(obs)
