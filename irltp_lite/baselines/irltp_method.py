@@ -24,8 +24,9 @@ from irltp_lite.transitions import Transitions, demo_env, expert_transitions
 from irltp_lite.world import Scenario
 
 GOAL_RADIUS = 1.0
-"""Success radius (m) of training and of the expert replay: the harness's `EvalConfig` default
-and the experts' `ExpertConfig.goal_radius`."""
+"""Success radius (m) of training and of the expert replay: the experts' own
+`ExpertConfig.goal_radius`, so the whole demonstrated flight is imitated (stricter than the
+harness's 2.5 m, which only decides success at evaluation)."""
 
 __all__ = ["GOAL_RADIUS", "IRLTPConfig", "corridor_policy_env", "irltp_expert", "train_irltp"]
 
