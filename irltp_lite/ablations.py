@@ -19,7 +19,6 @@ import io
 import json
 import math
 import os
-import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -27,6 +26,7 @@ from typing import Any
 from irltp_lite.baselines.base import TrainSetup
 from irltp_lite.errors import InvalidInputError
 from irltp_lite.evaluate import EvalConfig, eval_scenarios, evaluate
+from irltp_lite.fileio import atomic_write_text
 from irltp_lite.irl.irltp import IRLTPConfig
 from irltp_lite.irl.reward_net import ALL_GROUPS
 from irltp_lite.metrics import convergence_episode
@@ -139,20 +139,6 @@ def run_ablation(
     return rows
 
 
-def _atomic_write_text(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` via a temporary file and `os.replace` (all or nothing)."""
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(text)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
 def _fmt(value: Any) -> str:
     if isinstance(value, float):
         return "nan" if math.isnan(value) else f"{value:.4g}"
@@ -182,9 +168,9 @@ def write_tables(
     ]
     paths = [out / f"ablation_{kind}.{ext}" for ext in ("md", "csv", "json")]
     title = f"IRL-TP ablation: {kind} (held-out {meta.get('density', '')} scenarios)"
-    _atomic_write_text(paths[0], to_markdown(rows, title))
-    _atomic_write_text(paths[1], buf.getvalue())
-    _atomic_write_text(
+    atomic_write_text(paths[0], to_markdown(rows, title))
+    atomic_write_text(paths[1], buf.getvalue())
+    atomic_write_text(
         paths[2],
         json.dumps({"kind": kind, "meta": meta, "rows": clean}, indent=2, default=str) + "\n",
     )

@@ -11,17 +11,17 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 import gymnasium as gym
 
 from irltp_lite.baselines.base import TrainedMethod, TrainLog, TrainSetup, train_env
 from irltp_lite.envs.corridor import CorridorObservation
-from irltp_lite.evaluate import EvalConfig, PolicyMethod, scenario_env
+from irltp_lite.evaluate import EvalConfig, PolicyMethod, evaluate, scenario_env
 from irltp_lite.experts import Demonstration
 from irltp_lite.irl.irltp import IRLTP, IRLTPConfig
 from irltp_lite.transitions import Transitions, demo_env, expert_transitions
-from irltp_lite.world import Scenario
+from irltp_lite.world import Scenario, make_scenario
 
 GOAL_RADIUS = 1.0
 """Success radius (m) of training and of the expert replay: the experts' own
@@ -41,6 +41,22 @@ def irltp_expert(demos: Sequence[Demonstration]) -> Transitions:
     return expert_transitions(
         demos, lambda d: CorridorObservation(demo_env(d, goal_radius=GOAL_RADIUS))
     )
+
+
+def training_validation(setup: TrainSetup, n: int) -> Callable[[Callable], float] | None:
+    """``validate(predict) -> score`` on the first ``n`` *training* scenarios (None for n = 0):
+    success rate minus a tenth of the collision rate, flown by the harness."""
+    if n <= 0:
+        return None
+    cfg = EvalConfig(shape=setup.shape, density=setup.density, episodes=n, seed=setup.seed)
+    scenarios = [make_scenario(setup.shape, setup.density, int(s)) for s in setup.train_seeds()[:n]]
+
+    def validate(predict: Callable) -> float:
+        method = PolicyMethod("irltp", predict, family="irl", make_env=corridor_policy_env)
+        _, s = evaluate(method, cfg, scenarios=scenarios)
+        return s["success_rate"] - 0.001 * s["collisions_per_100"]
+
+    return validate
 
 
 def setup_config(setup: TrainSetup, config: IRLTPConfig) -> IRLTPConfig:
@@ -77,7 +93,9 @@ def train_irltp(
     config = setup_config(setup, config)
     expert = irltp_expert(demos)
     env = CorridorObservation(train_env(setup, log, goal_radius=GOAL_RADIUS))
-    trainer = IRLTP(env, expert, config, goal_radius=GOAL_RADIUS).train(progress=progress)
+    trainer = IRLTP(env, expert, config, goal_radius=GOAL_RADIUS).train(
+        progress=progress, validate=training_validation(setup, config.validation_scenarios)
+    )
     log.seconds = time.perf_counter() - t0
     method = PolicyMethod("irltp", trainer.predict, family="irl", make_env=corridor_policy_env)
     method.trainer = trainer

@@ -5,18 +5,37 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
+import sys
 
 
 def _ablate(args: argparse.Namespace) -> int:
-    import torch
+    from pathlib import Path
 
-    from irltp_lite.ablations import quick_setup, run_ablation, write_tables
+    from irltp_lite.ablations import quick_setup, variants, write_tables
+    from irltp_lite.errors import InvalidInputError
+    from irltp_lite.sweep import parse_spec, read_result, result_path, run_sweep
+    from irltp_lite.sweep.spec import expand
 
-    torch.set_num_threads(1)  # the budget is one core (DESIGN.md §8)
+    names = args.variant or list(variants(args.kind))
+    missing = sorted(set(names) - set(variants(args.kind)))
+    if missing:
+        raise InvalidInputError(f"unknown {args.kind} variants {missing}")
     setup, eval_cfg, base = quick_setup(args.seed, quick=args.quick)
-    rows = run_ablation(
-        args.kind, setup, eval_cfg, base=base, only=args.variant or None, progress=not args.json
+    # each variant is one cell of a sweep: resumable, parallel, and on Ray with --backend ray
+    spec = parse_spec(
+        {
+            "cell": "ablation",
+            "grid": {"variant": names},
+            "fixed": {"kind": args.kind, "seed": args.seed, "quick": args.quick},
+        },
+        source="ablate",
     )
+    folder = Path(args.out) / f"sweep_{args.kind}"
+    summary = run_sweep(
+        spec, folder, backend=args.backend, workers=args.workers, address=args.address, merge=False
+    )
+    records = [read_result(result_path(folder, cell.id)) for cell in expand(spec)]
+    rows = [r["result"] for r in records if r and r.get("status") == "ok"]
     meta = {
         "quick": args.quick,
         "seed": args.seed,
@@ -25,16 +44,19 @@ def _ablate(args: argparse.Namespace) -> int:
         "base_config": dataclasses.asdict(base),
         "density": eval_cfg.density,
     }
-    paths = write_tables(rows, args.out, args.kind, meta)
+    paths = write_tables(rows, args.out, args.kind, meta) if rows else []
     if args.json:
         print(
             json.dumps(
                 {"kind": args.kind, "files": [str(p) for p in paths], "rows": rows}, default=str
             )
         )
-    else:
+    elif paths:
         print(paths[0].read_text(encoding="utf-8"))
         print("written: " + ", ".join(str(p) for p in paths))
+    if summary.failed:
+        print(f"irltp: {summary.failed} variant(s) failed; see {folder}/cells", file=sys.stderr)
+        return 1
     return 0
 
 
@@ -46,4 +68,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--out", required=True, help="folder for ablation_KIND.{md,csv,json}")
     p.add_argument("--variant", action="append", help="run only this variant (repeatable)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument(
+        "--backend",
+        choices=("local", "ray"),
+        default="local",
+        help="run the variants on a local process pool (default) or a Ray cluster",
+    )
+    p.add_argument(
+        "--workers", type=int, default=None, help="parallel variants (default: all cores)"
+    )
+    p.add_argument("--address", default=None, help="Ray cluster address (e.g. auto)")
     p.set_defaults(func=_ablate)

@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import gymnasium as gym
@@ -95,10 +96,13 @@ class IRLTPConfig:
     actor_warmup: int = 1000
     """SAC gradient steps that train only the critics (with ``expert_init``): a random critic
     would otherwise drag the cloned actor away (0/20 successes after 1,000 steps without)."""
-    bc_weight: float = 5.0
+    validation_scenarios: int = 10
+    """Training scenarios on which the policy is validated after every outer iteration, keeping
+    the best (`IRLTP.train`'s ``validate``); 0: keep the last policy."""
+    bc_weight: float = 50.0
     """λ of the behaviour-cloning term kept in the actor loss (with ``expert_init``; 0: off).
-    Quick setting (8×8×4 dense, 100 demonstrations, 4,000 steps): 18/20 held-out successes with
-    λ = 1, 20/20 with λ = 5."""
+    On 10×10×5 dense worlds (300 demonstrations, 20,000 steps, seed 0) λ = 50 kept 100/100
+    held-out successes where λ = 5 had drifted to 32 %."""
     gamma: float = 0.95
     """Discount γ of SAC (Eq. 11–12), and of the feature expectations unless `feature_gamma`.
     0.95 rather than 0.99: the crash value −2Bγ/(1−γ) is −38 instead of −198, which kept the
@@ -342,6 +346,7 @@ class IRLTP:
         self.history: list[dict[str, float]] = []
         self.converged = False
         self.iteration = 0
+        self.selected_iteration: int | None = None
         self.bc_losses: list[float] = []
         if cfg.expert_init:  # expert-based initialisation
             self.bc_losses = self.agent.pretrain_bc(
@@ -485,19 +490,46 @@ class IRLTP:
         self.history.append(log)
         return log
 
-    def train(self, progress: bool = False) -> IRLTP:
-        """Alg. 1 lines 5–29: outer iterations until ‖μ_E − μ_π‖₂ ≤ ε or the budget."""
+    def train(
+        self,
+        progress: bool = False,
+        validate: Callable[[Callable[[np.ndarray], np.ndarray]], float] | None = None,
+    ) -> IRLTP:
+        """Alg. 1 lines 5–29: outer iterations until ‖μ_E − μ_π‖₂ ≤ ε or the budget.
+
+        Args:
+            progress: show a tqdm bar.
+            validate: optional ``validate(predict) -> score`` on *training* scenarios, called
+                before the first and after every outer iteration; the policy that scored best
+                (the latest among ties) is kept at the end (model selection: the held-out
+                scenarios are never seen). Without it the last policy is kept.
+        """
         from tqdm.auto import tqdm
 
+        best = None
+        if validate is not None:
+            best = (validate(self.agent.predict), self._actor_state(), self.iteration)
         bar = tqdm(total=self.config.outer_iterations, desc="IRL-TP", disable=not progress)
         try:
             while self.iteration < self.config.outer_iterations and not self.converged:
                 log = self.outer_iteration()
+                if validate is not None:
+                    log["validation"] = score = validate(self.agent.predict)
+                    if score >= best[0]:
+                        best = (score, self._actor_state(), self.iteration)
                 bar.update(1)
                 bar.set_postfix(gap=f"{log['feature_gap']:.3f}", alpha=f"{log['alpha']:.3f}")
         finally:
             bar.close()
+        if best is not None:
+            with torch.no_grad():  # in place: SAC's numpy inference views the same memory
+                for param, saved in zip(self.agent.actor.parameters(), best[1], strict=True):
+                    param.copy_(saved)
+            self.selected_iteration = best[2]
         return self
+
+    def _actor_state(self) -> list[torch.Tensor]:
+        return [p.detach().clone() for p in self.agent.actor.parameters()]
 
     def predict(self, obs: np.ndarray) -> np.ndarray:
         """Deterministic action of the trained policy (SAC's numpy path)."""
