@@ -14,7 +14,11 @@ from irltp_lite.errors import IrltpError
 
 def build_parser() -> argparse.ArgumentParser:
     """Build the parser with every sub-command module found in `irltp_lite.commands`."""
-    parser = argparse.ArgumentParser(prog="irltp", description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(
+        prog="irltp",
+        description="Learn UAV trajectory planning from expert demonstrations (IRL-TP).",
+        epilog="Quick start: irltp reproduce --quick --out runs/quick",
+    )
     parser.add_argument("--version", action="version", version=f"irltp_lite {__version__}")
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for info in sorted(pkgutil.iter_modules(commands.__path__), key=lambda m: m.name):
