@@ -55,28 +55,33 @@ def main() -> None:
         steps += demo.n_steps
     wall, cpu = time.perf_counter() - wall0, time.process_time() - cpu0
     scaled = cpu * 500 / n
-    print(json.dumps({
-        "benchmark": "experts",
-        "scenarios": n,
-        "shape": [10, 10, 5],
-        "density": "dense",
-        "seconds": round(wall, 3),
-        "cpu_seconds": round(cpu, 3),
-        "scenario_seconds": round(scen_s, 3),
-        "expert_seconds": round(expert_s, 3),
-        "ms_per_scenario": round(1e3 * wall / n, 2),
-        "flight_steps": steps,
-        "expert_us_per_flight_step": round(1e6 * expert_s / max(steps, 1), 1),
-        "success": successes,
-        "collisions": collisions,
-        "cpu_seconds_for_500_estimate": round(scaled, 2),
-        "target_seconds_for_500": TARGET_S,
-        "meets_target": bool(scaled <= TARGET_S),
-        "threads": 1,
-        "pinned": bool(args.pin),
-        "python": platform.python_version(),
-        "numpy": np.__version__,
-    }, indent=2))
+    print(
+        json.dumps(
+            {
+                "benchmark": "experts",
+                "scenarios": n,
+                "shape": [10, 10, 5],
+                "density": "dense",
+                "seconds": round(wall, 3),
+                "cpu_seconds": round(cpu, 3),
+                "scenario_seconds": round(scen_s, 3),
+                "expert_seconds": round(expert_s, 3),
+                "ms_per_scenario": round(1e3 * wall / n, 2),
+                "flight_steps": steps,
+                "expert_us_per_flight_step": round(1e6 * expert_s / max(steps, 1), 1),
+                "success": successes,
+                "collisions": collisions,
+                "cpu_seconds_for_500_estimate": round(scaled, 2),
+                "target_seconds_for_500": TARGET_S,
+                "meets_target": bool(scaled <= TARGET_S),
+                "threads": 1,
+                "pinned": bool(args.pin),
+                "python": platform.python_version(),
+                "numpy": np.__version__,
+            },
+            indent=2,
+        )
+    )
 
 
 if __name__ == "__main__":

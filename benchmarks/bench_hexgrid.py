@@ -55,22 +55,27 @@ def main() -> None:
     c2p, _ = best_of(lambda: layout.cell_to_point(cells), args.repeat)
     peer, _ = best_of(lambda: np.floor(points / 5.0 + 0.5), args.repeat)
     scaled = p2c_cpu * 1_000_000 / n
-    print(json.dumps({
-        "benchmark": "hexgrid",
-        "points": n,
-        "point_to_cell_seconds": round(p2c, 4),
-        "point_to_cell_cpu_seconds": round(p2c_cpu, 4),
-        "cell_to_point_seconds": round(c2p, 4),
-        "peer_numpy_floor_seconds": round(peer, 4),
-        "point_to_cell_over_peer": round(p2c / peer, 1),
-        "point_to_cell_cpu_seconds_per_1e6": round(scaled, 4),
-        "target_seconds_per_1e6": TARGET_S,
-        "meets_target": bool(scaled <= TARGET_S),
-        "repeat": args.repeat,
-        "cores": 1,
-        "python": platform.python_version(),
-        "numpy": np.__version__,
-    }, indent=2))
+    print(
+        json.dumps(
+            {
+                "benchmark": "hexgrid",
+                "points": n,
+                "point_to_cell_seconds": round(p2c, 4),
+                "point_to_cell_cpu_seconds": round(p2c_cpu, 4),
+                "cell_to_point_seconds": round(c2p, 4),
+                "peer_numpy_floor_seconds": round(peer, 4),
+                "point_to_cell_over_peer": round(p2c / peer, 1),
+                "point_to_cell_cpu_seconds_per_1e6": round(scaled, 4),
+                "target_seconds_per_1e6": TARGET_S,
+                "meets_target": bool(scaled <= TARGET_S),
+                "repeat": args.repeat,
+                "cores": 1,
+                "python": platform.python_version(),
+                "numpy": np.__version__,
+            },
+            indent=2,
+        )
+    )
 
 
 if __name__ == "__main__":

@@ -63,8 +63,9 @@ def make_mdp(shape: tuple[int, int, int], seed: int = 0) -> tuple[TabularMDP, np
     return mdp, reward
 
 
-def sparse_iteration(mdp: TabularMDP, reward: np.ndarray, horizon: int,
-                     dtype: type = np.float64) -> np.ndarray:
+def sparse_iteration(
+    mdp: TabularMDP, reward: np.ndarray, horizon: int, dtype: type = np.float64
+) -> np.ndarray:
     """The package's backward + forward pass; returns the state-action visitation."""
     policy = soft_value_iteration(mdp, reward, horizon=horizon, keep_q=False, dtype=dtype).policy
     return expected_svf(mdp, policy).state_action
@@ -100,24 +101,33 @@ def dense_tensor(mdp: TabularMDP) -> np.ndarray:
     return P
 
 
-def run_size(shape: tuple[int, int, int], horizon: int, repeat: int,
-             dtype: type = np.float64) -> dict:
+def run_size(
+    shape: tuple[int, int, int], horizon: int, repeat: int, dtype: type = np.float64
+) -> dict:
     mdp, reward = make_mdp(shape)
     wall, cpu = best_of(lambda: sparse_iteration(mdp, reward, horizon, dtype), repeat)
-    back_wall, back_cpu = best_of(lambda: soft_value_iteration(
-        mdp, reward, horizon=horizon, keep_q=False, dtype=dtype), 1)
-    return {"shape": list(shape), "states": mdp.n_states, "horizon": horizon,
-            "dtype": np.dtype(dtype).name, "seconds": round(cpu, 4),
-            "wall_seconds": round(wall, 4), "backward_seconds": round(back_cpu, 4),
-            "ns_per_state_step": round(1e9 * cpu / (mdp.n_states * horizon), 2)}
+    back_wall, back_cpu = best_of(
+        lambda: soft_value_iteration(mdp, reward, horizon=horizon, keep_q=False, dtype=dtype), 1
+    )
+    return {
+        "shape": list(shape),
+        "states": mdp.n_states,
+        "horizon": horizon,
+        "dtype": np.dtype(dtype).name,
+        "seconds": round(cpu, 4),
+        "wall_seconds": round(wall, 4),
+        "backward_seconds": round(back_cpu, 4),
+        "ns_per_state_step": round(1e9 * cpu / (mdp.n_states * horizon), 2),
+    }
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="short version")
     parser.add_argument("--repeat", type=int, default=None)
-    parser.add_argument("--dense-gib", type=float, default=1.5,
-                        help="memory allowed for the dense (S, A, S) tensor")
+    parser.add_argument(
+        "--dense-gib", type=float, default=1.5, help="memory allowed for the dense (S, A, S) tensor"
+    )
     args = parser.parse_args()
     if hasattr(os, "sched_setaffinity"):
         os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
@@ -138,27 +148,42 @@ def main() -> None:
     P = dense_tensor(mdp)
     dense_wall, dense_cpu = best_of(lambda: dense_iteration(P, mdp, reward, dense_h), repeat)
     sparse_wall, sparse_cpu = best_of(lambda: sparse_iteration(mdp, reward, dense_h), repeat)
-    diff = np.abs(dense_iteration(P, mdp, reward, dense_h)
-                  - sparse_iteration(mdp, reward, dense_h)).max()
-    print(json.dumps({
-        "benchmark": "irl",
-        "quick": quick,
-        "one_iteration": {**main_run, "actions": N_ACTIONS, "target_seconds": TARGET_S,
-                          "meets_target": bool(horizon == 200 and main_run["seconds"] <= TARGET_S)},
-        "one_iteration_float32": {**main_f32, "meets_target": bool(
-            horizon == 200 and main_f32["seconds"] <= TARGET_S)},
-        "scaling": scaling,
-        "dense": {"states": mdp.n_states, "horizon": dense_h, "tensor_gib":
-                  round(P.nbytes / 2**30, 3), "dense_seconds": round(dense_cpu, 4),
-                  "sparse_seconds": round(sparse_cpu, 4),
-                  "dense_over_sparse": round(dense_cpu / sparse_cpu, 1),
-                  "dense_wall_seconds": round(dense_wall, 4),
-                  "sparse_wall_seconds": round(sparse_wall, 4),
-                  "max_abs_difference": float(diff)},
-        "note": "CPU seconds, best of repeats, one core; shared machine, so timings are noisy",
-        "machine": platform.processor() or platform.machine(),
-        "numpy": np.__version__,
-    }))
+    diff = np.abs(
+        dense_iteration(P, mdp, reward, dense_h) - sparse_iteration(mdp, reward, dense_h)
+    ).max()
+    print(
+        json.dumps(
+            {
+                "benchmark": "irl",
+                "quick": quick,
+                "one_iteration": {
+                    **main_run,
+                    "actions": N_ACTIONS,
+                    "target_seconds": TARGET_S,
+                    "meets_target": bool(horizon == 200 and main_run["seconds"] <= TARGET_S),
+                },
+                "one_iteration_float32": {
+                    **main_f32,
+                    "meets_target": bool(horizon == 200 and main_f32["seconds"] <= TARGET_S),
+                },
+                "scaling": scaling,
+                "dense": {
+                    "states": mdp.n_states,
+                    "horizon": dense_h,
+                    "tensor_gib": round(P.nbytes / 2**30, 3),
+                    "dense_seconds": round(dense_cpu, 4),
+                    "sparse_seconds": round(sparse_cpu, 4),
+                    "dense_over_sparse": round(dense_cpu / sparse_cpu, 1),
+                    "dense_wall_seconds": round(dense_wall, 4),
+                    "sparse_wall_seconds": round(sparse_wall, 4),
+                    "max_abs_difference": float(diff),
+                },
+                "note": "CPU seconds, best of repeats, one core; shared machine, so timings are noisy",
+                "machine": platform.processor() or platform.machine(),
+                "numpy": np.__version__,
+            }
+        )
+    )
 
 
 if __name__ == "__main__":

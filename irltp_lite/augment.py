@@ -24,8 +24,9 @@ from irltp_lite.uav import UAVParams
 from irltp_lite.world import HexWorld
 
 
-def reverse(demo: Demonstration, *, params: UAVParams = UAVParams(),
-            config: ExpertConfig = ExpertConfig()) -> Demonstration:
+def reverse(
+    demo: Demonstration, *, params: UAVParams = UAVParams(), config: ExpertConfig = ExpertConfig()
+) -> Demonstration:
     """The same scenario flown the other way: start and goal swapped, path and waypoints
     reversed, and flown back by the controller."""
     world = demo.world
@@ -33,39 +34,64 @@ def reverse(demo: Demonstration, *, params: UAVParams = UAVParams(),
     if demo.augmentation not in ("", "reverse"):
         tag = demo.augmentation + "+reverse"
     return fly_demonstration(
-        world, demo.cells[::-1], demo.waypoints[::-1], start=demo.goal, goal=demo.start,
-        seed=demo.seed, params=params, config=config, cruise_speed=demo.cruise_speed,
-        padding=demo.padding, augmentation=tag,
+        world,
+        demo.cells[::-1],
+        demo.waypoints[::-1],
+        start=demo.goal,
+        goal=demo.start,
+        seed=demo.seed,
+        params=params,
+        config=config,
+        cruise_speed=demo.cruise_speed,
+        padding=demo.padding,
+        augmentation=tag,
     )
 
 
-def rotate(demo: Demonstration, k: int, *, params: UAVParams = UAVParams(),
-           config: ExpertConfig = ExpertConfig()) -> Demonstration:
+def rotate(
+    demo: Demonstration,
+    k: int,
+    *,
+    params: UAVParams = UAVParams(),
+    config: ExpertConfig = ExpertConfig(),
+) -> Demonstration:
     """Rotate the navigation space by ``k`` × 60° counter-clockwise about the vertical axis
     through the grid's central cell (into an enlarged grid, see the module docstring)."""
     k = int(k) % 6
     return _transform(demo, lambda cube: cube_rotate(cube, k), f"rot{k}", params, config)
 
 
-def reflect(demo: Demonstration, axis: str = "q", *, params: UAVParams = UAVParams(),
-            config: ExpertConfig = ExpertConfig()) -> Demonstration:
+def reflect(
+    demo: Demonstration,
+    axis: str = "q",
+    *,
+    params: UAVParams = UAVParams(),
+    config: ExpertConfig = ExpertConfig(),
+) -> Demonstration:
     """Mirror the navigation space across the cube ``axis`` (``"q"``, ``"r"`` or ``"s"``)
     through the grid's central cell (into an enlarged grid, see the module docstring)."""
     if axis not in ("q", "r", "s"):
         raise InvalidInputError(f"reflection axis must be 'q', 'r' or 's', got {axis!r}")
-    return _transform(demo, lambda cube: cube_reflect(cube, axis), f"reflect_{axis}", params,
-                      config)
+    return _transform(
+        demo, lambda cube: cube_reflect(cube, axis), f"reflect_{axis}", params, config
+    )
 
 
-def random_augmentations(demo: Demonstration, rng: np.random.Generator | int | None, *,
-                         params: UAVParams = UAVParams(),
-                         config: ExpertConfig = ExpertConfig()) -> list[Demonstration]:
+def random_augmentations(
+    demo: Demonstration,
+    rng: np.random.Generator | int | None,
+    *,
+    params: UAVParams = UAVParams(),
+    config: ExpertConfig = ExpertConfig(),
+) -> list[Demonstration]:
     """The paper's two augmentations of one demonstration: its reversal and a random rotation
     (k uniform in 1..5)."""
     rng = np.random.default_rng(rng)
     k = int(rng.integers(1, 6))
-    return [reverse(demo, params=params, config=config),
-            rotate(demo, k, params=params, config=config)]
+    return [
+        reverse(demo, params=params, config=config),
+        rotate(demo, k, params=params, config=config),
+    ]
 
 
 def _planar_matrix(cube_map: Callable[[np.ndarray], np.ndarray], size: float) -> np.ndarray:
@@ -76,8 +102,13 @@ def _planar_matrix(cube_map: Callable[[np.ndarray], np.ndarray], size: float) ->
     return to_xy @ images @ np.linalg.inv(to_xy)
 
 
-def _transform(demo: Demonstration, cube_map: Callable[[np.ndarray], np.ndarray], tag: str,
-               params: UAVParams, config: ExpertConfig) -> Demonstration:
+def _transform(
+    demo: Demonstration,
+    cube_map: Callable[[np.ndarray], np.ndarray],
+    tag: str,
+    params: UAVParams,
+    config: ExpertConfig,
+) -> Demonstration:
     """Apply a hex symmetry about the central cell, re-grid, and re-fly."""
     lay = demo.layout
     shape = np.asarray(demo.occupancy.shape)
@@ -116,8 +147,15 @@ def _transform(demo: Demonstration, cube_map: Callable[[np.ndarray], np.ndarray]
     world = HexWorld(occupancy, lay)
     prev = demo.augmentation
     return fly_demonstration(
-        world, cell_map(demo.cells), waypoints, start=cell_map(demo.start),
-        goal=cell_map(demo.goal), seed=demo.seed, params=params, config=config,
-        cruise_speed=demo.cruise_speed, padding=padding,
+        world,
+        cell_map(demo.cells),
+        waypoints,
+        start=cell_map(demo.start),
+        goal=cell_map(demo.goal),
+        seed=demo.seed,
+        params=params,
+        config=config,
+        cruise_speed=demo.cruise_speed,
+        padding=padding,
         augmentation=tag if not prev else f"{prev}+{tag}",
     )

@@ -150,8 +150,7 @@ def load_checkpoint(path: str | os.PathLike, *, kind: str) -> Checkpoint:
     version = payload.get("schema_version")
     if version != SCHEMA_VERSION:
         raise SchemaVersionError(
-            f"checkpoint {path}: schema version {version!r}, this irltp_lite reads "
-            f"{SCHEMA_VERSION}"
+            f"checkpoint {path}: schema version {version!r}, this irltp_lite reads {SCHEMA_VERSION}"
         )
     if payload.get("kind") != kind:
         raise InvalidInputError(

@@ -117,7 +117,9 @@ class Demonstration:
             arrays[name] = np.array(getattr(self, name), dtype=np.int64).reshape(3)
         n = len(arrays["actions"])
         if len(arrays["positions"]) != n + 1 or len(arrays["velocities"]) != n + 1:
-            raise InvalidInputError(f"Demonstration needs N+1 positions/velocities for N={n} actions")
+            raise InvalidInputError(
+                f"Demonstration needs N+1 positions/velocities for N={n} actions"
+            )
         if len(arrays["accelerations"]) != n or len(arrays["cells"]) == 0:
             raise InvalidInputError("Demonstration needs one acceleration per action and >= 1 cell")
         for name, arr in arrays.items():
@@ -165,8 +167,9 @@ class Demonstration:
 # --- planning ---------------------------------------------------------------------------------
 
 
-def _segments_keep_margin(world: HexWorld, p0: np.ndarray, p1: np.ndarray, margin: float,
-                          spacing: float) -> np.ndarray:
+def _segments_keep_margin(
+    world: HexWorld, p0: np.ndarray, p1: np.ndarray, margin: float, spacing: float
+) -> np.ndarray:
     """Bool ``(M,)``: every point of segment ``p0[i] -> p1[i]`` is >= ``margin`` from blocked space.
 
     Samples ``spacing`` apart must clear ``margin + spacing / 2``: the distance is 1-Lipschitz,
@@ -182,8 +185,9 @@ def _segments_keep_margin(world: HexWorld, p0: np.ndarray, p1: np.ndarray, margi
     return worst >= margin + 0.5 * spacing
 
 
-def safe_smooth(world: HexWorld, points: np.ndarray, *, margin: float = 2.0,
-                spacing: float = 0.5) -> np.ndarray:
+def safe_smooth(
+    world: HexWorld, points: np.ndarray, *, margin: float = 2.0, spacing: float = 0.5
+) -> np.ndarray:
     """Shortcut and curve a cell-centre polyline while keeping ``margin`` metres of clearance.
 
     1. Greedy line of sight: from each kept waypoint jump to the farthest later one whose
@@ -206,8 +210,9 @@ def safe_smooth(world: HexWorld, points: np.ndarray, *, margin: float = 2.0,
     kept, i = [0], 0
     while i < len(pts) - 1:
         later = np.arange(i + 1, len(pts))
-        ok = _segments_keep_margin(world, np.repeat(pts[i : i + 1], len(later), 0), pts[later],
-                                   margin, spacing)
+        ok = _segments_keep_margin(
+            world, np.repeat(pts[i : i + 1], len(later), 0), pts[later], margin, spacing
+        )
         ok[0] = True
         i = int(later[np.flatnonzero(ok)[-1]])
         kept.append(i)
@@ -223,8 +228,14 @@ def safe_smooth(world: HexWorld, points: np.ndarray, *, margin: float = 2.0,
     return np.vstack([spans[0]] + [s[1:] for s in spans[1:]])
 
 
-def plan_expert_path(world: HexWorld, start: np.ndarray, goal: np.ndarray, *, d_safe: float = 2.0,
-                     config: ExpertConfig = ExpertConfig()) -> tuple[planners.Path, np.ndarray]:
+def plan_expert_path(
+    world: HexWorld,
+    start: np.ndarray,
+    goal: np.ndarray,
+    *,
+    d_safe: float = 2.0,
+    config: ExpertConfig = ExpertConfig(),
+) -> tuple[planners.Path, np.ndarray]:
     """Safety-aware weighted A* (clearance cost from obstacles, in cells) and `safe_smooth`.
 
     Returns:
@@ -234,8 +245,9 @@ def plan_expert_path(world: HexWorld, start: np.ndarray, goal: np.ndarray, *, d_
         NoPathError: the goal is unreachable.
     """
     # Clearance from obstacles only: the grid's edge is kept at bay by the smoothing margin.
-    cost = planners.clearance_cost(clearance(world, include_boundary=False), d_safe,
-                                   config.safety_weight)
+    cost = planners.clearance_cost(
+        clearance(world, include_boundary=False), d_safe, config.safety_weight
+    )
     path = planners.astar(world, start, goal, cell_cost=cost)
     return path, safe_smooth(world, path.points, margin=config.margin)
 
@@ -256,9 +268,15 @@ class Flight:
     collided: bool
 
 
-def fly(world: HexWorld, waypoints: np.ndarray, *, params: UAVParams = UAVParams(),
-        gains: TrackingGains = TrackingGains(), goal_radius: float = 1.0,
-        max_steps: int | None = None) -> Flight:
+def fly(
+    world: HexWorld,
+    waypoints: np.ndarray,
+    *,
+    params: UAVParams = UAVParams(),
+    gains: TrackingGains = TrackingGains(),
+    goal_radius: float = 1.0,
+    max_steps: int | None = None,
+) -> Flight:
     """Fly the point mass from rest at ``waypoints[0]`` with a `TrackingController` until it is
     within ``goal_radius`` of ``waypoints[-1]``, collides, or runs out of steps.
 
@@ -289,30 +307,63 @@ def fly(world: HexWorld, waypoints: np.ndarray, *, params: UAVParams = UAVParams
     return Flight(positions, velocities, actions, accs, success, False)
 
 
-def fly_demonstration(world: HexWorld, cells: np.ndarray, waypoints: np.ndarray, *,
-                      start: np.ndarray, goal: np.ndarray, seed: int = -1,
-                      params: UAVParams = UAVParams(), config: ExpertConfig = ExpertConfig(),
-                      cruise_speed: float | None = None, padding: np.ndarray | None = None,
-                      augmentation: str = "") -> Demonstration:
+def fly_demonstration(
+    world: HexWorld,
+    cells: np.ndarray,
+    waypoints: np.ndarray,
+    *,
+    start: np.ndarray,
+    goal: np.ndarray,
+    seed: int = -1,
+    params: UAVParams = UAVParams(),
+    config: ExpertConfig = ExpertConfig(),
+    cruise_speed: float | None = None,
+    padding: np.ndarray | None = None,
+    augmentation: str = "",
+) -> Demonstration:
     """Fly ``waypoints`` (falling back to the raw cell-centre path at 70 % speed if that flight
     fails) and package the result as a `Demonstration`."""
     speed = config.gains.cruise_speed if cruise_speed is None else float(cruise_speed)
     gains = replace(config.gains, cruise_speed=speed)
-    flight = fly(world, waypoints, params=params, gains=gains, goal_radius=config.goal_radius,
-                 max_steps=_max_steps(waypoints, speed, params, config))
+    flight = fly(
+        world,
+        waypoints,
+        params=params,
+        gains=gains,
+        goal_radius=config.goal_radius,
+        max_steps=_max_steps(waypoints, speed, params, config),
+    )
     if not flight.success:
         raw = world.layout.cell_to_point(cells)
         slow = replace(gains, cruise_speed=0.7 * speed)
-        retry = fly(world, raw, params=params, gains=slow, goal_radius=config.goal_radius,
-                    max_steps=_max_steps(raw, slow.cruise_speed, params, config))
+        retry = fly(
+            world,
+            raw,
+            params=params,
+            gains=slow,
+            goal_radius=config.goal_radius,
+            max_steps=_max_steps(raw, slow.cruise_speed, params, config),
+        )
         if retry.success:
             flight, waypoints, speed = retry, raw, slow.cruise_speed
     return Demonstration(
-        cells=cells, waypoints=waypoints, positions=flight.positions,
-        velocities=flight.velocities, actions=flight.actions, accelerations=flight.accelerations,
-        start=start, goal=goal, occupancy=world.occupancy, layout=world.layout, seed=seed,
-        dt=params.dt, cruise_speed=speed, success=flight.success, collided=flight.collided,
-        padding=padding, augmentation=augmentation,
+        cells=cells,
+        waypoints=waypoints,
+        positions=flight.positions,
+        velocities=flight.velocities,
+        actions=flight.actions,
+        accelerations=flight.accelerations,
+        start=start,
+        goal=goal,
+        occupancy=world.occupancy,
+        layout=world.layout,
+        seed=seed,
+        dt=params.dt,
+        cruise_speed=speed,
+        success=flight.success,
+        collided=flight.collided,
+        padding=padding,
+        augmentation=augmentation,
     )
 
 
@@ -321,9 +372,14 @@ def _max_steps(waypoints: np.ndarray, speed: float, params: UAVParams, config: E
     return int(config.time_factor * length / speed / params.dt) + 100
 
 
-def expert_demonstration(scenario: Scenario, *, params: UAVParams = UAVParams(),
-                         d_safe: float = 2.0, rng: np.random.Generator | int | None = None,
-                         config: ExpertConfig = ExpertConfig()) -> Demonstration:
+def expert_demonstration(
+    scenario: Scenario,
+    *,
+    params: UAVParams = UAVParams(),
+    d_safe: float = 2.0,
+    rng: np.random.Generator | int | None = None,
+    config: ExpertConfig = ExpertConfig(),
+) -> Demonstration:
     """The safety-aware expert in one scenario: weighted A* -> smoothing -> tracked flight.
 
     Args:
@@ -338,16 +394,25 @@ def expert_demonstration(scenario: Scenario, *, params: UAVParams = UAVParams(),
         NoPathError: the goal is unreachable.
     """
     world = scenario.world
-    path, waypoints = plan_expert_path(world, scenario.start, scenario.goal, d_safe=d_safe,
-                                       config=config)
+    path, waypoints = plan_expert_path(
+        world, scenario.start, scenario.goal, d_safe=d_safe, config=config
+    )
     speed = config.gains.cruise_speed
     if rng is not None:
         j = config.speed_jitter
         speed *= float(np.random.default_rng(rng).uniform(1.0 - j, 1.0 + j))
     seed = -1 if scenario.seed is None else int(scenario.seed)
-    return fly_demonstration(world, path.cells, waypoints, start=scenario.start,
-                             goal=scenario.goal, seed=seed, params=params, config=config,
-                             cruise_speed=speed)
+    return fly_demonstration(
+        world,
+        path.cells,
+        waypoints,
+        start=scenario.start,
+        goal=scenario.goal,
+        seed=seed,
+        params=params,
+        config=config,
+        cruise_speed=speed,
+    )
 
 
 def scenario_seeds(n: int, seed: int = 0) -> np.ndarray:
@@ -355,10 +420,17 @@ def scenario_seeds(n: int, seed: int = 0) -> np.ndarray:
     return np.random.SeedSequence(seed).generate_state(n, dtype=np.uint32).astype(np.int64)
 
 
-def generate_experts(n: int = 500, shape: tuple[int, int, int] = (10, 10, 5),
-                     density: str | float = "dense", seed: int = 0, progress: bool = True, *,
-                     params: UAVParams = UAVParams(), d_safe: float = 2.0,
-                     config: ExpertConfig = ExpertConfig()) -> list[Demonstration]:
+def generate_experts(
+    n: int = 500,
+    shape: tuple[int, int, int] = (10, 10, 5),
+    density: str | float = "dense",
+    seed: int = 0,
+    progress: bool = True,
+    *,
+    params: UAVParams = UAVParams(),
+    d_safe: float = 2.0,
+    config: ExpertConfig = ExpertConfig(),
+) -> list[Demonstration]:
     """Expert demonstrations in ``n`` random scenarios (default: the paper's 500, §4).
 
     Scenario ``i`` is `world.make_scenario(shape, density, seed=scenario_seeds(n, seed)[i])`;
@@ -413,14 +485,21 @@ def save_demonstrations(path: str | os.PathLike, demos: list[Demonstration]) -> 
         parts = [getattr(d, name) for d in demos]
         arrays[name] = np.concatenate(parts) if parts else np.zeros((0, 3))
         arrays[name + "_offsets"] = np.cumsum([0] + [len(p) for p in parts])
-    arrays["grid_shape"] = np.array([d.occupancy.shape for d in demos], dtype=np.int64).reshape(-1, 3)
+    arrays["grid_shape"] = np.array([d.occupancy.shape for d in demos], dtype=np.int64).reshape(
+        -1, 3
+    )
     for name in ("occupancy", "padding"):
         flat = [getattr(d, name).ravel() for d in demos]
         arrays[name] = np.concatenate(flat) if flat else np.zeros(0, dtype=bool)
     for name in ("start", "goal"):
         arrays[name] = np.array([getattr(d, name) for d in demos], dtype=np.int64).reshape(-1, 3)
-    for name, dtype in (("seed", np.int64), ("dt", np.float64), ("cruise_speed", np.float64),
-                        ("success", bool), ("collided", bool)):
+    for name, dtype in (
+        ("seed", np.int64),
+        ("dt", np.float64),
+        ("cruise_speed", np.float64),
+        ("success", bool),
+        ("collided", bool),
+    ):
         arrays[name] = np.array([getattr(d, name) for d in demos], dtype=dtype)
     arrays["layout_size"] = np.array([d.layout.size for d in demos], dtype=np.float64)
     arrays["layout_h_step"] = np.array([d.layout.h_step for d in demos], dtype=np.float64)
@@ -476,16 +555,27 @@ def _demos_from_arrays(data: dict[str, np.ndarray]) -> list[Demonstration]:
         for name in _RAGGED:
             lo, hi = data[name + "_offsets"][i : i + 2]
             ragged[name] = data[name][lo:hi]
-        layout = HexLayout(float(data["layout_size"][i]), float(data["layout_h_step"][i]),
-                           str(data["layout_offset"][i]))
-        demos.append(Demonstration(
-            **ragged, start=data["start"][i], goal=data["goal"][i],
-            occupancy=data["occupancy"][grid_off[i] : grid_off[i + 1]].reshape(shape),
-            padding=data["padding"][grid_off[i] : grid_off[i + 1]].reshape(shape),
-            layout=layout, seed=int(data["seed"][i]), dt=float(data["dt"][i]),
-            cruise_speed=float(data["cruise_speed"][i]), success=bool(data["success"][i]),
-            collided=bool(data["collided"][i]), augmentation=str(data["augmentation"][i]),
-        ))
+        layout = HexLayout(
+            float(data["layout_size"][i]),
+            float(data["layout_h_step"][i]),
+            str(data["layout_offset"][i]),
+        )
+        demos.append(
+            Demonstration(
+                **ragged,
+                start=data["start"][i],
+                goal=data["goal"][i],
+                occupancy=data["occupancy"][grid_off[i] : grid_off[i + 1]].reshape(shape),
+                padding=data["padding"][grid_off[i] : grid_off[i + 1]].reshape(shape),
+                layout=layout,
+                seed=int(data["seed"][i]),
+                dt=float(data["dt"][i]),
+                cruise_speed=float(data["cruise_speed"][i]),
+                success=bool(data["success"][i]),
+                collided=bool(data["collided"][i]),
+                augmentation=str(data["augmentation"][i]),
+            )
+        )
     return demos
 
 

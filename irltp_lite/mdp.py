@@ -79,8 +79,12 @@ class TabularMDP:
         if not 0.0 <= float(self.slip) <= 1.0:
             raise InvalidInputError(f"slip probability must lie in [0, 1], got {self.slip}")
         self._check_features(n_states, n_actions)
-        for name, value in (("next_state", nxt), ("valid", valid), ("terminal", terminal),
-                            ("start_dist", start)):
+        for name, value in (
+            ("next_state", nxt),
+            ("valid", valid),
+            ("terminal", terminal),
+            ("start_dist", start),
+        ):
             value = np.array(value)
             value.flags.writeable = False
             object.__setattr__(self, name, value)
@@ -140,17 +144,33 @@ class TabularMDP:
         kwargs = {}
         if features:
             sf, sf_names, saf, saf_names = hex_goal_features(world, goal)
-            kwargs = dict(state_features=sf, state_action_features=saf,
-                          state_feature_names=sf_names, state_action_feature_names=saf_names)
+            kwargs = dict(
+                state_features=sf,
+                state_action_features=saf,
+                state_feature_names=sf_names,
+                state_action_feature_names=saf_names,
+            )
         own = np.arange(world.n_cells)[:, None]
-        return cls(np.where(table >= 0, table, own), table >= 0, terminal, start_dist, slip,
-                   cells=world.all_cells(), **kwargs)
+        return cls(
+            np.where(table >= 0, table, own),
+            table >= 0,
+            terminal,
+            start_dist,
+            slip,
+            cells=world.all_cells(),
+            **kwargs,
+        )
 
     @classmethod
     def from_case(cls, case: object, *, slip: float = 0.0, features: bool = True) -> TabularMDP:
         """The MDP of a dataset case (``.world``, ``.start``, ``.goal``), start mass on ``start``."""
-        return cls.from_world(case.world, case.goal, start=case.start, slip=slip,  # type: ignore[attr-defined]
-                              features=features)
+        return cls.from_world(
+            case.world,
+            case.goal,
+            start=case.start,
+            slip=slip,  # type: ignore[attr-defined]
+            features=features,
+        )
 
 
 def _cell_index(world: HexWorld, cell: np.ndarray, what: str) -> int:
@@ -206,8 +226,10 @@ def hex_goal_features(
     d_bfs = bfs_distances(world, goal).astype(np.float64)
     d_bfs[d_bfs < 0] = n
     d_hex = layout.distance(cells, goal[None]).astype(np.float64)
-    offset = np.concatenate([layout.to_cube(goal[None]) - layout.to_cube(cells),
-                             (goal[2] - cells[:, 2])[:, None]], axis=1).astype(np.float64)
+    offset = np.concatenate(
+        [layout.to_cube(goal[None]) - layout.to_cube(cells), (goal[2] - cells[:, 2])[:, None]],
+        axis=1,
+    ).astype(np.float64)
     valid = table >= 0
     levels = max(world.shape[2] - 1, 1)
     safe = np.where(valid, table, 0)
@@ -215,23 +237,50 @@ def hex_goal_features(
     delta_hex = np.where(valid, d_hex[safe] - d_hex[:, None], 9)
     steps = np.array([-1, 0, 1])
     optimal = (delta_bfs == -1).astype(np.float64)  # (S, A)
-    state = np.column_stack([np.ones(n), d_bfs / 10, d_hex / 10, cells[:, 2] / levels,
-                             valid.sum(1) / N_MOVES, offset / 10, np.sign(offset), optimal])
-    state_names = ("bias", "bfs_dist", "hex_dist", "level", "free_neighbours",
-                   "dq", "dr", "ds", "dlevel", "sign_dq", "sign_dr", "sign_ds", "sign_dlevel",
-                   *(f"optimal_{m}" for m in MOVE_NAMES))
+    state = np.column_stack(
+        [
+            np.ones(n),
+            d_bfs / 10,
+            d_hex / 10,
+            cells[:, 2] / levels,
+            valid.sum(1) / N_MOVES,
+            offset / 10,
+            np.sign(offset),
+            optimal,
+        ]
+    )
+    state_names = (
+        "bias",
+        "bfs_dist",
+        "hex_dist",
+        "level",
+        "free_neighbours",
+        "dq",
+        "dr",
+        "ds",
+        "dlevel",
+        "sign_dq",
+        "sign_dr",
+        "sign_ds",
+        "sign_dlevel",
+        *(f"optimal_{m}" for m in MOVE_NAMES),
+    )
     pairs = np.zeros((n, N_MOVES, N_MOVES, N_MOVES))  # [s, a, a', b] = [a' = a] [a opt] [b opt]
     moves = np.arange(N_MOVES)
     pairs[:, moves, moves, :] = optimal[:, :, None] * optimal[:, None, :]
-    parts = [np.broadcast_to(np.eye(N_MOVES), (n, N_MOVES, N_MOVES)) * valid[..., None],
-             (delta_bfs[..., None] == steps).astype(np.float64),
-             (delta_hex[..., None] == steps).astype(np.float64),
-             pairs.reshape(n, N_MOVES, N_MOVES * N_MOVES)]
+    parts = [
+        np.broadcast_to(np.eye(N_MOVES), (n, N_MOVES, N_MOVES)) * valid[..., None],
+        (delta_bfs[..., None] == steps).astype(np.float64),
+        (delta_hex[..., None] == steps).astype(np.float64),
+        pairs.reshape(n, N_MOVES, N_MOVES * N_MOVES),
+    ]
     sa = np.concatenate(parts, axis=2)
-    sa_names = (tuple(f"move_{m}" for m in MOVE_NAMES)
-                + tuple(f"bfs_change_{k:+d}" for k in steps)
-                + tuple(f"hex_change_{k:+d}" for k in steps)
-                + tuple(f"opt_{a}_with_{b}" for a in MOVE_NAMES for b in MOVE_NAMES))
+    sa_names = (
+        tuple(f"move_{m}" for m in MOVE_NAMES)
+        + tuple(f"bfs_change_{k:+d}" for k in steps)
+        + tuple(f"hex_change_{k:+d}" for k in steps)
+        + tuple(f"opt_{a}_with_{b}" for a in MOVE_NAMES for b in MOVE_NAMES)
+    )
     return state, state_names, sa, sa_names
 
 
@@ -248,8 +297,9 @@ def trajectory_from_cells(world: HexWorld, path: np.ndarray) -> tuple[np.ndarray
     hits = world.neighbor_table[states[:-1]] == states[1:, None]  # (L, A)
     if not hits.any(axis=1).all():
         bad = int(np.argmin(hits.any(axis=1)))
-        raise InvalidInputError(f"path step {bad} {path[bad].tolist()} -> {path[bad + 1].tolist()}"
-                                " is not a valid move")
+        raise InvalidInputError(
+            f"path step {bad} {path[bad].tolist()} -> {path[bad + 1].tolist()} is not a valid move"
+        )
     return states, hits.argmax(axis=1)
 
 
@@ -276,9 +326,15 @@ def stack_mdps(mdps: Sequence[TabularMDP]) -> tuple[TabularMDP, np.ndarray]:
         return np.concatenate(arrays)
 
     stacked = TabularMDP(
-        nxt, cat("valid"), cat("terminal"), cat("start_dist"), first.slip,
-        state_features=cat("state_features"), state_action_features=cat("state_action_features"),
+        nxt,
+        cat("valid"),
+        cat("terminal"),
+        cat("start_dist"),
+        first.slip,
+        state_features=cat("state_features"),
+        state_action_features=cat("state_action_features"),
         state_feature_names=first.state_feature_names,
-        state_action_feature_names=first.state_action_feature_names, cells=cat("cells"),
+        state_action_feature_names=first.state_action_feature_names,
+        cells=cat("cells"),
     )
     return stacked, offsets

@@ -78,8 +78,9 @@ def test_mlp_reward_recovers_true_occupancy(kind, torch_seed):
         feats = state_action_inputs(np.eye(S), A)  # r_θ(φ(s), a)
     occ = true_occupancy(mdp, reward_true, T)
     problem = problem_from_occupancy(mdp, occ, features=feats, kind=kind)
-    cfg = DeepMaxEntConfig(hidden=(32, 32), horizon=T, iterations=1500, lr=1e-2,
-                           weight_decay=0.0, tol=2e-5)
+    cfg = DeepMaxEntConfig(
+        hidden=(32, 32), horizon=T, iterations=1500, lr=1e-2, weight_decay=0.0, tol=2e-5
+    )
     res = deep_maxent_irl(problem, config=cfg)
     reward = problem.reward(res.row_rewards(problem.table))
     learned = expected_svf(mdp, soft_value_iteration(mdp, reward, horizon=T).policy)
@@ -113,8 +114,9 @@ def test_same_seed_same_reward_and_early_stopping_keeps_best():
     mdp, trajs, feats = demo_problem()
     fit = build_problem(mdp, trajs[:5], features=[feats])
     val = build_problem(mdp, trajs[5:], features=[feats])
-    cfg = DeepMaxEntConfig(hidden=(16, 16), horizon=6, iterations=40, lr=3e-2, patience=3,
-                           eval_every=1, seed=7)
+    cfg = DeepMaxEntConfig(
+        hidden=(16, 16), horizon=6, iterations=40, lr=3e-2, patience=3, eval_every=1, seed=7
+    )
     a = deep_maxent_irl(fit, config=cfg, validation=val)
     b = deep_maxent_irl(fit, config=cfg, validation=val)
     np.testing.assert_array_equal(predict(a.net, fit.table), predict(b.net, fit.table))
@@ -122,8 +124,9 @@ def test_same_seed_same_reward_and_early_stopping_keeps_best():
     got = evaluate_reward(val, val.reward(predict(a.net, val.table)), horizon=6)
     assert got.nll * val.n_trajectories / val.n_steps == pytest.approx(min(hist), rel=1e-5)
     assert a.best_iteration <= a.iterations
-    c = deep_maxent_irl(fit, config=DeepMaxEntConfig(hidden=(16, 16), horizon=6, iterations=3,
-                                                     seed=8))
+    c = deep_maxent_irl(
+        fit, config=DeepMaxEntConfig(hidden=(16, 16), horizon=6, iterations=3, seed=8)
+    )
     assert not np.allclose(predict(c.net, fit.table), predict(a.net, fit.table))
 
 

@@ -77,7 +77,8 @@ def _svf_states_outside_time(next_state, policy, start_dist, horizon, absorbing)
     for s in range(len(start_dist)):
         for t in range(horizon - 1):
             mu[t + 1, s] = (mu[t][:, None] * policy[t] * (next_state == s)).sum() + (
-                mu[t, s] if absorbing[s] else 0.0)
+                mu[t, s] if absorbing[s] else 0.0
+            )
     return mu.sum(axis=0)
 
 
@@ -89,8 +90,10 @@ def test_svf_hints_name_the_mistake():
     with pytest.raises(ExerciseFailed, match="loop over time outside"):
         check("expected_svf", _svf_states_outside_time)
     with pytest.raises(ExerciseFailed, match="sum the state-action visits over actions"):
-        check("expected_svf", lambda next_state, policy, start_dist, horizon, absorbing:
-              np.zeros(next_state.shape))
+        check(
+            "expected_svf",
+            lambda next_state, policy, start_dist, horizon, absorbing: np.zeros(next_state.shape),
+        )
 
 
 def _soft_vi(mode=""):
@@ -118,12 +121,15 @@ def _soft_vi(mode=""):
     return soft_value_iteration
 
 
-@pytest.mark.parametrize("mode, hint", [
-    ("hard_max", "log-sum-exp"),
-    ("exp_space", "overflowed"),
-    ("z_score", "z-scored"),
-    ("next_reward", "R\\(s\\) vs R\\(s'\\)"),
-])
+@pytest.mark.parametrize(
+    "mode, hint",
+    [
+        ("hard_max", "log-sum-exp"),
+        ("exp_space", "overflowed"),
+        ("z_score", "z-scored"),
+        ("next_reward", "R\\(s\\) vs R\\(s'\\)"),
+    ],
+)
 def test_soft_value_iteration_hints_name_the_mistake(mode, hint):
     with np.errstate(all="ignore"), pytest.raises(ExerciseFailed, match=hint):
         check("soft_value_iteration", _soft_vi(mode))
@@ -138,12 +144,15 @@ def _sac_target(combine=np.minimum, sign=1.0, mask="done", logp="logp_next"):
     return soft_bellman_target
 
 
-@pytest.mark.parametrize("kwargs, hint", [
-    (dict(mask=None), "\\(1 - done\\)"),
-    (dict(combine=np.maximum), "MIN of the two target critics"),
-    (dict(sign=-1.0), "sign of the entropy term"),
-    (dict(logp="logp"), "NEXT action"),
-])
+@pytest.mark.parametrize(
+    "kwargs, hint",
+    [
+        (dict(mask=None), "\\(1 - done\\)"),
+        (dict(combine=np.maximum), "MIN of the two target critics"),
+        (dict(sign=-1.0), "sign of the entropy term"),
+        (dict(logp="logp"), "NEXT action"),
+    ],
+)
 def test_sac_target_hints_name_the_mistake(kwargs, hint):
     with pytest.raises(ExerciseFailed, match=hint):
         check("sac_target", _sac_target(**kwargs))
@@ -160,8 +169,9 @@ def test_silent_bug_half_fixes_get_a_shape_hint():
 
     def all_columns(reward, done, q1, q2, logp_next, gamma=0.99, alpha=0.2):
         # "fixed" by making everything (B, 1): no broadcast, but the wrong shape
-        return reward[:, None] + gamma * (1 - done[:, None]) * (torch.min(q1, q2)
-                                                                - alpha * logp_next[:, None])
+        return reward[:, None] + gamma * (1 - done[:, None]) * (
+            torch.min(q1, q2) - alpha * logp_next[:, None]
+        )
 
     with pytest.raises(ExerciseFailed, match="squeeze the critics' last dimension"):
         check("silent_bug", all_columns)
@@ -178,9 +188,15 @@ def _fake_entropy_results(exploration_zero=False, same=False):
 
     def entropy_ablation(config):
         k = [0 if same else i for i in range(len(ALPHAS))]
-        return {name: {"success": 1.0, "return": -1.0 - k[i], "smoothness": 0.1,
-                       "exploration": 0.0 if exploration_zero else 0.1 * (k[i] + 1)}
-                for i, name in enumerate(ALPHAS)}
+        return {
+            name: {
+                "success": 1.0,
+                "return": -1.0 - k[i],
+                "smoothness": 0.1,
+                "exploration": 0.0 if exploration_zero else 0.1 * (k[i] + 1),
+            }
+            for i, name in enumerate(ALPHAS)
+        }
 
     return entropy_ablation
 

@@ -70,9 +70,10 @@ def test_expert_is_safety_aware():
         clear = clearance(sc.world, include_boundary=False)
         shortest = planners.astar(sc.world, sc.start, sc.goal)
         cost = planners.clearance_cost(clear, 2.0, 1.0)
-        assert planners.path_cost(sc.world, d.cells, cell_cost=cost) <= planners.path_cost(
-            sc.world, shortest.cells, cell_cost=cost
-        ) + 1e-9
+        assert (
+            planners.path_cost(sc.world, d.cells, cell_cost=cost)
+            <= planners.path_cost(sc.world, shortest.cells, cell_cost=cost) + 1e-9
+        )
         near = (clear[sc.world.index(d.cells)] < 2).sum()
         near_short = (clear[sc.world.index(shortest.cells)] < 2).sum()
         fewer += near < near_short
@@ -86,7 +87,9 @@ def test_safe_smooth_keeps_margin_and_end_points():
         way = safe_smooth(sc.world, path.points, margin=2.0)
         np.testing.assert_allclose(way[0], path.points[0])
         np.testing.assert_allclose(way[-1], path.points[-1])
-        dense = np.concatenate([np.linspace(a, b, 40) for a, b in zip(way[:-1], way[1:], strict=True)])
+        dense = np.concatenate(
+            [np.linspace(a, b, 40) for a, b in zip(way[:-1], way[1:], strict=True)]
+        )
         assert distance_to_obstacles(sc.world, dense, include_boundary=True).min() >= 2.0 - 1e-9
         # shortcuts shorten the path; the curve may bulge a little beyond the polyline
         assert np.linalg.norm(np.diff(way, axis=0), axis=1).sum() <= 1.05 * path.length
@@ -173,8 +176,18 @@ def test_random_augmentations(demos):
 
 
 def _assert_same(a: Demonstration, b: Demonstration) -> None:
-    for name in ("cells", "waypoints", "positions", "velocities", "actions", "accelerations",
-                 "start", "goal", "occupancy", "padding"):
+    for name in (
+        "cells",
+        "waypoints",
+        "positions",
+        "velocities",
+        "actions",
+        "accelerations",
+        "start",
+        "goal",
+        "occupancy",
+        "padding",
+    ):
         np.testing.assert_array_equal(getattr(a, name), getattr(b, name), err_msg=name)
     for name in ("seed", "dt", "cruise_speed", "success", "collided", "augmentation", "layout"):
         assert getattr(a, name) == getattr(b, name), name
@@ -229,17 +242,48 @@ def test_cli_experts_generate_and_demo(tmp_path, capsys):
     from irltp_lite.cli import main
 
     out = tmp_path / "e.npz"
-    assert main(["experts", "generate", "--n", "3", "--seed", "2", "--out", str(out),
-                 "--shape", "8", "8", "4", "--no-progress", "--json"]) == 0
+    assert (
+        main(
+            [
+                "experts",
+                "generate",
+                "--n",
+                "3",
+                "--seed",
+                "2",
+                "--out",
+                str(out),
+                "--shape",
+                "8",
+                "8",
+                "4",
+                "--no-progress",
+                "--json",
+            ]
+        )
+        == 0
+    )
     summary = json.loads(capsys.readouterr().out)
     assert summary["demonstrations"] == 3 and summary["collisions"] == 0
     assert len(load_demonstrations(out)) == 3
     assert main(["demo", "--seed", "3", "--json"]) == 0
     metrics = json.loads(capsys.readouterr().out)
-    for key in ("path_length_m", "steps", "flight_time_s", "energy_j", "min_distance_m",
-                "success"):
+    for key in ("path_length_m", "steps", "flight_time_s", "energy_j", "min_distance_m", "success"):
         assert key in metrics
     assert metrics["success"] is True
     assert metrics["flight_time_s"] == pytest.approx(metrics["steps"] * 0.1)
-    assert main(["experts", "generate", "--n", "1", "--out", str(tmp_path / "x.npz"),
-                 "--density", "nonsense"]) == 2
+    assert (
+        main(
+            [
+                "experts",
+                "generate",
+                "--n",
+                "1",
+                "--out",
+                str(tmp_path / "x.npz"),
+                "--density",
+                "nonsense",
+            ]
+        )
+        == 2
+    )

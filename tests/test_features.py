@@ -156,8 +156,10 @@ def _prism_surface_samples(world: HexWorld, cells: np.ndarray, n: int = 24) -> n
             s, t = np.meshgrid(u, u, indexing="ij")
             s, t = s.ravel(), t.ravel()
             keep = s + t <= 1
-            xy = centres[k, :2] + s[keep, None] * (a - centres[k, :2]) + t[keep, None] * (
-                b - centres[k, :2]
+            xy = (
+                centres[k, :2]
+                + s[keep, None] * (a - centres[k, :2])
+                + t[keep, None] * (b - centres[k, :2])
             )
             for z in (z0, z1):
                 out.append(np.column_stack([xy, np.full(len(xy), z)]))
@@ -266,7 +268,9 @@ def test_state_features_names_ranges_and_heading():
     rng = np.random.default_rng(0)
     low, high = world.bounds
     pos = rng.uniform(low, high, (50, 3))
-    batch = state_features(world, pos, rng.normal(size=(50, 3)) * 4, rng.normal(size=(50, 3)) * 5, goal)
+    batch = state_features(
+        world, pos, rng.normal(size=(50, 3)) * 4, rng.normal(size=(50, 3)) * 5, goal
+    )
     assert batch.shape == (50, len(state_feature_names(26)))
     assert np.isfinite(batch).all()
     assert batch.min() >= -1.0 and batch.max() <= 1.0

@@ -12,14 +12,21 @@ from irltp_lite.datasets import load_cases
 from irltp_lite.irl.fit import FitConfig, cases_problem, fit_reward, policy_metrics
 
 KEYS = {"method", "train_cases", "eval_cases", "iterations", "converged", "seconds", "eval"}
-EVAL_KEYS = {"nll_per_step", "uniform_nll_per_step", "action_agreement", "success_rate",
-             "length_ratio"}
+EVAL_KEYS = {
+    "nll_per_step",
+    "uniform_nll_per_step",
+    "action_agreement",
+    "success_rate",
+    "length_ratio",
+}
 
 
 @pytest.fixture(scope="module")
 def cases(dataset_path):
-    return {"train": load_cases(f"{dataset_path}:0-119", layout="axial").cases,
-            "eval": load_cases(f"{dataset_path}:600-799", layout="axial").cases}
+    return {
+        "train": load_cases(f"{dataset_path}:0-119", layout="axial").cases,
+        "eval": load_cases(f"{dataset_path}:600-799", layout="axial").cases,
+    }
 
 
 def test_metrics_known_answers(cases):
@@ -42,8 +49,9 @@ def test_metrics_known_answers(cases):
 def fit_and_score(cases, config):
     row_reward, summary = fit_reward(cases["train"], config)
     problem = cases_problem(cases["eval"], config.method)
-    return policy_metrics(problem, problem.reward(row_reward(problem.table)),
-                          horizon=summary["horizon"]), summary
+    return policy_metrics(
+        problem, problem.reward(row_reward(problem.table)), horizon=summary["horizon"]
+    ), summary
 
 
 def test_tabular_fit_reaches_targets_on_a_subset(cases):
@@ -59,16 +67,29 @@ def test_tabular_fit_reaches_targets_on_a_subset(cases):
 def test_deep_fit_reaches_targets_on_a_subset(cases):
     torch = pytest.importorskip("torch")
     torch.set_num_threads(1)
-    config = FitConfig(method="deep", deep=dict(iterations=40, lr=1e-2, weight_decay=1e-4,
-                                                patience=6, eval_every=2))
+    config = FitConfig(
+        method="deep",
+        deep=dict(iterations=40, lr=1e-2, weight_decay=1e-4, patience=6, eval_every=2),
+    )
     m, summary = fit_and_score(cases, config)
     assert m["nll_per_step"] < 0.40, m
     assert m["success_rate"] >= 0.98 and m["length_ratio"] <= 1.02, m
 
 
 def test_cli_prints_the_design_keys(dataset_path, capsys):
-    code = main(["irl", "fit", "--data", f"{dataset_path}:0-11", "--eval",
-                 f"{dataset_path}:600-605", "--method", "tabular", "--json"])
+    code = main(
+        [
+            "irl",
+            "fit",
+            "--data",
+            f"{dataset_path}:0-11",
+            "--eval",
+            f"{dataset_path}:600-605",
+            "--method",
+            "tabular",
+            "--json",
+        ]
+    )
     assert code == 0
     out = json.loads(capsys.readouterr().out)
     assert KEYS <= set(out) and EVAL_KEYS <= set(out["eval"])
@@ -76,8 +97,16 @@ def test_cli_prints_the_design_keys(dataset_path, capsys):
 
 
 def test_cli_bad_input_exits_2(tmp_path, capsys):
-    code = main(["irl", "fit", "--data", str(tmp_path / "missing.zip"), "--eval",
-                 str(tmp_path / "missing.zip")])
+    code = main(
+        [
+            "irl",
+            "fit",
+            "--data",
+            str(tmp_path / "missing.zip"),
+            "--eval",
+            str(tmp_path / "missing.zip"),
+        ]
+    )
     assert code == 2
     err = capsys.readouterr().err
     assert err.startswith("irltp: error:") and len(err.strip().splitlines()) == 1

@@ -27,8 +27,9 @@ from irltp_lite.mdp import TabularMDP
 from irltp_lite.world import HexWorld
 
 
-def random_mdp(rng: np.random.Generator, n_states: int = 5, n_actions: int = 3,
-               slip: float = 0.0) -> TabularMDP:
+def random_mdp(
+    rng: np.random.Generator, n_states: int = 5, n_actions: int = 3, slip: float = 0.0
+) -> TabularMDP:
     """A small random MDP: state 0 terminal, every other state with at least one valid move."""
     nxt = rng.integers(0, n_states, (n_states, n_actions))
     valid = rng.random((n_states, n_actions)) < 0.7
@@ -40,8 +41,9 @@ def random_mdp(rng: np.random.Generator, n_states: int = 5, n_actions: int = 3,
     return TabularMDP(nxt, valid, terminal, start, slip)
 
 
-def brute_force_log_z(mdp: TabularMDP, reward: np.ndarray, s0: int, horizon: int,
-                      causal_free: bool = True) -> float:
+def brute_force_log_z(
+    mdp: TabularMDP, reward: np.ndarray, s0: int, horizon: int, causal_free: bool = True
+) -> float:
     """log Σ_τ P(τ) exp R(τ) over every action and successor sequence of ``horizon`` steps
     (Ziebart 2008's partition function; an absorbed trajectory stops collecting reward)."""
     total = 0.0
@@ -139,12 +141,10 @@ def test_visitation_sums_equal_horizon_and_discounted_closed_form(rng):
     v = expected_svf(mdp, pol)
     assert v.state.sum() == pytest.approx(T * mass)
     assert np.all(v.state_action[mdp.absorbing] == 0.0)
-    np.testing.assert_allclose(v.state_action.sum(axis=1)[~mdp.absorbing],
-                               v.state[~mdp.absorbing])
+    np.testing.assert_allclose(v.state_action.sum(axis=1)[~mdp.absorbing], v.state[~mdp.absorbing])
     g = 0.9
     pol = soft_value_iteration(mdp, reward, horizon=T, gamma=g).policy
-    assert expected_svf(mdp, pol, gamma=g).state.sum() == pytest.approx(
-        mass * (1 - g**T) / (1 - g))
+    assert expected_svf(mdp, pol, gamma=g).state.sum() == pytest.approx(mass * (1 - g**T) / (1 - g))
     stationary = soft_value_iteration(mdp, reward, horizon=None, gamma=g)
     assert stationary.V.shape == (7,) and stationary.policy.shape == (7, 3)
     inf = expected_svf(mdp, stationary.policy, gamma=g)
@@ -165,8 +165,9 @@ def test_infinite_horizon_is_a_fixed_point(rng):
     np.testing.assert_allclose(long.V[0], soft.V, atol=1e-9)
 
 
-def hex_problem(rng: np.random.Generator, n_demos: int = 6, kind: str = "state_action",
-                n_features: int = 5):
+def hex_problem(
+    rng: np.random.Generator, n_demos: int = 6, kind: str = "state_action", n_features: int = 5
+):
     """A 3x3x2 hex world with random features and demonstrations sampled from a random policy."""
     occ = np.zeros((3, 3, 2), dtype=bool)
     occ[1, 1, 1] = True
@@ -201,9 +202,16 @@ def test_gradient_matches_finite_differences(rng, kind, gamma):
     nll, grad, gap = linear_objective(problem, theta, horizon=6, gamma=gamma)
     np.testing.assert_allclose(gap, -grad)
     eps = 1e-6
-    fd = np.array([(linear_objective(problem, theta + eps * e, horizon=6, gamma=gamma)[0]
-                    - linear_objective(problem, theta - eps * e, horizon=6, gamma=gamma)[0])
-                   / (2 * eps) for e in np.eye(len(theta))])
+    fd = np.array(
+        [
+            (
+                linear_objective(problem, theta + eps * e, horizon=6, gamma=gamma)[0]
+                - linear_objective(problem, theta - eps * e, horizon=6, gamma=gamma)[0]
+            )
+            / (2 * eps)
+            for e in np.eye(len(theta))
+        ]
+    )
     np.testing.assert_allclose(grad, fd, rtol=1e-5, atol=1e-7)
 
 
@@ -236,18 +244,22 @@ def test_feature_expectations_and_likelihood_agree(rng):
     _, grad, _ = linear_objective(problem, theta, horizon=6)
     np.testing.assert_allclose(mu_p - mu_e, grad, atol=1e-12)
     ll = log_likelihood(pol, trajs)
-    assert -ll.mean() == pytest.approx(evaluate_reward(
-        problem, (problem.table @ theta)[problem.index], horizon=6).nll)
+    assert -ll.mean() == pytest.approx(
+        evaluate_reward(problem, (problem.table @ theta)[problem.index], horizon=6).nll
+    )
 
 
 def test_shared_reward_gradient_is_sum_over_scenario_mdps(rng):
     parts = [hex_problem(np.random.default_rng(i)) for i in range(3)]
     theta = rng.normal(size=5)
-    total = build_problem([p[0] for p in parts], [p[1] for p in parts],
-                          features=[p[2] for p in parts])
+    total = build_problem(
+        [p[0] for p in parts], [p[1] for p in parts], features=[p[2] for p in parts]
+    )
     _, g_total, _ = linear_objective(total, theta, horizon=6)
-    g_sum = sum(linear_objective(build_problem(m, t, features=[f]), theta, horizon=6)[1] * len(t)
-                for m, t, f in parts)
+    g_sum = sum(
+        linear_objective(build_problem(m, t, features=[f]), theta, horizon=6)[1] * len(t)
+        for m, t, f in parts
+    )
     np.testing.assert_allclose(g_total * total.n_trajectories, g_sum, atol=1e-10)
 
 
@@ -288,8 +300,9 @@ def test_optimisers_reduce_the_loss(rng, opt):
     mdp, trajs, feats = hex_problem(rng)
     problem = build_problem(mdp, trajs, features=[feats])
     theta0 = np.ones(feats.shape[-1]) * 0.1
-    res = maxent_irl(problem, config=MaxEntConfig(horizon=6, iterations=40), optimizer=opt,
-                     theta0=theta0)
+    res = maxent_irl(
+        problem, config=MaxEntConfig(horizon=6, iterations=40), optimizer=opt, theta0=theta0
+    )
     assert res.history["nll"][-1] < res.history["nll"][0] - 0.05
     if isinstance(opt, ExpGradient):
         assert np.all(res.theta > 0)

@@ -108,7 +108,7 @@ def test_stack_mdps_is_block_diagonal():
     m2 = TabularMDP.from_world(w2, np.array([1, 1, 0]), start=np.array([0, 0, 0]))
     stacked, offsets = stack_mdps([m1, m2])
     assert offsets.tolist() == [0, m1.n_states, m1.n_states + m2.n_states]
-    np.testing.assert_array_equal(stacked.next_state[offsets[1]:], m2.next_state + offsets[1])
+    np.testing.assert_array_equal(stacked.next_state[offsets[1] :], m2.next_state + offsets[1])
     assert stacked.terminal.sum() == 2 and stacked.start_dist.sum() == 2
     assert stacked.state_action_features.shape[0] == stacked.n_states
     with pytest.raises(InvalidInputError):

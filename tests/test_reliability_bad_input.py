@@ -68,11 +68,17 @@ def G(tmp_path_factory) -> Path:  # noqa: N802 (the table's placeholder)
     blocked["obstacles"].append([3, 0, 0])  # on the goal
     _case_dir(root, "goalinobstacle", blocked)
     walled = copy.deepcopy(good)
-    walled["obstacles"] = [[c, r, lv] for c in range(4) for r in range(4) for lv in range(2)
-                           if (c, r, lv) not in ((0, 0, 0), (3, 0, 0))]
+    walled["obstacles"] = [
+        [c, r, lv]
+        for c in range(4)
+        for r in range(4)
+        for lv in range(2)
+        if (c, r, lv) not in ((0, 0, 0), (3, 0, 0))
+    ]
     _case_dir(root, "unreachable", walled)  # goal walled off: the expert path goes through
-    _case_dir(root, "nan", None, json.dumps(good).replace('"start": [0, 0, 0]',
-                                                          '"start": [0, NaN, 0]'))
+    _case_dir(
+        root, "nan", None, json.dumps(good).replace('"start": [0, 0, 0]', '"start": [0, NaN, 0]')
+    )
     (root / "empty").mkdir()
     (root / "notzip.zip").write_text("hello")
     (root / "text.npz").write_text("hello")
@@ -94,8 +100,10 @@ def _other_schema_files(root: Path) -> None:
     with np.load(root / "demos.npz") as npz:
         arrays = {k: npz[k] for k in npz.files}
     np.savez(root / "demos_v99.npz", **{**arrays, "schema_version": np.array(99)})
-    agent = SAC(make_env("irltp_lite/HexNav3D-v0", (4, 4, 2), "simple", 20),
-                SACConfig(hidden_sizes=(4,), buffer_size=10, batch_size=4))
+    agent = SAC(
+        make_env("irltp_lite/HexNav3D-v0", (4, 4, 2), "simple", 20),
+        SACConfig(hidden_sizes=(4,), buffer_size=10, batch_size=4),
+    )
     agent.save(root / "sac.pt")
     state = torch.load(root / "sac.pt", weights_only=True)
     torch.save({**state, "schema_version": 99}, root / "sac_v99.pt")
@@ -122,25 +130,42 @@ CLI_CASES = [
     Cli("dataset-missing", "dataset validate {G}/missing", ("{G}/missing", "does not exist")),
     Cli("dataset-not-zip", "dataset validate {G}/notzip.zip", ("notzip.zip", "neither a zip")),
     Cli("dataset-empty-folder", "dataset info {G}/empty", ("no case files",)),
-    Cli("dataset-malformed-json", "dataset validate {G}/malformed --strict",
-        ("case_0000.json", "malformed JSON")),
+    Cli(
+        "dataset-malformed-json",
+        "dataset validate {G}/malformed --strict",
+        ("case_0000.json", "malformed JSON"),
+    ),
     Cli("dataset-wrong-shape", "dataset validate {G}/wrongshape --strict", ("start must be",)),
-    Cli("dataset-out-of-range", "dataset validate {G}/outofrange --strict",
-        ("goal [99, 0, 0]", "outside grid")),
-    Cli("dataset-goal-in-obstacle", "dataset validate {G}/goalinobstacle --strict",
-        ("goal [3, 0, 0]", "inside an obstacle")),
-    Cli("dataset-unreachable", "dataset validate {G}/unreachable --strict",
-        ("path passes through obstacle",)),
+    Cli(
+        "dataset-out-of-range",
+        "dataset validate {G}/outofrange --strict",
+        ("goal [99, 0, 0]", "outside grid"),
+    ),
+    Cli(
+        "dataset-goal-in-obstacle",
+        "dataset validate {G}/goalinobstacle --strict",
+        ("goal [3, 0, 0]", "inside an obstacle"),
+    ),
+    Cli(
+        "dataset-unreachable",
+        "dataset validate {G}/unreachable --strict",
+        ("path passes through obstacle",),
+    ),
     Cli("dataset-nan", "dataset validate {G}/nan --strict", ("start", "NaN")),
     Cli("dataset-empty-range", "dataset info {G}/good:9-3", ("9-3", "empty")),
     # experts
     Cli("experts-n-zero", "experts generate --n 0 --out {OUT}/x.npz", ("--n", "0")),
-    Cli("experts-density", "experts generate --n 1 --density bogus --out {OUT}/x.npz",
-        ("bogus",)),
-    Cli("experts-shape", "experts generate --n 1 --shape 0 0 0 --no-progress --out {OUT}/x.npz",
-        ("grid shape", "(0, 0, 0)")),
-    Cli("experts-no-folder", "experts generate --n 1 --out {OUT}/nodir/x.npz",
-        ("nodir", "does not exist")),
+    Cli("experts-density", "experts generate --n 1 --density bogus --out {OUT}/x.npz", ("bogus",)),
+    Cli(
+        "experts-shape",
+        "experts generate --n 1 --shape 0 0 0 --no-progress --out {OUT}/x.npz",
+        ("grid shape", "(0, 0, 0)"),
+    ),
+    Cli(
+        "experts-no-folder",
+        "experts generate --n 1 --out {OUT}/nodir/x.npz",
+        ("nodir", "does not exist"),
+    ),
     Cli("experts-info-missing", "experts info {G}/missing.npz", ("missing.npz", "does not exist")),
     Cli("experts-info-text", "experts info {G}/text.npz", ("text.npz", "corrupted")),
     Cli("experts-info-foreign", "experts info {G}/foreign.npz", ("foreign.npz", "schema_version")),
@@ -157,8 +182,11 @@ CLI_CASES = [
     Cli("view-d-safe", "view --d-safe -1 --html {OUT}/x.html", ("--d-safe",)),
     Cli("view-case-spec", "view --case nocolon --html {OUT}/x.html", ("PATH:ID",)),
     Cli("view-case-absent", "view --case {G}/good:5 --html {OUT}/x.html", ("5-5",)),
-    Cli("view-case-malformed", "view --case {G}/malformed:0 --html {OUT}/x.html",
-        ("case_0000.json", "malformed JSON")),
+    Cli(
+        "view-case-malformed",
+        "view --case {G}/malformed:0 --html {OUT}/x.html",
+        ("case_0000.json", "malformed JSON"),
+    ),
     # sweep
     Cli("sweep-missing", "sweep {G}/missing.yaml --out {OUT}/sw", ("missing.yaml",)),
     Cli("sweep-malformed-json", "sweep {G}/bad.json --out {OUT}/sw", ("bad.json", "invalid JSON")),
@@ -169,10 +197,16 @@ CLI_CASES = [
     Cli("bench-unknown", "bench nope", ("nope", "available")),
     # irl
     Cli("irl-missing", "irl fit --data {G}/missing --eval {G}/good", ("missing", "does not exist")),
-    Cli("irl-malformed", "irl fit --data {G}/malformed --eval {G}/good",
-        ("no valid cases", "malformed JSON")),
-    Cli("irl-start-goal-obstacle", "irl fit --data {G}/goalinobstacle --eval {G}/good",
-        ("inside an obstacle",)),
+    Cli(
+        "irl-malformed",
+        "irl fit --data {G}/malformed --eval {G}/good",
+        ("no valid cases", "malformed JSON"),
+    ),
+    Cli(
+        "irl-start-goal-obstacle",
+        "irl fit --data {G}/goalinobstacle --eval {G}/good",
+        ("inside an obstacle",),
+    ),
     Cli("irl-out-of-range", "irl fit --data {G}/good --eval {G}/outofrange", ("outside grid",)),
     Cli("irl-too-few", "irl fit --data {G}/good --eval {G}/good", ("two training cases",)),
     # reproduce
@@ -193,10 +227,16 @@ CLI_CASES = [
     Cli("train-density", TRAIN + " --density 3", ("rho", "3")),
     Cli("train-max-steps", TRAIN + " --max-steps 0", ("max_steps",)),
     Cli("train-huge-buffer", TRAIN + " --buffer-size 1000000000000", ("bytes", "available")),
-    Cli("train-resume-corrupt", "train sac --steps 20 --resume --out {G}/corruptrun",
-        ("checkpoint.pt", "truncated or corrupt")),
-    Cli("reproduce-unknown-method", "reproduce --methods nope --no-progress --out {OUT}/rep",
-        ("nope",)),
+    Cli(
+        "train-resume-corrupt",
+        "train sac --steps 20 --resume --out {G}/corruptrun",
+        ("checkpoint.pt", "truncated or corrupt"),
+    ),
+    Cli(
+        "reproduce-unknown-method",
+        "reproduce --methods nope --no-progress --out {OUT}/rep",
+        ("nope",),
+    ),
 ]
 
 
@@ -301,8 +341,10 @@ def _agent():
     from irltp_lite.commands.train import make_env
     from irltp_lite.rl import SAC, SACConfig
 
-    return SAC(make_env("irltp_lite/HexNav3D-v0", (4, 4, 2), "simple", 20),
-               SACConfig(hidden_sizes=(4,), buffer_size=10, batch_size=4))
+    return SAC(
+        make_env("irltp_lite/HexNav3D-v0", (4, 4, 2), "simple", 20),
+        SACConfig(hidden_sizes=(4,), buffer_size=10, batch_size=4),
+    )
 
 
 def _env():
@@ -364,81 +406,215 @@ NAN_OBS = np.full(31, np.nan, np.float32)
 API_CASES = [
     Api("load_cases-missing", lambda g: _cases(g / "missing"), DatasetError, ("does not exist",)),
     Api("load_cases-not-zip", lambda g: _cases(g / "notzip.zip"), DatasetError, ("neither",)),
-    Api("load_cases-malformed", lambda g: _cases(g / "malformed", strict=True), DatasetError,
-        ("malformed JSON",)),
-    Api("load_cases-wrong-shape", lambda g: _cases(g / "wrongshape", strict=True), DatasetError,
-        ("start must be",)),
-    Api("load_cases-out-of-range", lambda g: _cases(g / "outofrange", strict=True), DatasetError,
-        ("outside grid",)),
-    Api("load_cases-goal-in-obstacle", lambda g: _cases(g / "goalinobstacle", strict=True),
-        DatasetError, ("inside an obstacle",)),
+    Api(
+        "load_cases-malformed",
+        lambda g: _cases(g / "malformed", strict=True),
+        DatasetError,
+        ("malformed JSON",),
+    ),
+    Api(
+        "load_cases-wrong-shape",
+        lambda g: _cases(g / "wrongshape", strict=True),
+        DatasetError,
+        ("start must be",),
+    ),
+    Api(
+        "load_cases-out-of-range",
+        lambda g: _cases(g / "outofrange", strict=True),
+        DatasetError,
+        ("outside grid",),
+    ),
+    Api(
+        "load_cases-goal-in-obstacle",
+        lambda g: _cases(g / "goalinobstacle", strict=True),
+        DatasetError,
+        ("inside an obstacle",),
+    ),
     Api("load_cases-nan", lambda g: _cases(g / "nan", strict=True), DatasetError, ("NaN",)),
-    Api("load_demonstrations-missing", lambda g: _demos(g / "no.npz"), DatasetError,
-        ("no.npz", "does not exist")),
-    Api("load_demonstrations-text", lambda g: _demos(g / "text.npz"), DatasetError,
-        ("text.npz", "corrupted")),
-    Api("load_demonstrations-foreign", lambda g: _demos(g / "foreign.npz"), DatasetError,
-        ("not a demonstrations file",)),
-    Api("load_demonstrations-schema", lambda g: _demos(g / "demos_v99.npz"), SchemaVersionError,
-        ("schema 99",)),
+    Api(
+        "load_demonstrations-missing",
+        lambda g: _demos(g / "no.npz"),
+        DatasetError,
+        ("no.npz", "does not exist"),
+    ),
+    Api(
+        "load_demonstrations-text",
+        lambda g: _demos(g / "text.npz"),
+        DatasetError,
+        ("text.npz", "corrupted"),
+    ),
+    Api(
+        "load_demonstrations-foreign",
+        lambda g: _demos(g / "foreign.npz"),
+        DatasetError,
+        ("not a demonstrations file",),
+    ),
+    Api(
+        "load_demonstrations-schema",
+        lambda g: _demos(g / "demos_v99.npz"),
+        SchemaVersionError,
+        ("schema 99",),
+    ),
     Api("SAC.load-missing", lambda g: _sac_load(g / "no.pt"), InvalidInputError, ("no.pt",)),
-    Api("SAC.load-schema", lambda g: _sac_load(g / "sac_v99.pt"), SchemaVersionError,
-        ("sac_v99.pt", "schema 99")),
-    Api("SAC.load-truncated", lambda g: _sac_load(g / "sac_trunc.pt"), InvalidInputError,
-        ("sac_trunc.pt",)),
-    Api("SAC.load-garbage", lambda g: _sac_load(g / "garbage.pt"), InvalidInputError,
-        ("garbage.pt", "truncated or corrupt")),
-    Api("SAC.load-not-a-dict", lambda g: _sac_load(g / "sac_list.pt"), InvalidInputError,
-        ("sac_list.pt", "not a SAC checkpoint")),
+    Api(
+        "SAC.load-schema",
+        lambda g: _sac_load(g / "sac_v99.pt"),
+        SchemaVersionError,
+        ("sac_v99.pt", "schema 99"),
+    ),
+    Api(
+        "SAC.load-truncated",
+        lambda g: _sac_load(g / "sac_trunc.pt"),
+        InvalidInputError,
+        ("sac_trunc.pt",),
+    ),
+    Api(
+        "SAC.load-garbage",
+        lambda g: _sac_load(g / "garbage.pt"),
+        InvalidInputError,
+        ("garbage.pt", "truncated or corrupt"),
+    ),
+    Api(
+        "SAC.load-not-a-dict",
+        lambda g: _sac_load(g / "sac_list.pt"),
+        InvalidInputError,
+        ("sac_list.pt", "not a SAC checkpoint"),
+    ),
     Api("load_spec-missing", lambda g: _spec(g / "no.yaml"), InvalidInputError, ("no.yaml",)),
-    Api("load_spec-malformed", lambda g: _spec(g / "bad.json"), InvalidInputError,
-        ("invalid JSON",)),
-    Api("load_spec-unknown-cell", lambda g: _spec(g / "badkey.json"), InvalidInputError,
-        ("nope",)),
+    Api(
+        "load_spec-malformed", lambda g: _spec(g / "bad.json"), InvalidInputError, ("invalid JSON",)
+    ),
+    Api("load_spec-unknown-cell", lambda g: _spec(g / "badkey.json"), InvalidInputError, ("nope",)),
     Api("load_checkpoint-missing", lambda g: _ckpt(g / "no.pt"), InvalidInputError, ("no.pt",)),
-    Api("load_checkpoint-sac-file", lambda g: _ckpt(g / "sac.pt"), InvalidInputError,
-        ("sac.pt", "not an irltp_lite checkpoint")),
-    Api("load_checkpoint-garbage", lambda g: _ckpt(g / "garbage.pt"), InvalidInputError,
-        ("truncated or corrupt",)),
+    Api(
+        "load_checkpoint-sac-file",
+        lambda g: _ckpt(g / "sac.pt"),
+        InvalidInputError,
+        ("sac.pt", "not an irltp_lite checkpoint"),
+    ),
+    Api(
+        "load_checkpoint-garbage",
+        lambda g: _ckpt(g / "garbage.pt"),
+        InvalidInputError,
+        ("truncated or corrupt",),
+    ),
     Api("SAC.predict-nan", lambda g: _agent().predict(NAN_OBS), InvalidInputError, ("NaN",)),
-    Api("SAC.predict-shape", lambda g: _agent().predict(np.zeros(5, np.float32)),
-        InvalidInputError, ("(5,)", "31")),
-    Api("SAC.prefill-nan", lambda g: _agent().prefill(
-        {"obs": NAN_OBS[None], "action": np.zeros((1, 3)), "next_obs": np.zeros((1, 31)),
-         "reward": np.zeros(1)}), InvalidInputError, ("'obs'", "NaN")),
-    Api("SAC.pretrain_bc-nan", lambda g: _agent().pretrain_bc(NAN_OBS[None], np.zeros((1, 3))),
-        InvalidInputError, ("obs", "NaN")),
-    Api("SAC.pretrain_bc-shape", lambda g: _agent().pretrain_bc(np.zeros((2, 30)),
-        np.zeros((2, 3))), InvalidInputError, ("(2, 30)",)),
-    Api("SAC.learn-negative", lambda g: _agent().learn(-5, progress=False), InvalidInputError,
-        ("total_steps",)),
-    Api("env.step-nan", lambda g: _env().step(np.array([np.nan, 0, 0], np.float32)),
-        InvalidInputError, ("non-finite action",)),
-    Api("env.step-shape", lambda g: _env().step(np.zeros(2, np.float32)), InvalidInputError,
-        ("3 components",)),
-    Api("env-start-in-obstacle", lambda g: _env_at([1, 1, 0], [3, 3, 1]), InvalidInputError,
-        ("start cell [1, 1, 0]", "blocked")),
-    Api("env-goal-out-of-range", lambda g: _env_at([0, 0, 0], [9, 0, 0]), InvalidInputError,
-        ("goal cell [9, 0, 0]",)),
-    Api("astar-start-in-obstacle", lambda g: _astar(_walled(), [2, 0, 0], [4, 0, 0]),
-        InvalidInputError, ("start cell [2, 0, 0]", "obstacle")),
-    Api("astar-out-of-range", lambda g: _astar(_walled(), [0, 0, 0], [7, 0, 0]),
-        InvalidInputError, ("goal cell [7, 0, 0]", "outside")),
-    Api("astar-unreachable", lambda g: _astar(_walled(), [0, 0, 0], [4, 4, 2]), NoPathError,
-        ("no path",)),
+    Api(
+        "SAC.predict-shape",
+        lambda g: _agent().predict(np.zeros(5, np.float32)),
+        InvalidInputError,
+        ("(5,)", "31"),
+    ),
+    Api(
+        "SAC.prefill-nan",
+        lambda g: _agent().prefill(
+            {
+                "obs": NAN_OBS[None],
+                "action": np.zeros((1, 3)),
+                "next_obs": np.zeros((1, 31)),
+                "reward": np.zeros(1),
+            }
+        ),
+        InvalidInputError,
+        ("'obs'", "NaN"),
+    ),
+    Api(
+        "SAC.pretrain_bc-nan",
+        lambda g: _agent().pretrain_bc(NAN_OBS[None], np.zeros((1, 3))),
+        InvalidInputError,
+        ("obs", "NaN"),
+    ),
+    Api(
+        "SAC.pretrain_bc-shape",
+        lambda g: _agent().pretrain_bc(np.zeros((2, 30)), np.zeros((2, 3))),
+        InvalidInputError,
+        ("(2, 30)",),
+    ),
+    Api(
+        "SAC.learn-negative",
+        lambda g: _agent().learn(-5, progress=False),
+        InvalidInputError,
+        ("total_steps",),
+    ),
+    Api(
+        "env.step-nan",
+        lambda g: _env().step(np.array([np.nan, 0, 0], np.float32)),
+        InvalidInputError,
+        ("non-finite action",),
+    ),
+    Api(
+        "env.step-shape",
+        lambda g: _env().step(np.zeros(2, np.float32)),
+        InvalidInputError,
+        ("3 components",),
+    ),
+    Api(
+        "env-start-in-obstacle",
+        lambda g: _env_at([1, 1, 0], [3, 3, 1]),
+        InvalidInputError,
+        ("start cell [1, 1, 0]", "blocked"),
+    ),
+    Api(
+        "env-goal-out-of-range",
+        lambda g: _env_at([0, 0, 0], [9, 0, 0]),
+        InvalidInputError,
+        ("goal cell [9, 0, 0]",),
+    ),
+    Api(
+        "astar-start-in-obstacle",
+        lambda g: _astar(_walled(), [2, 0, 0], [4, 0, 0]),
+        InvalidInputError,
+        ("start cell [2, 0, 0]", "obstacle"),
+    ),
+    Api(
+        "astar-out-of-range",
+        lambda g: _astar(_walled(), [0, 0, 0], [7, 0, 0]),
+        InvalidInputError,
+        ("goal cell [7, 0, 0]", "outside"),
+    ),
+    Api(
+        "astar-unreachable",
+        lambda g: _astar(_walled(), [0, 0, 0], [4, 4, 2]),
+        NoPathError,
+        ("no path",),
+    ),
     Api("SACConfig-negative-lr", lambda g: _sac_config(lr=-1e-3), InvalidInputError, ("lr",)),
-    Api("SACConfig-empty-hidden", lambda g: _sac_config(hidden_sizes=()), InvalidInputError,
-        ("hidden_sizes",)),
-    Api("MaxEntConfig-negative-lr", lambda g: _maxent_config(lr=-0.1), InvalidInputError,
-        ("MaxEntConfig.lr",)),
-    Api("DeepMaxEntConfig-negative-lr", lambda g: _deep_config(lr=-0.1), InvalidInputError,
-        ("DeepMaxEntConfig.lr",)),
-    Api("DeepMaxEntConfig-empty-hidden", lambda g: _deep_config(hidden=()), InvalidInputError,
-        ("DeepMaxEntConfig.hidden",)),
-    Api("TrainSetup-empty-hidden", lambda g: _setup(hidden_sizes=()), InvalidInputError,
-        ("hidden_sizes",)),
-    Api("TrainSetup-zero-scenarios", lambda g: _setup(n_scenarios=0), InvalidInputError,
-        ("n_scenarios",)),
+    Api(
+        "SACConfig-empty-hidden",
+        lambda g: _sac_config(hidden_sizes=()),
+        InvalidInputError,
+        ("hidden_sizes",),
+    ),
+    Api(
+        "MaxEntConfig-negative-lr",
+        lambda g: _maxent_config(lr=-0.1),
+        InvalidInputError,
+        ("MaxEntConfig.lr",),
+    ),
+    Api(
+        "DeepMaxEntConfig-negative-lr",
+        lambda g: _deep_config(lr=-0.1),
+        InvalidInputError,
+        ("DeepMaxEntConfig.lr",),
+    ),
+    Api(
+        "DeepMaxEntConfig-empty-hidden",
+        lambda g: _deep_config(hidden=()),
+        InvalidInputError,
+        ("DeepMaxEntConfig.hidden",),
+    ),
+    Api(
+        "TrainSetup-empty-hidden",
+        lambda g: _setup(hidden_sizes=()),
+        InvalidInputError,
+        ("hidden_sizes",),
+    ),
+    Api(
+        "TrainSetup-zero-scenarios",
+        lambda g: _setup(n_scenarios=0),
+        InvalidInputError,
+        ("n_scenarios",),
+    ),
 ]
 
 

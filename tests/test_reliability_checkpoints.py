@@ -32,16 +32,39 @@ from irltp_lite.resources import (
 from irltp_lite.rl import SAC, ReplayBuffer, SACConfig
 
 torch.set_num_threads(1)
-TINY = ["--shape", "4", "4", "3", "--hidden", "16,16", "--batch-size", "32",
-        "--learning-starts", "50", "--max-steps", "100", "--no-progress"]
+TINY = [
+    "--shape",
+    "4",
+    "4",
+    "3",
+    "--hidden",
+    "16,16",
+    "--batch-size",
+    "32",
+    "--learning-starts",
+    "50",
+    "--max-steps",
+    "100",
+    "--no-progress",
+]
 
 
 KILL_RUN = 500  # steps of the run that is killed: room for the kill to land midway
 
 
 def _train(out, steps=KILL_RUN, every=100, *extra):
-    return ["train", "sac", "--steps", str(steps), "--checkpoint-every", str(every),
-            "--out", str(out), *TINY, *extra]
+    return [
+        "train",
+        "sac",
+        "--steps",
+        str(steps),
+        "--checkpoint-every",
+        str(every),
+        "--out",
+        str(out),
+        *TINY,
+        *extra,
+    ]
 
 
 @pytest.fixture(scope="module")
@@ -58,8 +81,12 @@ def test_round_trip_restores_every_rng(tmp_path):
     import random
 
     gen, tgen = np.random.default_rng(7), torch.Generator().manual_seed(3)
-    ck.save_checkpoint(tmp_path / "c.pt", {"w": torch.arange(3.0), "n": 5}, kind="unit",
-                       generators={"np": gen, "tg": tgen})
+    ck.save_checkpoint(
+        tmp_path / "c.pt",
+        {"w": torch.arange(3.0), "n": 5},
+        kind="unit",
+        generators={"np": gen, "tg": tgen},
+    )
     expected = (gen.random(4), torch.rand(2, generator=tgen), random.random(), torch.rand(2))
     gen.random(9), torch.rand(5, generator=tgen), random.random(), torch.rand(3)  # move on
     c = ck.load_checkpoint(tmp_path / "c.pt", kind="unit")
@@ -73,8 +100,13 @@ def test_round_trip_restores_every_rng(tmp_path):
 
 
 def _payload(tmp_path, **override):
-    payload = {"format": ck.FORMAT, "schema_version": ck.SCHEMA_VERSION, "kind": "unit",
-               "rng": ck.rng_states(), "state": {}} | override
+    payload = {
+        "format": ck.FORMAT,
+        "schema_version": ck.SCHEMA_VERSION,
+        "kind": "unit",
+        "rng": ck.rng_states(),
+        "state": {},
+    } | override
     path = tmp_path / "c.pt"
     torch.save(payload, path)
     return path
@@ -115,7 +147,9 @@ def ckpt_bytes(tmp_path_factory):
     return path.read_bytes()
 
 
-@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(
+    max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
 @given(data=st.data())
 def test_fuzz_mutated_checkpoints_give_only_typed_errors(tmp_path, ckpt_bytes, data):
     raw = bytearray(ckpt_bytes)
@@ -236,8 +270,11 @@ def test_nan_or_inf_reward_fn_is_named_with_its_step(bad):
         calls.append(1)
         return np.full(len(obs), bad if len(calls) > 3 else 0.0)
 
-    agent = SAC(train.make_env(*_env_args()), SACConfig(hidden_sizes=(8,), batch_size=8,
-                learning_starts=10, buffer_size=100), reward_fn=reward_fn)
+    agent = SAC(
+        train.make_env(*_env_args()),
+        SACConfig(hidden_sizes=(8,), batch_size=8, learning_starts=10, buffer_size=100),
+        reward_fn=reward_fn,
+    )
     with pytest.raises(DivergenceError, match=r"reward \(reward_fn\) is not finite at env step 14"):
         agent.learn(50, progress=False)
 

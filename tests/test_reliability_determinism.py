@@ -41,8 +41,21 @@ def _cli_json(argv: list[str]) -> dict:
 
 
 def _irl(dataset: str, method: str) -> dict:
-    return _cli_json(["irl", "fit", "--data", f"{dataset}:0-4", "--eval", f"{dataset}:5-6",
-                      "--method", method, "--seed", "3", "--json"])
+    return _cli_json(
+        [
+            "irl",
+            "fit",
+            "--data",
+            f"{dataset}:0-4",
+            "--eval",
+            f"{dataset}:5-6",
+            "--method",
+            method,
+            "--seed",
+            "3",
+            "--json",
+        ]
+    )
 
 
 def _sac() -> dict:
@@ -54,12 +67,17 @@ def _sac() -> dict:
 
     torch.set_num_threads(1)
     env = make_env("irltp_lite/HexNav3D-v0", (4, 4, 3), "dense", 80)
-    cfg = SACConfig(hidden_sizes=(16, 16), batch_size=16, learning_starts=40, buffer_size=1000,
-                    seed=5)
+    cfg = SACConfig(
+        hidden_sizes=(16, 16), batch_size=16, learning_starts=40, buffer_size=1000, seed=5
+    )
     agent = SAC(env, cfg).learn(200, progress=False)
     obs = np.linspace(-1, 1, 2 * agent.obs_dim, dtype=np.float32).reshape(2, -1)
-    return {"returns": agent.episode_returns, "weights": weights_sha256(agent),
-            "log_alpha": agent.log_alpha, "actions": agent.predict(obs).tolist()}
+    return {
+        "returns": agent.episode_returns,
+        "weights": weights_sha256(agent),
+        "log_alpha": agent.log_alpha,
+        "actions": agent.predict(obs).tolist(),
+    }
 
 
 def _baseline(name: str) -> dict:
@@ -71,8 +89,15 @@ def _baseline(name: str) -> dict:
     from irltp_lite.experts import generate_experts
 
     torch.set_num_threads(1)
-    setup = TrainSetup(shape=(5, 5, 3), n_scenarios=4, seed=1, env_steps=300,
-                       hidden_sizes=(16, 16), batch_size=16, max_steps=60)
+    setup = TrainSetup(
+        shape=(5, 5, 3),
+        n_scenarios=4,
+        seed=1,
+        env_steps=300,
+        hidden_sizes=(16, 16),
+        batch_size=16,
+        max_steps=60,
+    )
     demos = generate_experts(4, setup.shape, setup.density, setup.seed, progress=False)
     tm = METHODS[name].train(setup, demos, progress=False)
     episodes, summary = evaluate(tm.method, EvalConfig(shape=setup.shape, episodes=3, seed=2))
@@ -80,9 +105,13 @@ def _baseline(name: str) -> dict:
     for e in episodes:
         flights.update(e.positions.tobytes())
         flights.update(e.actions.tobytes())
-    return {"summary": summary, "task_return": tm.log.task_return,
-            "success": tm.log.success, "env_steps": tm.log.env_steps,
-            "flights_sha256": flights.hexdigest()}
+    return {
+        "summary": summary,
+        "task_return": tm.log.task_return,
+        "success": tm.log.success,
+        "env_steps": tm.log.env_steps,
+        "flights_sha256": flights.hexdigest(),
+    }
 
 
 def fingerprint(key: str, dataset: str) -> dict:
@@ -100,8 +129,12 @@ class FreshProcess:
     """Every fingerprint computed once in a fresh interpreter, running beside the tests."""
 
     def __init__(self, dataset: str) -> None:
-        self.proc = subprocess.Popen([sys.executable, __file__, dataset, *KEYS],
-                                     stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        self.proc = subprocess.Popen(
+            [sys.executable, __file__, dataset, *KEYS],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
         self._result: dict | None = None
 
     def result(self) -> dict:
@@ -140,8 +173,14 @@ def test_another_seed_changes_the_numbers():
     torch.set_num_threads(1)
     env = make_env("irltp_lite/HexNav3D-v0", (4, 4, 3), "dense", 80)
     hashes = {
-        weights_sha256(SAC(env, SACConfig(hidden_sizes=(8,), batch_size=8, learning_starts=20,
-                                          buffer_size=200, seed=s)).learn(40, progress=False))
+        weights_sha256(
+            SAC(
+                env,
+                SACConfig(
+                    hidden_sizes=(8,), batch_size=8, learning_starts=20, buffer_size=200, seed=s
+                ),
+            ).learn(40, progress=False)
+        )
         for s in (0, 1)
     }
     assert len(hashes) == 2

@@ -36,11 +36,24 @@ def fingerprint(seed: int = 1) -> dict:
     from irltp_lite.irl.irltp import IRLTPConfig
 
     torch.set_num_threads(1)
-    setup = TrainSetup(shape=(5, 5, 3), n_scenarios=3, seed=seed, env_steps=200,
-                       hidden_sizes=(16, 16), batch_size=16, max_steps=60)
+    setup = TrainSetup(
+        shape=(5, 5, 3),
+        n_scenarios=3,
+        seed=seed,
+        env_steps=200,
+        hidden_sizes=(16, 16),
+        batch_size=16,
+        max_steps=60,
+    )
     demos = generate_experts(3, setup.shape, setup.density, setup.seed, progress=False)
-    config = IRLTPConfig(outer_iterations=2, steps_per_iteration=100, reward_hidden=(16, 16),
-                         bc_epochs=2, buffer_size=2000, learning_starts=50)
+    config = IRLTPConfig(
+        outer_iterations=2,
+        steps_per_iteration=100,
+        reward_hidden=(16, 16),
+        bc_epochs=2,
+        buffer_size=2000,
+        learning_starts=50,
+    )
     tm = METHODS["irltp"].train(setup, demos, config=config, progress=False)
     trainer = tm.method.trainer
     _, summary = evaluate(tm.method, EvalConfig(shape=setup.shape, episodes=2, seed=seed + 1))
@@ -58,8 +71,9 @@ def fingerprint(seed: int = 1) -> dict:
 
 @pytest.mark.slow
 def test_irltp_same_seed_bit_identical_here_and_in_a_fresh_process():
-    child = subprocess.Popen([sys.executable, __file__], stdout=subprocess.PIPE,
-                             stderr=subprocess.PIPE, text=True)
+    child = subprocess.Popen(
+        [sys.executable, __file__], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
     try:
         first, second = fingerprint(), fingerprint()
         out, err = child.communicate(timeout=240)

@@ -33,7 +33,9 @@ def test_quick_cli_same_json_here_and_in_a_fresh_process(tmp_path):
     fresh_dir, here_dir = tmp_path / "fresh", tmp_path / "here"
     child = subprocess.Popen(  # runs beside the in-process one
         [sys.executable, "-m", "irltp_lite", *ARGS, "--out", str(fresh_dir)],
-        stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
         env=dict(os.environ, OMP_NUM_THREADS="1"),
     )
     try:
@@ -52,17 +54,34 @@ def test_quick_cli_same_json_here_and_in_a_fresh_process(tmp_path):
 
 
 def test_python_entry_point_repeats_in_one_process(tmp_path):
-    setup = TrainSetup(shape=(5, 5, 3), n_scenarios=4, seed=2, env_steps=10,
-                       hidden_sizes=(8,), batch_size=8, max_steps=60)
-    cfg = ReproduceConfig(setup=setup, eval_episodes=3, seed=2, methods=("greedy", "astar"),
-                          first_episodes=2)
+    setup = TrainSetup(
+        shape=(5, 5, 3),
+        n_scenarios=4,
+        seed=2,
+        env_steps=10,
+        hidden_sizes=(8,),
+        batch_size=8,
+        max_steps=60,
+    )
+    cfg = ReproduceConfig(
+        setup=setup, eval_episodes=3, seed=2, methods=("greedy", "astar"), first_episodes=2
+    )
     first, second = tmp_path / "a", tmp_path / "b"
     for out in (first, second):
         reproduce(cfg, out, progress=False, log=lambda _msg: None)
     a, b = outputs(first), outputs(second)
     assert json.dumps(a, sort_keys=True) == json.dumps(b, sort_keys=True)
     other = tmp_path / "c"  # and the numbers do depend on the seed
-    reproduce(ReproduceConfig(setup=TrainSetup(**{**setup.__dict__, "seed": 3}), eval_episodes=3,
-                              seed=3, methods=("greedy", "astar"), first_episodes=2),
-              other, progress=False, log=lambda _msg: None)
+    reproduce(
+        ReproduceConfig(
+            setup=TrainSetup(**{**setup.__dict__, "seed": 3}),
+            eval_episodes=3,
+            seed=3,
+            methods=("greedy", "astar"),
+            first_episodes=2,
+        ),
+        other,
+        progress=False,
+        log=lambda _msg: None,
+    )
     assert outputs(other)["table1.json"] != a["table1.json"]

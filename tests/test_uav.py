@@ -53,8 +53,10 @@ def test_hover_energy_is_hover_power_times_time():
     e = energy(np.zeros((n, 3)), np.zeros((n, 3)), dt, params)
     assert e == pytest.approx(params.hover_power * n * dt)
     # the closed form of the docstring
-    induced = params.induced_factor * (params.mass * GRAVITY) ** 1.5 / math.sqrt(
-        2 * params.air_density * params.rotor_area
+    induced = (
+        params.induced_factor
+        * (params.mass * GRAVITY) ** 1.5
+        / math.sqrt(2 * params.air_density * params.rotor_area)
     )
     assert params.hover_power == pytest.approx(params.profile_power + induced)
 

@@ -29,8 +29,12 @@ def evaluate_agent(agent, config):
     grid = exploration_grid()
     samples = agent.predict(np.repeat(grid, config.samples, axis=0), deterministic=False)
     spread = samples.reshape(len(grid), config.samples, -1).std(axis=1).mean()
-    return {"success": float(np.mean(success)), "return": float(np.mean(returns)),
-            "smoothness": float(np.mean(smooth)), "exploration": float(spread)}
+    return {
+        "success": float(np.mean(success)),
+        "return": float(np.mean(returns)),
+        "smoothness": float(np.mean(smooth)),
+        "exploration": float(spread),
+    }
 
 
 def entropy_ablation(config):

@@ -18,8 +18,9 @@ def reward_feature_ablation(config):
     results = {}
     for variant in FEATURE_VARIANTS:
         dropped = DROPPED if variant == "no_clearance" else ()
-        w = np.array([0.0 if n in dropped else FEATURE_WEIGHTS.get(n, 0.0)
-                      for n in CELL_FEATURE_NAMES])
+        w = np.array(
+            [0.0 if n in dropped else FEATURE_WEIGHTS.get(n, 0.0) for n in CELL_FEATURE_NAMES]
+        )
         path_clearance = []
 
         def plan(world, start, goal, w=w, path_clearance=path_clearance):
@@ -30,7 +31,9 @@ def reward_feature_ablation(config):
             return world.layout.cell_to_point(cells)
 
         _, summary = evaluate(PlannerMethod(variant, plan), config.eval)
-        results[variant] = {"min_distance": float(summary["min_distance"]),
-                            "collisions_per_100": float(summary["collisions_per_100"]),
-                            "path_clearance": float(np.mean(path_clearance))}
+        results[variant] = {
+            "min_distance": float(summary["min_distance"]),
+            "collisions_per_100": float(summary["collisions_per_100"]),
+            "path_clearance": float(np.mean(path_clearance)),
+        }
     return results

@@ -8,8 +8,9 @@ import json
 from irltp_lite.commands.experts import parse_density
 
 
-def demo_metrics(seed: int = 0, density: str | float = "dense",
-                 shape: tuple[int, int, int] = (10, 10, 5)) -> dict:
+def demo_metrics(
+    seed: int = 0, density: str | float = "dense", shape: tuple[int, int, int] = (10, 10, 5)
+) -> dict:
     """Generate a scenario, plan and fly the expert, and measure the flight (DESIGN.md §5)."""
     import time
 
@@ -52,8 +53,11 @@ def _run(args: argparse.Namespace) -> int:
         print(json.dumps(m, indent=2))
         return 0
     rows = [
-        ("scenario", f"{m['shape'][0]}x{m['shape'][1]}x{m['shape'][2]} {m['density']}, seed "
-                     f"{m['seed']}, {m['obstacle_cells']} obstacle cells"),
+        (
+            "scenario",
+            f"{m['shape'][0]}x{m['shape'][1]}x{m['shape'][2]} {m['density']}, seed "
+            f"{m['seed']}, {m['obstacle_cells']} obstacle cells",
+        ),
         ("start -> goal", f"{m['start']} -> {m['goal']} ({m['planned_cells']} cells planned)"),
         ("success", "yes" if m["success"] else ("collision" if m["collided"] else "no")),
         ("path length", f"{m['path_length_m']:.1f} m"),
@@ -61,8 +65,11 @@ def _run(args: argparse.Namespace) -> int:
         ("energy", f"{m['energy_j']:.0f} J"),
         ("min distance to obstacles", f"{m['min_distance_m']:.2f} m"),
         ("instability / smoothness", f"{m['instability_rad']:.4f} rad / {m['smoothness']:.4f}"),
-        ("time", f"scenario {m['scenario_seconds'] * 1e3:.0f} ms, expert "
-                 f"{m['expert_seconds'] * 1e3:.0f} ms"),
+        (
+            "time",
+            f"scenario {m['scenario_seconds'] * 1e3:.0f} ms, expert "
+            f"{m['expert_seconds'] * 1e3:.0f} ms",
+        ),
     ]
     width = max(len(k) for k, _ in rows)
     print("IRL-TP expert demo: safety-aware A* -> smoothing -> tracked point-mass UAV")
@@ -74,9 +81,19 @@ def _run(args: argparse.Namespace) -> int:
 def register(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser("demo", help="plan and fly an expert in one dense scenario")
     p.add_argument("--seed", type=int, default=0, help="scenario seed (default 0)")
-    p.add_argument("--density", type=parse_density, default="dense",
-                   help="simple, medium, dense (default) or a number rho")
-    p.add_argument("--shape", type=int, nargs=3, default=[10, 10, 5],
-                   metavar=("COLS", "ROWS", "LEVELS"), help="grid shape (default 10 10 5)")
+    p.add_argument(
+        "--density",
+        type=parse_density,
+        default="dense",
+        help="simple, medium, dense (default) or a number rho",
+    )
+    p.add_argument(
+        "--shape",
+        type=int,
+        nargs=3,
+        default=[10, 10, 5],
+        metavar=("COLS", "ROWS", "LEVELS"),
+        help="grid shape (default 10 10 5)",
+    )
     p.add_argument("--json", action="store_true", help="print the metrics as JSON")
     p.set_defaults(func=_run)

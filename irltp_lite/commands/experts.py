@@ -44,8 +44,9 @@ def _generate(args: argparse.Namespace) -> int:
     if not Path(args.out).resolve().parent.is_dir():  # before minutes of expert flights
         raise InvalidInputError(f"--out {args.out}: output folder does not exist")
     t0 = time.perf_counter()
-    demos = generate_experts(args.n, tuple(args.shape), args.density, args.seed,
-                             progress=not args.no_progress)
+    demos = generate_experts(
+        args.n, tuple(args.shape), args.density, args.seed, progress=not args.no_progress
+    )
     if args.augment:
         from irltp_lite.augment import random_augmentations
 
@@ -73,14 +74,27 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     sub = p.add_subparsers(dest="experts_command", metavar="ACTION", required=True)
     g = sub.add_parser("generate", help="fly the safety-aware expert in N random scenarios")
     g.add_argument("--n", type=int, default=500, help="number of scenarios (default 500, §4)")
-    g.add_argument("--density", type=parse_density, default="dense",
-                   help="simple, medium, dense (default) or a number rho")
+    g.add_argument(
+        "--density",
+        type=parse_density,
+        default="dense",
+        help="simple, medium, dense (default) or a number rho",
+    )
     g.add_argument("--seed", type=int, default=0, help="master seed (default 0)")
-    g.add_argument("--shape", type=int, nargs=3, default=[10, 10, 5],
-                   metavar=("COLS", "ROWS", "LEVELS"), help="grid shape (default 10 10 5)")
+    g.add_argument(
+        "--shape",
+        type=int,
+        nargs=3,
+        default=[10, 10, 5],
+        metavar=("COLS", "ROWS", "LEVELS"),
+        help="grid shape (default 10 10 5)",
+    )
     g.add_argument("--out", required=True, help="output .npz file")
-    g.add_argument("--augment", action="store_true",
-                   help="also add each success reversed and randomly rotated (§4)")
+    g.add_argument(
+        "--augment",
+        action="store_true",
+        help="also add each success reversed and randomly rotated (§4)",
+    )
     g.add_argument("--no-progress", action="store_true", help="no progress bar")
     g.add_argument("--json", action="store_true", help="print the summary as JSON")
     g.set_defaults(func=_generate)

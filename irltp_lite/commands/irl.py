@@ -13,19 +13,22 @@ def _fit(args: argparse.Namespace) -> int:
         import torch
 
         torch.set_num_threads(1)  # the budget is one core (DESIGN.md §8)
-    out = run_fit(args.data, args.eval, method=args.method, seed=args.seed,
-                  progress=not args.json)
+    out = run_fit(args.data, args.eval, method=args.method, seed=args.seed, progress=not args.json)
     if args.json:
         print(json.dumps(out))
         return 0
     ev = out["eval"]
-    print(f"{out['method']} MaxEnt IRL: {out['train_cases']} training cases, "
-          f"{out['iterations']} iterations ({'converged' if out['converged'] else 'not converged'}"
-          f"), {out['seconds']:.1f} s")
-    print(f"on {out['eval_cases']} evaluation cases: NLL {ev['nll_per_step']:.3f} nats/step "
-          f"(uniform {ev['uniform_nll_per_step']:.3f}), top-1 agreement "
-          f"{100 * ev['action_agreement']:.1f} %, greedy success {100 * ev['success_rate']:.1f} %"
-          f", length ratio {ev['length_ratio']:.3f}")
+    print(
+        f"{out['method']} MaxEnt IRL: {out['train_cases']} training cases, "
+        f"{out['iterations']} iterations ({'converged' if out['converged'] else 'not converged'}"
+        f"), {out['seconds']:.1f} s"
+    )
+    print(
+        f"on {out['eval_cases']} evaluation cases: NLL {ev['nll_per_step']:.3f} nats/step "
+        f"(uniform {ev['uniform_nll_per_step']:.3f}), top-1 agreement "
+        f"{100 * ev['action_agreement']:.1f} %, greedy success {100 * ev['success_rate']:.1f} %"
+        f", length ratio {ev['length_ratio']:.3f}"
+    )
     return 0
 
 

@@ -183,11 +183,21 @@ def _train_sac(args: argparse.Namespace) -> int:
     out.mkdir(parents=True, exist_ok=True)
     _remove_debris(out)
     if args.progress:
-        print(f"replay buffer: {config.buffer_size} transitions, {format_bytes(buffer_bytes)} "
-              "preallocated (bounded: the oldest are overwritten)", file=sys.stderr)
+        print(
+            f"replay buffer: {config.buffer_size} transitions, {format_bytes(buffer_bytes)} "
+            "preallocated (bounded: the oldest are overwritten)",
+            file=sys.stderr,
+        )
     every, last_good = args.checkpoint_every, agent.num_timesteps if ckpt_path.exists() else None
-    bar = tqdm(total=args.steps, initial=min(agent.num_timesteps, args.steps), unit="step",
-               desc="train sac", disable=not args.progress, mininterval=1.0, file=sys.stderr)
+    bar = tqdm(
+        total=args.steps,
+        initial=min(agent.num_timesteps, args.steps),
+        unit="step",
+        desc="train sac",
+        disable=not args.progress,
+        mininterval=1.0,
+        file=sys.stderr,
+    )
 
     def tick(info) -> None:
         if info.step % 50 == 0:
@@ -202,8 +212,11 @@ def _train_sac(args: argparse.Namespace) -> int:
             bar.set_postfix(checkpoint=last_good, refresh=False)
     except DivergenceError as err:
         bar.close()
-        kept = (f"last good checkpoint {ckpt_path} (step {last_good})" if last_good is not None
-                else "no checkpoint was written yet")
+        kept = (
+            f"last good checkpoint {ckpt_path} (step {last_good})"
+            if last_good is not None
+            else "no checkpoint was written yet"
+        )
         print(f"irltp: error: training diverged: {err}; {kept}", file=sys.stderr)
         return EXIT_DIVERGED
     bar.update(agent.num_timesteps - bar.n)
@@ -226,9 +239,11 @@ def _train_sac(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(result))
     else:
-        print(f"sac: {result['steps']} steps, {result['episodes']} episodes, mean return (last "
-              f"10) {result['mean_return_last10']}, weights {result['weights_sha256'][:12]}; "
-              f"{out / RESULT}")
+        print(
+            f"sac: {result['steps']} steps, {result['episodes']} episodes, mean return (last "
+            f"10) {result['mean_return_last10']}, weights {result['weights_sha256'][:12]}; "
+            f"{out / RESULT}"
+        )
     return 0
 
 

@@ -59,12 +59,21 @@ class ReachEnv(gym.Env):
         dist = float(np.linalg.norm(self._p))
         success = dist < 0.15
         reward = -dist + (1.0 if success else 0.0)
-        return self._p.astype(np.float32), reward, success, self._t >= self.max_steps, \
-            {"success": success}
+        return (
+            self._p.astype(np.float32),
+            reward,
+            success,
+            self._t >= self.max_steps,
+            {"success": success},
+        )
 
 
-ALPHAS: dict[str, float | str] = {"alpha_auto": "auto", "alpha_0": 0.0, "alpha_0.05": 0.05,
-                                  "alpha_0.2": 0.2}
+ALPHAS: dict[str, float | str] = {
+    "alpha_auto": "auto",
+    "alpha_0": 0.0,
+    "alpha_0.05": 0.05,
+    "alpha_0.2": 0.2,
+}
 """The variants of `irltp_lite.ablations.variants("entropy")`: name -> `SACConfig.alpha`."""
 ENTROPY_METRICS = ("success", "return", "smoothness", "exploration")
 
@@ -81,9 +90,16 @@ class EntropyAblationConfig:
     """Stochastic actions drawn at each `exploration_grid` point."""
     seed: int = 0
     """`SACConfig.seed` of every variant."""
-    sac: SACConfig = field(default_factory=lambda: SACConfig(
-        gamma=0.9, hidden_sizes=(32, 32), batch_size=64, buffer_size=5000,
-        learning_starts=100, lr=3e-3))
+    sac: SACConfig = field(
+        default_factory=lambda: SACConfig(
+            gamma=0.9,
+            hidden_sizes=(32, 32),
+            batch_size=64,
+            buffer_size=5000,
+            learning_starts=100,
+            lr=3e-3,
+        )
+    )
     """Base SAC hyper-parameters; each variant replaces ``alpha`` and ``seed``."""
 
 
@@ -114,33 +130,45 @@ def measure_entropy_variant(alpha: float | str, config: EntropyAblationConfig) -
     grid = exploration_grid()
     samples = agent.predict(np.repeat(grid, config.samples, axis=0), deterministic=False)
     spread = samples.reshape(len(grid), config.samples, -1).std(axis=1).mean()
-    return {"success": float(np.mean(successes)), "return": float(np.mean(returns)),
-            "smoothness": float(np.mean(smooth)), "exploration": float(spread)}
+    return {
+        "success": float(np.mean(successes)),
+        "return": float(np.mean(returns)),
+        "smoothness": float(np.mean(smooth)),
+        "exploration": float(spread),
+    }
 
 
-def _check_structure(name: str, result: object, variants: tuple[str, ...],
-                     metrics: tuple[str, ...]) -> dict[str, dict[str, float]]:
+def _check_structure(
+    name: str, result: object, variants: tuple[str, ...], metrics: tuple[str, ...]
+) -> dict[str, dict[str, float]]:
     if not isinstance(result, dict) or set(result) != set(variants):
         got = sorted(result) if isinstance(result, dict) else type(result).__name__
-        raise ExerciseFailed(f"{name}: return a dict with exactly the keys {list(variants)}, "
-                             f"got {got}")
+        raise ExerciseFailed(
+            f"{name}: return a dict with exactly the keys {list(variants)}, got {got}"
+        )
     for variant in variants:
         row = result[variant]
         if not isinstance(row, dict) or set(row) != set(metrics):
             got = sorted(row) if isinstance(row, dict) else type(row).__name__
-            raise ExerciseFailed(f"{name}: result[{variant!r}] must be a dict with the keys "
-                                 f"{list(metrics)}, got {got}")
+            raise ExerciseFailed(
+                f"{name}: result[{variant!r}] must be a dict with the keys "
+                f"{list(metrics)}, got {got}"
+            )
         for metric in metrics:
             value = row[metric]
-            if isinstance(value, bool) or not isinstance(value, int | float | np.floating) \
-                    or not math.isfinite(float(value)):
-                raise ExerciseFailed(f"{name}: result[{variant!r}][{metric!r}] must be a finite "
-                                     f"number, got {value!r}")
+            if (
+                isinstance(value, bool)
+                or not isinstance(value, int | float | np.floating)
+                or not math.isfinite(float(value))
+            ):
+                raise ExerciseFailed(
+                    f"{name}: result[{variant!r}][{metric!r}] must be a finite "
+                    f"number, got {value!r}"
+                )
     return {v: {m: float(result[v][m]) for m in metrics} for v in variants}
 
 
-def _compare(name: str, variant: str, got: dict, want: dict, tolerances: dict, hints: dict
-             ) -> None:
+def _compare(name: str, variant: str, got: dict, want: dict, tolerances: dict, hints: dict) -> None:
     for metric, rtol in tolerances.items():
         if not math.isclose(got[metric], want[metric], rel_tol=rtol, abs_tol=1e-6):
             raise ExerciseFailed(
@@ -151,15 +179,15 @@ def _compare(name: str, variant: str, got: dict, want: dict, tolerances: dict, h
 
 ENTROPY_HINTS = {
     "success": "train config.train_steps steps with SACConfig seed=config.seed and alpha as in "
-               "ALPHAS, then fly eval_episodes deterministic episodes on a fresh ReachEnv reset "
-               "with seed=config.seed + 1000 + k; success = the fraction with info['success']",
+    "ALPHAS, then fly eval_episodes deterministic episodes on a fresh ReachEnv reset "
+    "with seed=config.seed + 1000 + k; success = the fraction with info['success']",
     "return": "the return is the undiscounted sum of rewards of each deterministic evaluation "
-              "episode (reset seed=config.seed + 1000 + k), averaged over the episodes",
+    "episode (reset seed=config.seed + 1000 + k), averaged over the episodes",
     "smoothness": "smoothness = metrics.smoothness of each evaluation episode's (T, 2) "
-                  "actions, averaged over the episodes",
+    "actions, averaged over the episodes",
     "exploration": "exploration = the std of config.samples stochastic actions "
-                   "(predict(..., deterministic=False)) at each exploration_grid() point, "
-                   "averaged over points and action dimensions",
+    "(predict(..., deterministic=False)) at each exploration_grid() point, "
+    "averaged over points and action dimensions",
 }
 
 
@@ -171,13 +199,17 @@ def check_entropy_ablation(fn: Callable, *, seed: int = 0) -> int:
     result = _check_structure(name, fn(config), tuple(ALPHAS), ENTROPY_METRICS)
     rows = [tuple(result[v].values()) for v in ALPHAS]
     if len(set(rows)) < len(rows):
-        raise ExerciseFailed(f"{name}: two variants gave exactly the same numbers: build each "
-                             "agent with dataclasses.replace(config.sac, alpha=ALPHAS[name], "
-                             "seed=config.seed), a new SAC per variant")
+        raise ExerciseFailed(
+            f"{name}: two variants gave exactly the same numbers: build each "
+            "agent with dataclasses.replace(config.sac, alpha=ALPHAS[name], "
+            "seed=config.seed), a new SAC per variant"
+        )
     if result["alpha_0.2"]["exploration"] < 1e-6:
-        raise ExerciseFailed(f"{name}: exploration is 0 even with α = 0.2: draw the actions with "
-                             "predict(obs, deterministic=False); the deterministic action has "
-                             "no spread")
+        raise ExerciseFailed(
+            f"{name}: exploration is 0 even with α = 0.2: draw the actions with "
+            "predict(obs, deterministic=False); the deterministic action has "
+            "no spread"
+        )
     want = measure_entropy_variant(ALPHAS["alpha_0.2"], config)
     tolerances = {"success": 1e-6, "return": 1e-4, "smoothness": 1e-4, "exploration": 0.15}
     _compare(name, "alpha_0.2", result["alpha_0.2"], want, tolerances, ENTROPY_HINTS)
@@ -204,8 +236,9 @@ FEATURE_METRICS = ("min_distance", "collisions_per_100", "path_clearance")
 class FeatureAblationConfig:
     """Scenarios and planner settings of exercise 6 (quick: about a second a variant)."""
 
-    eval: EvalConfig = field(default_factory=lambda: EvalConfig(
-        shape=(8, 8, 4), density="dense", episodes=12, seed=0))
+    eval: EvalConfig = field(
+        default_factory=lambda: EvalConfig(shape=(8, 8, 4), density="dense", episodes=12, seed=0)
+    )
     """The held-out scenarios and the harness settings (`evaluate.evaluate`)."""
     step_cost: float = 1.0
     """c paid every move, so every plan heads for the goal."""
@@ -213,8 +246,9 @@ class FeatureAblationConfig:
     """α of the soft-optimal policy ``exp((Q − V) / α)``; small = close to the best path."""
 
 
-def soft_greedy_path(world, start: np.ndarray, goal: np.ndarray, reward: np.ndarray,
-                     temperature: float) -> np.ndarray:
+def soft_greedy_path(
+    world, start: np.ndarray, goal: np.ndarray, reward: np.ndarray, temperature: float
+) -> np.ndarray:
     """Most likely cell path ``(L, 3)`` of the soft-optimal policy under ``reward (n_cells,)``.
 
     Soft value iteration on the hex MDP with reward ``reward / temperature`` (horizon
@@ -222,8 +256,9 @@ def soft_greedy_path(world, start: np.ndarray, goal: np.ndarray, reward: np.ndar
     """
     mdp = TabularMDP.from_world(world, goal, start=start, features=False)
     horizon = 3 * sum(world.shape)
-    policy = soft_value_iteration(mdp, np.asarray(reward) / temperature, horizon=horizon,
-                                  keep_q=False).policy
+    policy = soft_value_iteration(
+        mdp, np.asarray(reward) / temperature, horizon=horizon, keep_q=False
+    ).policy
     state, target, states = int(world.index(start)), int(world.index(goal)), []
     states.append(state)
     for t in range(horizon):
@@ -234,12 +269,14 @@ def soft_greedy_path(world, start: np.ndarray, goal: np.ndarray, reward: np.ndar
     return world.cell(np.array(states))
 
 
-def measure_feature_variant(variant: str, config: FeatureAblationConfig, *,
-                            include_boundary: bool = False) -> dict[str, float]:
+def measure_feature_variant(
+    variant: str, config: FeatureAblationConfig, *, include_boundary: bool = False
+) -> dict[str, float]:
     """The reference measurement of one variant (the protocol of exercise 6)."""
     dropped = DROPPED if variant == "no_clearance" else ()
-    weights = np.array([0.0 if n in dropped else FEATURE_WEIGHTS.get(n, 0.0)
-                        for n in CELL_FEATURE_NAMES])
+    weights = np.array(
+        [0.0 if n in dropped else FEATURE_WEIGHTS.get(n, 0.0) for n in CELL_FEATURE_NAMES]
+    )
     path_clearance: list[float] = []
 
     def plan(world, start, goal):
@@ -249,48 +286,64 @@ def measure_feature_variant(variant: str, config: FeatureAblationConfig, *,
         path_clearance.append(float(clear.mean()))
         return world.layout.cell_to_point(cells)
 
-    _, summary = evaluate(PlannerMethod(variant, plan), config.eval,
-                          scenarios=eval_scenarios(config.eval))
-    return {"min_distance": float(summary["min_distance"]),
-            "collisions_per_100": float(summary["collisions_per_100"]),
-            "path_clearance": float(np.mean(path_clearance))}
+    _, summary = evaluate(
+        PlannerMethod(variant, plan), config.eval, scenarios=eval_scenarios(config.eval)
+    )
+    return {
+        "min_distance": float(summary["min_distance"]),
+        "collisions_per_100": float(summary["collisions_per_100"]),
+        "path_clearance": float(np.mean(path_clearance)),
+    }
 
 
 FEATURE_HINTS = {
     "min_distance": "min_distance is evaluate(PlannerMethod(name, plan), config.eval)[1]"
-                    "['min_distance'], plan returning the cell centres "
-                    "world.layout.cell_to_point(soft_greedy_path(...)) of the reward "
-                    "cell_features(world, goal) @ w - config.step_cost",
+    "['min_distance'], plan returning the cell centres "
+    "world.layout.cell_to_point(soft_greedy_path(...)) of the reward "
+    "cell_features(world, goal) @ w - config.step_cost",
     "collisions_per_100": "collisions_per_100 is the harness summary's 'collisions_per_100'",
     "path_clearance": "path_clearance = the mean over scenarios of the mean obstacle-only "
-                      "clearance features.clearance(world, include_boundary=False) of the planned "
-                      "path's cells",
+    "clearance features.clearance(world, include_boundary=False) of the planned "
+    "path's cells",
 }
 
 
 def check_reward_feature_ablation(fn: Callable, *, seed: int = 0) -> int:
     """Run ``fn(FeatureAblationConfig(...)) -> {variant: {metric: float}}``, re-measure both
     variants and check that dropping the clearance/risk features lowers the clearance."""
-    config = FeatureAblationConfig(eval=dataclasses.replace(FeatureAblationConfig().eval,
-                                                            seed=seed))
+    config = FeatureAblationConfig(
+        eval=dataclasses.replace(FeatureAblationConfig().eval, seed=seed)
+    )
     name = "reward_feature_ablation"
     result = _check_structure(name, fn(config), FEATURE_VARIANTS, FEATURE_METRICS)
     if result["all_features"] == result["no_clearance"]:
-        raise ExerciseFailed(f"{name}: both variants gave the same numbers: in no_clearance set "
-                             f"the weights of {list(DROPPED)} to 0 (the other weights unchanged)")
+        raise ExerciseFailed(
+            f"{name}: both variants gave the same numbers: in no_clearance set "
+            f"the weights of {list(DROPPED)} to 0 (the other weights unchanged)"
+        )
     tolerances = dict.fromkeys(FEATURE_METRICS, 1e-6)
     for variant in FEATURE_VARIANTS:
         want = measure_feature_variant(variant, config)
         got = result[variant]
-        if not math.isclose(got["path_clearance"], want["path_clearance"], rel_tol=1e-6) and \
-                math.isclose(got["path_clearance"], measure_feature_variant(
-                    variant, config, include_boundary=True)["path_clearance"], rel_tol=1e-6):
-            raise ExerciseFailed(f"{name}: path_clearance counts the grid boundary as an "
-                                 "obstacle: use features.clearance(world, include_boundary=False)")
+        if not math.isclose(
+            got["path_clearance"], want["path_clearance"], rel_tol=1e-6
+        ) and math.isclose(
+            got["path_clearance"],
+            measure_feature_variant(variant, config, include_boundary=True)["path_clearance"],
+            rel_tol=1e-6,
+        ):
+            raise ExerciseFailed(
+                f"{name}: path_clearance counts the grid boundary as an "
+                "obstacle: use features.clearance(world, include_boundary=False)"
+            )
         _compare(name, variant, got, want, tolerances, FEATURE_HINTS)
     full, ablated = result["all_features"], result["no_clearance"]
-    if not (ablated["min_distance"] < full["min_distance"]
-            and ablated["path_clearance"] < full["path_clearance"]):
-        raise ExerciseFailed(f"{name}: without the clearance/risk features the plans should fly "
-                             f"closer to obstacles, got {ablated} vs {full}")
+    if not (
+        ablated["min_distance"] < full["min_distance"]
+        and ablated["path_clearance"] < full["path_clearance"]
+    ):
+        raise ExerciseFailed(
+            f"{name}: without the clearance/risk features the plans should fly "
+            f"closer to obstacles, got {ablated} vs {full}"
+        )
     return len(FEATURE_VARIANTS) * config.eval.episodes

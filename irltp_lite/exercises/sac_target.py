@@ -14,8 +14,7 @@ import numpy as np
 from irltp_lite.exercises.core import ExerciseFailed
 from irltp_lite.rl.sac import soft_bellman_target
 
-BATCH_KEYS = ("reward", "done", "truncated", "q1", "q2", "logp", "q1_next", "q2_next",
-              "logp_next")
+BATCH_KEYS = ("reward", "done", "truncated", "q1", "q2", "logp", "q1_next", "q2_next", "logp_next")
 
 
 def random_batch(rng: np.random.Generator, size: int) -> dict[str, np.ndarray]:
@@ -35,9 +34,17 @@ def random_batch(rng: np.random.Generator, size: int) -> dict[str, np.ndarray]:
     return batch
 
 
-def _target(b: dict, gamma: float, alpha: float, *, q=("q1_next", "q2_next"),
-            logp: str = "logp_next", combine=np.minimum, sign: float = 1.0,
-            mask: np.ndarray | None = None) -> np.ndarray:
+def _target(
+    b: dict,
+    gamma: float,
+    alpha: float,
+    *,
+    q=("q1_next", "q2_next"),
+    logp: str = "logp_next",
+    combine=np.minimum,
+    sign: float = 1.0,
+    mask: np.ndarray | None = None,
+) -> np.ndarray:
     """Eq. 12 with one ingredient swapped (defaults: the right target)."""
     mask = b["done"] if mask is None else mask
     soft_v = combine(b[q[0]], b[q[1]]) - sign * alpha * b[logp]
@@ -45,28 +52,43 @@ def _target(b: dict, gamma: float, alpha: float, *, q=("q1_next", "q2_next"),
 
 
 HINTS: tuple[tuple[Callable[[dict, float, float], np.ndarray], str], ...] = (
-    (lambda b, g, a: _target(b, g, a, mask=np.zeros_like(b["done"])),
-     "no bootstrap past a terminal s': multiply the next-state value by (1 - done)"),
-    (lambda b, g, a: _target(b, g, a, mask=np.maximum(b["done"], b["truncated"])),
-     "a truncated (time-limit) step still bootstraps: mask with `done` (terminated) only, "
-     "not with done | truncated"),
-    (lambda b, g, a: _target(b, g, a, combine=np.maximum),
-     "take the MIN of the two target critics (clipped double-Q against over-estimation), "
-     "not the max"),
-    (lambda b, g, a: _target(b, g, a, combine=lambda x, y: 0.5 * (x + y)),
-     "take the MIN of the two target critics, not their mean"),
-    (lambda b, g, a: _target(b, g, a, sign=-1.0),
-     "sign of the entropy term: the soft value is min Q − α log π(a'|s') (−log π is the "
-     "entropy bonus), not + α log π"),
-    (lambda b, g, a: _target(b, g, a, logp="logp"),
-     "use log π(a'|s') of the NEXT action a' ~ π(·|s') (logp_next), not logp of the action "
-     "sampled at the current state"),
-    (lambda b, g, a: _target(b, g, a, q=("q1", "q2")),
-     "bootstrap from the target critics at (s', a'): q1_next, q2_next, not the current Q(s, a)"),
-    (lambda b, g, a: _target(b, g, 0.0),
-     "the entropy term α log π(a'|s') is missing from the target"),
-    (lambda b, g, a: _target(b, 1.0, a),
-     "the next-state value must be discounted by γ"),
+    (
+        lambda b, g, a: _target(b, g, a, mask=np.zeros_like(b["done"])),
+        "no bootstrap past a terminal s': multiply the next-state value by (1 - done)",
+    ),
+    (
+        lambda b, g, a: _target(b, g, a, mask=np.maximum(b["done"], b["truncated"])),
+        "a truncated (time-limit) step still bootstraps: mask with `done` (terminated) only, "
+        "not with done | truncated",
+    ),
+    (
+        lambda b, g, a: _target(b, g, a, combine=np.maximum),
+        "take the MIN of the two target critics (clipped double-Q against over-estimation), "
+        "not the max",
+    ),
+    (
+        lambda b, g, a: _target(b, g, a, combine=lambda x, y: 0.5 * (x + y)),
+        "take the MIN of the two target critics, not their mean",
+    ),
+    (
+        lambda b, g, a: _target(b, g, a, sign=-1.0),
+        "sign of the entropy term: the soft value is min Q − α log π(a'|s') (−log π is the "
+        "entropy bonus), not + α log π",
+    ),
+    (
+        lambda b, g, a: _target(b, g, a, logp="logp"),
+        "use log π(a'|s') of the NEXT action a' ~ π(·|s') (logp_next), not logp of the action "
+        "sampled at the current state",
+    ),
+    (
+        lambda b, g, a: _target(b, g, a, q=("q1", "q2")),
+        "bootstrap from the target critics at (s', a'): q1_next, q2_next, not the current Q(s, a)",
+    ),
+    (
+        lambda b, g, a: _target(b, g, 0.0),
+        "the entropy term α log π(a'|s') is missing from the target",
+    ),
+    (lambda b, g, a: _target(b, 1.0, a), "the next-state value must be discounted by γ"),
 )
 
 
@@ -79,8 +101,15 @@ def check_sac_target(fn: Callable, *, seed: int = 0, n: int = 50) -> int:
         batch = random_batch(rng, size)
         gamma, alpha = float(rng.uniform(0.8, 0.999)), float(rng.uniform(0.05, 1.0))
         got = np.asarray(fn({k: v.copy() for k, v in batch.items()}, gamma, alpha), dtype=float)
-        want = soft_bellman_target(batch["reward"], batch["done"], gamma, batch["q1_next"],
-                                   batch["q2_next"], batch["logp_next"], alpha)
+        want = soft_bellman_target(
+            batch["reward"],
+            batch["done"],
+            gamma,
+            batch["q1_next"],
+            batch["q2_next"],
+            batch["logp_next"],
+            alpha,
+        )
         if got.shape != want.shape:
             raise ExerciseFailed(
                 f"sac_target: the target must have the batch's shape {want.shape}, got "

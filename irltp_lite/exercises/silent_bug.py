@@ -29,8 +29,15 @@ def check_silent_bug(fn: Callable, *, seed: int = 0, n: int = 30) -> int:
         q1, q2 = (5 + 2 * torch.randn(size, 1, generator=gen) for _ in range(2))
         gamma, alpha = float(rng.uniform(0.9, 0.999)), float(rng.uniform(0.05, 0.5))
         with torch.no_grad():
-            got = fn(reward.clone(), done.clone(), q1.clone(), q2.clone(), logp_next.clone(),
-                     gamma, alpha)
+            got = fn(
+                reward.clone(),
+                done.clone(),
+                q1.clone(),
+                q2.clone(),
+                logp_next.clone(),
+                gamma,
+                alpha,
+            )
         got = torch.as_tensor(got)
         want = soft_bellman_target(reward, done, gamma, q1[:, 0], q2[:, 0], logp_next, alpha)
         if got.shape == (size, size) and size > 1:
@@ -41,12 +48,17 @@ def check_silent_bug(fn: Callable, *, seed: int = 0, n: int = 30) -> int:
                 "operand's .shape and make them all (B,) (q.squeeze(-1))"
             )
         if got.shape != want.shape:
-            hint = ("squeeze(-1), not squeeze(): with a batch of one, squeeze() also drops the "
-                    "batch dimension" if size == 1 and got.ndim == 0 else
-                    "every operand must be (B,): squeeze the critics' last dimension")
-            raise ExerciseFailed(f"silent_bug: target shape {tuple(got.shape)} for a batch of "
-                                 f"{size}, expected {tuple(want.shape)}; {hint} (no broadcast "
-                                 "left behind)")
+            hint = (
+                "squeeze(-1), not squeeze(): with a batch of one, squeeze() also drops the "
+                "batch dimension"
+                if size == 1 and got.ndim == 0
+                else "every operand must be (B,): squeeze the critics' last dimension"
+            )
+            raise ExerciseFailed(
+                f"silent_bug: target shape {tuple(got.shape)} for a batch of "
+                f"{size}, expected {tuple(want.shape)}; {hint} (no broadcast "
+                "left behind)"
+            )
         if not torch.allclose(got.to(want.dtype), want, rtol=1e-5, atol=1e-5):
             j = int(torch.argmax((got - want).abs()))
             raise ExerciseFailed(

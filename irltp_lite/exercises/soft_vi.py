@@ -22,12 +22,14 @@ from irltp_lite.mdp import TabularMDP
 TOL = dict(rtol=1e-6, atol=1e-8)
 
 
-def _call(fn: Callable, mdp: TabularMDP, reward: np.ndarray, horizon: int
-          ) -> tuple[np.ndarray, np.ndarray]:
+def _call(
+    fn: Callable, mdp: TabularMDP, reward: np.ndarray, horizon: int
+) -> tuple[np.ndarray, np.ndarray]:
     with warnings.catch_warnings(), np.errstate(all="ignore"):
         warnings.simplefilter("ignore", RuntimeWarning)
-        out = fn(mdp.next_state.copy(), mdp.valid.copy(), mdp.absorbing.copy(), reward.copy(),
-                 horizon)
+        out = fn(
+            mdp.next_state.copy(), mdp.valid.copy(), mdp.absorbing.copy(), reward.copy(), horizon
+        )
     if not (isinstance(out, tuple | list) and len(out) == 2):
         raise ExerciseFailed("soft_value_iteration: return the pair (V (T, S), policy (T, S, A))")
     V, policy = (np.asarray(x, dtype=np.float64) for x in out)
@@ -40,8 +42,9 @@ def _call(fn: Callable, mdp: TabularMDP, reward: np.ndarray, horizon: int
     return V, policy
 
 
-def _diagnose(V: np.ndarray, policy: np.ndarray, mdp: TabularMDP, reward: np.ndarray,
-              horizon: int, case: str) -> None:
+def _diagnose(
+    V: np.ndarray, policy: np.ndarray, mdp: TabularMDP, reward: np.ndarray, horizon: int, case: str
+) -> None:
     """Raise `ExerciseFailed` naming the mistake if (V, policy) is not the reference."""
     ref = soft_value_iteration(mdp, reward, horizon=horizon, keep_q=False)
     v_ok, pi_ok = np.allclose(V, ref.V, **TOL), np.allclose(policy, ref.policy, **TOL)
@@ -55,33 +58,51 @@ def _diagnose(V: np.ndarray, policy: np.ndarray, mdp: TabularMDP, reward: np.nda
             "scipy.special.logsumexp), and mask invalid moves rather than multiplying exp by 0"
         )
     free = ~mdp.absorbing
-    if np.abs(V[:, mdp.absorbing]).max(initial=0) > 1e-9 or \
-            np.abs(policy[:, mdp.absorbing]).max(initial=0) > 1e-9:
-        raise ExerciseFailed(f"{name}: absorbing states (goal, dead ends) need V = 0 and an "
-                             "all-zero policy row: no move, no reward, no entropy there")
+    if (
+        np.abs(V[:, mdp.absorbing]).max(initial=0) > 1e-9
+        or np.abs(policy[:, mdp.absorbing]).max(initial=0) > 1e-9
+    ):
+        raise ExerciseFailed(
+            f"{name}: absorbing states (goal, dead ends) need V = 0 and an "
+            "all-zero policy row: no move, no reward, no entropy there"
+        )
     if np.abs(policy[:, ~mdp.valid & free[:, None]]).max(initial=0) > 1e-9:
-        raise ExerciseFailed(f"{name}: the policy gives probability to invalid moves "
-                             "(valid[s, a] False): exclude them from the log-sum-exp")
+        raise ExerciseFailed(
+            f"{name}: the policy gives probability to invalid moves "
+            "(valid[s, a] False): exclude them from the log-sum-exp"
+        )
     if not np.allclose(policy[:, free].sum(axis=-1), 1.0, atol=1e-6):
-        raise ExerciseFailed(f"{name}: policy rows of non-absorbing states must sum to 1: "
-                             "π_t(a|s) = exp(Q_t(s, a) - V_t(s))")
+        raise ExerciseFailed(
+            f"{name}: policy rows of non-absorbing states must sum to 1: "
+            "π_t(a|s) = exp(Q_t(s, a) - V_t(s))"
+        )
     if np.allclose(V[::-1], ref.V, **TOL):
-        raise ExerciseFailed(f"{name}: V is reversed in time: V[t] is the value with T - t steps "
-                             "left; fill it backward from V_T = 0 (t = T-1 first)")
+        raise ExerciseFailed(
+            f"{name}: V is reversed in time: V[t] is the value with T - t steps "
+            "left; fill it backward from V_T = 0 (t = T-1 first)"
+        )
     if pi_ok:
-        raise ExerciseFailed(f"{name}: the policy is right but V is shifted or scaled: do not "
-                             "normalise V (no z-scoring, no subtracting its max or mean)")
+        raise ExerciseFailed(
+            f"{name}: the policy is right but V is shifted or scaled: do not "
+            "normalise V (no z-scoring, no subtracting its max or mean)"
+        )
     Vf = V[:, free]
     if np.allclose(Vf.mean(axis=1), 0, atol=1e-6) and np.allclose(Vf.std(axis=1), 1, atol=1e-3):
-        raise ExerciseFailed(f"{name}: V is z-scored (mean 0, std 1 over states): that changes "
-                             "the policy; keep the raw soft values (PITFALLS: no z-scoring)")
+        raise ExerciseFailed(
+            f"{name}: V is z-scored (mean 0, std 1 over states): that changes "
+            "the policy; keep the raw soft values (PITFALLS: no z-scoring)"
+        )
     swapped = soft_value_iteration(mdp, reward[mdp.next_state], horizon=horizon, keep_q=False)
     if np.allclose(V, swapped.V, **TOL):
-        raise ExerciseFailed(f"{name}: you paid the reward of the NEXT state r(s'); here "
-                             "Q_t(s, a) = r(s) + V_{t+1}(next_state[s, a]) (R(s) vs R(s'))")
+        raise ExerciseFailed(
+            f"{name}: you paid the reward of the NEXT state r(s'); here "
+            "Q_t(s, a) = r(s) + V_{t+1}(next_state[s, a]) (R(s) vs R(s'))"
+        )
     if np.all(V <= ref.V + 1e-9):
-        raise ExerciseFailed(f"{name}: V is below the soft value everywhere: V = max_a Q is hard "
-                             "value iteration; MaxEnt needs V = log Σ_a exp Q (log-sum-exp)")
+        raise ExerciseFailed(
+            f"{name}: V is below the soft value everywhere: V = max_a Q is hard "
+            "value iteration; MaxEnt needs V = log Σ_a exp Q (log-sum-exp)"
+        )
     t, s = np.unravel_index(int(np.argmax(np.abs(V - ref.V))), V.shape)
     raise ExerciseFailed(
         f"{name}: V[{t}, {s}] = {V[t, s]:.6g}, expected {ref.V[t, s]:.6g}; Q_t(s, a) = r(s) + "

@@ -21,8 +21,9 @@ from irltp_lite.world import make_scenario
 def random_mdp(rng: np.random.Generator, shape: tuple[int, int, int] = (4, 4, 2)) -> TabularMDP:
     """A small random hex MDP (medium density, absorbing goal, deterministic moves)."""
     scenario = make_scenario(shape, "medium", int(rng.integers(2**31)))
-    return TabularMDP.from_world(scenario.world, scenario.goal, start=scenario.start,
-                                 features=False)
+    return TabularMDP.from_world(
+        scenario.world, scenario.goal, start=scenario.start, features=False
+    )
 
 
 def random_case(rng: np.random.Generator) -> dict:
@@ -34,16 +35,28 @@ def random_case(rng: np.random.Generator) -> dict:
     free = ~mdp.absorbing
     start = np.where(free, rng.random(mdp.n_states), 0.0)  # spread mass: every bug shows
     start *= rng.uniform(1.0, 3.0) / start.sum()
-    return dict(next_state=mdp.next_state.copy(), policy=policy, start_dist=start,
-                horizon=horizon, absorbing=mdp.absorbing.copy(), mdp=mdp)
+    return dict(
+        next_state=mdp.next_state.copy(),
+        policy=policy,
+        start_dist=start,
+        horizon=horizon,
+        absorbing=mdp.absorbing.copy(),
+        mdp=mdp,
+    )
 
 
 # --- wrong variants, to name the mistake ------------------------------------------------------
 
 
-def _forward(case: dict, *, keep_absorbed: bool = True, after_move: bool = False,
-             pull: bool = False, first_policy: bool = False, weight_by_policy: bool = True
-             ) -> np.ndarray:
+def _forward(
+    case: dict,
+    *,
+    keep_absorbed: bool = True,
+    after_move: bool = False,
+    pull: bool = False,
+    first_policy: bool = False,
+    weight_by_policy: bool = True,
+) -> np.ndarray:
     """The forward pass with one classic mistake switched on (all off = the right answer)."""
     nxt, policy, absorbing = case["next_state"], case["policy"], case["absorbing"]
     D, total = case["start_dist"].astype(float), np.zeros(len(case["start_dist"]))
@@ -80,21 +93,33 @@ def _state_outside_time(case: dict) -> np.ndarray:
 
 
 HINTS: tuple[tuple[Callable[[dict], np.ndarray], str], ...] = (
-    (lambda c: _forward(c, keep_absorbed=False),
-     "mass that reached the absorbing goal vanished: it must STAY there every later step "
-     "(add D_t(s) back for absorbing s; their policy rows are all zero)"),
-    (_state_outside_time,
-     "you loop over states outside the loop over time, so D_t of later states is still zero "
-     "when you use it: loop over time outside and vectorise over states"),
-    (lambda c: _forward(c, pull=True),
-     "you gathered D[next_state] (s and s' swapped): mass flows FROM s TO s' = "
-     "next_state[s, a]; scatter-add it onto s' (np.add.at or np.bincount)"),
-    (lambda c: _forward(c, after_move=True),
-     "off by one step: count D_0 (the start mass) to D_{T-1}, not D_1 to D_T"),
-    (lambda c: _forward(c, first_policy=True),
-     "the policy is time-varying: use policy[t] at step t, not policy[0] throughout"),
-    (lambda c: _forward(c, weight_by_policy=False),
-     "each move must be weighted by its probability π_t(a|s) before summing over actions"),
+    (
+        lambda c: _forward(c, keep_absorbed=False),
+        "mass that reached the absorbing goal vanished: it must STAY there every later step "
+        "(add D_t(s) back for absorbing s; their policy rows are all zero)",
+    ),
+    (
+        _state_outside_time,
+        "you loop over states outside the loop over time, so D_t of later states is still zero "
+        "when you use it: loop over time outside and vectorise over states",
+    ),
+    (
+        lambda c: _forward(c, pull=True),
+        "you gathered D[next_state] (s and s' swapped): mass flows FROM s TO s' = "
+        "next_state[s, a]; scatter-add it onto s' (np.add.at or np.bincount)",
+    ),
+    (
+        lambda c: _forward(c, after_move=True),
+        "off by one step: count D_0 (the start mass) to D_{T-1}, not D_1 to D_T",
+    ),
+    (
+        lambda c: _forward(c, first_policy=True),
+        "the policy is time-varying: use policy[t] at step t, not policy[0] throughout",
+    ),
+    (
+        lambda c: _forward(c, weight_by_policy=False),
+        "each move must be weighted by its probability π_t(a|s) before summing over actions",
+    ),
 )
 
 
@@ -104,11 +129,13 @@ def check_expected_svf(fn: Callable, *, seed: int = 0, n: int = 20) -> int:
     rng = np.random.default_rng(seed)
     for i in range(n):
         case = random_case(rng)
-        args = {k: np.copy(v) if isinstance(v, np.ndarray) else v for k, v in case.items()
-                if k != "mdp"}
+        args = {
+            k: np.copy(v) if isinstance(v, np.ndarray) else v for k, v in case.items() if k != "mdp"
+        }
         got = np.asarray(fn(**args), dtype=float)
-        want = expected_svf(case["mdp"], case["policy"], start_dist=case["start_dist"],
-                            horizon=case["horizon"]).state
+        want = expected_svf(
+            case["mdp"], case["policy"], start_dist=case["start_dist"], horizon=case["horizon"]
+        ).state
         S, A = case["next_state"].shape
         if got.shape == (S, A):
             raise ExerciseFailed(

@@ -42,8 +42,10 @@ class RewardNet(nn.Module):
         if len(hidden) != 2:
             raise InvalidInputError(f"RewardNet has two hidden layers, got hidden={hidden}")
         self.body = nn.Sequential(
-            nn.Linear(n_inputs, hidden[0]), nn.ReLU(),  # Eq. 4, l = 1
-            nn.Linear(hidden[0], hidden[1]), nn.ReLU(),  # Eq. 4, l = 2
+            nn.Linear(n_inputs, hidden[0]),
+            nn.ReLU(),  # Eq. 4, l = 1
+            nn.Linear(hidden[0], hidden[1]),
+            nn.ReLU(),  # Eq. 4, l = 2
             nn.Linear(hidden[1], 1),  # Eq. 5: linear output
         )
 
@@ -57,8 +59,10 @@ def state_action_inputs(
     """Inputs of ``r_θ(φ(s), a)``: ``(S, A, F + A [+ G])`` = φ(s) ⊕ one-hot(a) [⊕ φ(s, a)]."""
     state_features = np.asarray(state_features, dtype=np.float64)
     S = len(state_features)
-    parts = [np.broadcast_to(state_features[:, None, :], (S, n_actions, state_features.shape[1])),
-             np.broadcast_to(np.eye(n_actions), (S, n_actions, n_actions))]
+    parts = [
+        np.broadcast_to(state_features[:, None, :], (S, n_actions, state_features.shape[1])),
+        np.broadcast_to(np.eye(n_actions), (S, n_actions, n_actions)),
+    ]
     if move_features is not None:
         parts.append(np.asarray(move_features, dtype=np.float64))
     return np.concatenate(parts, axis=2)
@@ -158,8 +162,9 @@ def deep_maxent_irl(
     opt = torch.optim.Adam(net.parameters(), lr=config.lr, weight_decay=config.weight_decay)
     weights = expert_weights(problem, config.gamma)
     kw = dict(horizon=config.horizon, gamma=config.gamma, causal=config.causal)
-    history: dict[str, list[float]] = {k: [] for k in ("nll", "nll_per_step", "grad_norm",
-                                                        "visit_gap")}
+    history: dict[str, list[float]] = {
+        k: [] for k in ("nll", "nll_per_step", "grad_norm", "visit_gap")
+    }
     if validation is not None:
         history["val_nll_per_step"] = []
     best = (np.inf, copy.deepcopy(net.state_dict()), 0)

@@ -39,11 +39,15 @@ class FitConfig:
     """Time steps; default twice the longest training path (in cells)."""
     holdout: float = 0.15
     """Fraction of the training cases held out for early stopping on their likelihood."""
-    maxent: MaxEntConfig = field(default_factory=lambda: MaxEntConfig(
-        iterations=60, lr=0.2, l2=1e-2, patience=8))
+    maxent: MaxEntConfig = field(
+        default_factory=lambda: MaxEntConfig(iterations=60, lr=0.2, l2=1e-2, patience=8)
+    )
     """Tabular settings (``horizon`` is overridden)."""
-    deep: dict = field(default_factory=lambda: dict(iterations=80, lr=1e-2, weight_decay=1e-4,
-                                                     patience=6, eval_every=2))
+    deep: dict = field(
+        default_factory=lambda: dict(
+            iterations=80, lr=1e-2, weight_decay=1e-4, patience=6, eval_every=2
+        )
+    )
     """Deep settings: keyword arguments of `DeepMaxEntConfig` (``horizon``, ``seed`` are set)."""
 
 
@@ -113,7 +117,8 @@ def policy_metrics(problem: IrlProblem, reward: np.ndarray, *, horizon: int) -> 
         "action_agreement": float((policy[t, s].argmax(axis=1) == a).mean()),
         "success_rate": float(success.mean()),
         "length_ratio": float((moves[success] / expert_len[success]).mean())
-        if success.any() else float("nan"),
+        if success.any()
+        else float("nan"),
     }
 
 
@@ -141,21 +146,29 @@ def fit_reward(
         cfg = replace(config.maxent, horizon=horizon)
         res = maxent_irl(fit_part, config=cfg, validation=val_part, progress=progress)
         theta = res.theta
-        summary = dict(iterations=res.iterations, converged=res.converged,
-                       history=res.history)
+        summary = dict(iterations=res.iterations, converged=res.converged, history=res.history)
         return (lambda table: np.asarray(table) @ theta), {**summary, "horizon": horizon}
     from irltp_lite.irl.deep import DeepMaxEntConfig, deep_maxent_irl
 
     dcfg = DeepMaxEntConfig(**{**config.deep, "horizon": horizon, "seed": config.seed})
     res = deep_maxent_irl(fit_part, config=dcfg, validation=val_part, progress=progress)
-    summary = dict(iterations=res.iterations, converged=res.converged, history=res.history,
-                   best_iteration=res.best_iteration)
+    summary = dict(
+        iterations=res.iterations,
+        converged=res.converged,
+        history=res.history,
+        best_iteration=res.best_iteration,
+    )
     return res.row_rewards, {**summary, "horizon": horizon}
 
 
 def run_fit(
-    train_spec: str, eval_spec: str, *, method: str = "tabular", seed: int = 0,
-    progress: bool = False, config: FitConfig | None = None,
+    train_spec: str,
+    eval_spec: str,
+    *,
+    method: str = "tabular",
+    seed: int = 0,
+    progress: bool = False,
+    config: FitConfig | None = None,
 ) -> dict:
     """``irltp irl fit``: load the cases, fit on TRAIN, score on EVAL (DESIGN.md §6 keys)."""
     from irltp_lite.datasets import load_cases
@@ -167,13 +180,16 @@ def run_fit(
     train, evaluation = train_set.cases, eval_set.cases
     if not train or not evaluation:
         spec, bad = (train_spec, train_set) if not train else (eval_spec, eval_set)
-        why = f" (first: {bad.invalid[0]['file']}: {bad.invalid[0]['reason']})" if bad.invalid else ""
+        why = (
+            f" (first: {bad.invalid[0]['file']}: {bad.invalid[0]['reason']})" if bad.invalid else ""
+        )
         raise InvalidInputError(f"no valid cases in {spec}{why}")
     row_reward, summary = fit_reward(train, config, progress=progress)
     horizon = max(summary["horizon"], 2 * max(len(c.path) for c in evaluation))
     eval_problem = cases_problem(evaluation, config.method)
-    metrics = policy_metrics(eval_problem, eval_problem.reward(row_reward(eval_problem.table)),
-                             horizon=horizon)
+    metrics = policy_metrics(
+        eval_problem, eval_problem.reward(row_reward(eval_problem.table)), horizon=horizon
+    )
     hist = summary["history"]
     return {
         "method": config.method,

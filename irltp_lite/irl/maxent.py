@@ -92,8 +92,14 @@ class _Dynamics:
         with np.errstate(divide="ignore"):
             return np.add(np.log(out, out=out), m, out=out)
 
-    def backup(self, r_masked: np.ndarray, V_next: np.ndarray, gamma: float, causal: bool,
-               policy_out: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def backup(
+        self,
+        r_masked: np.ndarray,
+        V_next: np.ndarray,
+        gamma: float,
+        causal: bool,
+        policy_out: np.ndarray,
+    ) -> tuple[np.ndarray, np.ndarray]:
         """One soft Bellman backup: ``V (S,)`` and ``Q (A, S)``; the policy into ``policy_out``.
 
         ``r_masked`` is the ``(A, S)`` reward plus `penalty` (invalid moves pushed to -1e30).
@@ -176,8 +182,9 @@ def soft_value_iteration(
     return SoftValues(V[:T], Q_out, policy.transpose(0, 2, 1))
 
 
-def _stationary(dyn: _Dynamics, r: np.ndarray, gamma: float, causal: bool, tol: float,
-                max_iter: int) -> SoftValues:
+def _stationary(
+    dyn: _Dynamics, r: np.ndarray, gamma: float, causal: bool, tol: float, max_iter: int
+) -> SoftValues:
     if gamma >= 1.0:
         raise InvalidInputError("an infinite horizon (horizon=None) needs gamma < 1")
     V = np.zeros(dyn.n_states, dtype=dyn.dtype)
@@ -289,8 +296,11 @@ def feature_expectation_from_trajectories(
         trajectories: N pairs ``(states (L+1,), actions (L,))``.
     """
     features = np.asarray(features)
-    n_actions = features.shape[1] if features.ndim == 3 else 1 + max(
-        (int(np.max(a, initial=0)) for _, a in trajectories), default=0)
+    n_actions = (
+        features.shape[1]
+        if features.ndim == 3
+        else 1 + max((int(np.max(a, initial=0)) for _, a in trajectories), default=0)
+    )
     counts = expert_visitation(features.shape[0], n_actions, trajectories, gamma=gamma)
     return _feature_rows(features, counts) / max(len(trajectories), 1)
 
@@ -322,8 +332,11 @@ def log_likelihood(
     out = np.empty(len(trajectories))
     for i, (states, actions) in enumerate(trajectories):
         steps = np.arange(len(actions))
-        p = policy[steps, states[: len(actions)], actions] if policy.ndim == 3 else \
-            policy[states[: len(actions)], actions]
+        p = (
+            policy[steps, states[: len(actions)], actions]
+            if policy.ndim == 3
+            else policy[states[: len(actions)], actions]
+        )
         with np.errstate(divide="ignore"):
             out[i] = np.sum(gamma**steps * np.log(p))
     return out
@@ -355,8 +368,11 @@ def _unique_rows(rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Distinct rows in first-seen order and the inverse index (a hash on the row bytes:
     ``np.unique(axis=0)`` sorts a void dtype and is ~20x slower here)."""
     lookup: dict[bytes, int] = {}
-    inverse = np.fromiter((lookup.setdefault(row.tobytes(), len(lookup)) for row in rows),
-                          dtype=np.int64, count=len(rows))
+    inverse = np.fromiter(
+        (lookup.setdefault(row.tobytes(), len(lookup)) for row in rows),
+        dtype=np.int64,
+        count=len(rows),
+    )
     first = np.full(len(lookup), -1, dtype=np.int64)
     first[inverse[::-1]] = np.arange(len(rows) - 1, -1, -1)
     return rows[first], inverse
@@ -412,10 +428,12 @@ def _stack_features(
         raise InvalidInputError(f"{len(mdps)} MDPs but {len(features)} feature arrays")
     compact = [f if isinstance(f, tuple) else compact_features(f) for f in features]
     row_offsets = np.concatenate([[0], np.cumsum([len(t) for t, _ in compact])])
-    table, inverse = _unique_rows(np.ascontiguousarray(
-        np.concatenate([np.asarray(t, dtype=np.float64) for t, _ in compact])))
-    index = np.concatenate([inverse[np.asarray(i) + o] for (_, i), o in
-                            zip(compact, row_offsets, strict=False)])
+    table, inverse = _unique_rows(
+        np.ascontiguousarray(np.concatenate([np.asarray(t, dtype=np.float64) for t, _ in compact]))
+    )
+    index = np.concatenate(
+        [inverse[np.asarray(i) + o] for (_, i), o in zip(compact, row_offsets, strict=False)]
+    )
     return table, index
 
 
@@ -445,8 +463,11 @@ def build_problem(
         raise InvalidInputError(f"{len(mdps)} MDPs but {len(trajectories)} trajectory lists")
     table, index = _stack_features(mdps, features, kind)
     stacked, offsets = stack_mdps(mdps)
-    trajs = [(np.asarray(s) + o, np.asarray(a)) for group, o in
-             zip(trajectories, offsets, strict=False) for s, a in group]
+    trajs = [
+        (np.asarray(s) + o, np.asarray(a))
+        for group, o in zip(trajectories, offsets, strict=False)
+        for s, a in group
+    ]
     if not trajs:
         raise InvalidInputError("no demonstrations given")
     t = np.concatenate([np.arange(len(a)) for _, a in trajs]).astype(np.int64)
@@ -459,7 +480,10 @@ def build_problem(
 
 
 def problem_from_occupancy(
-    mdp: TabularMDP, occupancy: np.ndarray, *, features: np.ndarray | None = None,
+    mdp: TabularMDP,
+    occupancy: np.ndarray,
+    *,
+    features: np.ndarray | None = None,
     kind: str = "state_action",
 ) -> IrlProblem:
     """An IRL problem whose "demonstrations" are an exact time-resolved occupancy.
@@ -473,8 +497,7 @@ def problem_from_occupancy(
     occupancy = np.asarray(occupancy, dtype=np.float64)
     table, index = _stack_features([mdp], None if features is None else [features], kind)
     t, s, a = np.nonzero(occupancy > 0)
-    return IrlProblem(mdp, table, index, occupancy[0].sum(axis=1),
-                      (t, s, a, occupancy[t, s, a]))
+    return IrlProblem(mdp, table, index, occupancy[0].sum(axis=1), (t, s, a, occupancy[t, s, a]))
 
 
 class Evaluation(NamedTuple):
@@ -486,17 +509,23 @@ class Evaluation(NamedTuple):
 
 
 def evaluate_reward(
-    problem: IrlProblem, reward: np.ndarray, *, horizon: int, gamma: float = 1.0,
+    problem: IrlProblem,
+    reward: np.ndarray,
+    *,
+    horizon: int,
+    gamma: float = 1.0,
     causal: bool = True,
 ) -> Evaluation:
     """Backward pass, forward pass and the demonstrations' NLL under one reward ``(S[, A])``."""
     t, s, a, w = problem.steps
     if t.max(initial=0) >= horizon:
         raise InvalidInputError(f"a demonstration has {t.max() + 1} moves > horizon {horizon}")
-    soft = soft_value_iteration(problem.mdp, reward, horizon=horizon, gamma=gamma, causal=causal,
-                                keep_q=False)
-    visits = expected_svf(problem.mdp, soft.policy, start_dist=problem.start, horizon=horizon,
-                          gamma=gamma)
+    soft = soft_value_iteration(
+        problem.mdp, reward, horizon=horizon, gamma=gamma, causal=causal, keep_q=False
+    )
+    visits = expected_svf(
+        problem.mdp, soft.policy, start_dist=problem.start, horizon=horizon, gamma=gamma
+    )
     with np.errstate(divide="ignore"):
         logp = np.log(soft.policy[t, s, a])
     nll = -float(np.sum(w * gamma**t * logp)) / problem.n_trajectories
@@ -508,8 +537,9 @@ def evaluate_reward(
 def row_gradient(problem: IrlProblem, dnll_dreward: np.ndarray) -> np.ndarray:
     """Sum ``∂L/∂r(s[, a])`` ``(S, A)`` onto the distinct feature rows ``(U,)``."""
     grad = dnll_dreward.sum(axis=1) if problem.state_only else dnll_dreward
-    return np.bincount(problem.index.reshape(-1), weights=grad.reshape(-1),
-                       minlength=len(problem.table))
+    return np.bincount(
+        problem.index.reshape(-1), weights=grad.reshape(-1), minlength=len(problem.table)
+    )
 
 
 def expert_weights(problem: IrlProblem, gamma: float = 1.0) -> np.ndarray:
@@ -520,7 +550,11 @@ def expert_weights(problem: IrlProblem, gamma: float = 1.0) -> np.ndarray:
 
 
 def linear_objective(
-    problem: IrlProblem, theta: np.ndarray, *, horizon: int, gamma: float = 1.0,
+    problem: IrlProblem,
+    theta: np.ndarray,
+    *,
+    horizon: int,
+    gamma: float = 1.0,
     causal: bool = True,
 ) -> tuple[float, np.ndarray, np.ndarray]:
     """NLL per demonstration of the linear reward ``φ · θ`` and its gradient ``μ_π − μ_E``.
@@ -529,8 +563,9 @@ def linear_objective(
         ``(nll, grad (G,), mu_gap (G,))`` with ``mu_gap = μ_E − μ_π`` (Eq. 10), both μ per
         demonstration (Eq. 6–7) and summed over all stacked scenario MDPs.
     """
-    ev = evaluate_reward(problem, (problem.table @ theta)[problem.index], horizon=horizon,
-                         gamma=gamma, causal=causal)
+    ev = evaluate_reward(
+        problem, (problem.table @ theta)[problem.index], horizon=horizon, gamma=gamma, causal=causal
+    )
     diff = ev.visitation - expert_weights(problem, gamma)  # D_π − D_E per (s, a)
     grad = problem.table.T @ row_gradient(problem, diff) / problem.n_trajectories
     return ev.nll, grad, -grad
@@ -611,8 +646,9 @@ def maxent_irl(
     G = problem.table.shape[1]
     default = np.ones(G) if config.optimizer == "eg" and optimizer is None else np.zeros(G)
     theta = np.array(default if theta0 is None else theta0, dtype=np.float64)
-    history: dict[str, list[float]] = {k: [] for k in ("nll", "nll_per_step", "grad_norm",
-                                                        "mu_gap")}
+    history: dict[str, list[float]] = {
+        k: [] for k in ("nll", "nll_per_step", "grad_norm", "mu_gap")
+    }
     if validation is not None:
         history["val_nll_per_step"] = []
     kw = dict(horizon=config.horizon, gamma=config.gamma, causal=config.causal)
@@ -634,7 +670,9 @@ def maxent_irl(
             else:
                 stale += 1
         bar.update(1)
-        bar.set_postfix(nll=f"{history['nll_per_step'][-1]:.4f}", gap=f"{history['mu_gap'][-1]:.2e}")
+        bar.set_postfix(
+            nll=f"{history['nll_per_step'][-1]:.4f}", gap=f"{history['mu_gap'][-1]:.2e}"
+        )
         if history["mu_gap"][-1] <= config.tol:
             converged = True
             break
