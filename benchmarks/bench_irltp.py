@@ -30,6 +30,7 @@ import time
 import numpy as np
 import torch
 
+from irltp_lite.ablations import quick_setup
 from irltp_lite.baselines.base import TrainSetup
 from irltp_lite.baselines.irltp_method import IRLTPConfig, corridor_policy_env, train_irltp
 from irltp_lite.evaluate import EvalConfig, eval_scenarios, evaluate, inference_ms
@@ -49,31 +50,12 @@ def log(msg: str) -> None:
 
 
 def budgets(quick: bool, seed: int) -> tuple[TrainSetup, EvalConfig, IRLTPConfig]:
+    """The ablations' budgets (`ablations.quick_setup`); the quick benchmark is shorter still."""
+    setup, eval_cfg, cfg = quick_setup(seed, quick=quick)
     if quick:
-        setup = TrainSetup(
-            shape=(6, 6, 4),
-            density="dense",
-            n_scenarios=30,
-            seed=seed,
-            env_steps=6000,
-            hidden_sizes=(64, 64),
-            batch_size=64,
-            max_steps=200,
-        )
-        cfg = IRLTPConfig(steps_per_iteration=500, bc_epochs=15, reward_steps=20, reward_lr=3e-3)
-        return setup, EvalConfig(shape=(6, 6, 4), density="dense", episodes=30, seed=seed), cfg
-    setup = TrainSetup(
-        shape=(10, 10, 5),
-        density="dense",
-        n_scenarios=150,
-        seed=seed,
-        env_steps=100_000,
-        hidden_sizes=(128, 128),
-        batch_size=128,
-        max_steps=400,
-    )
-    cfg = IRLTPConfig(steps_per_iteration=1000, bc_epochs=20, reward_steps=20, reward_lr=3e-3)
-    return setup, EvalConfig(shape=(10, 10, 5), density="dense", episodes=100, seed=seed), cfg
+        setup = dataclasses.replace(setup, env_steps=6000)
+        cfg = dataclasses.replace(cfg, steps_per_iteration=500)
+    return setup, eval_cfg, cfg
 
 
 def step_costs(scenario, eval_cfg: EvalConfig, steps: int = 2000) -> dict[str, float]:
