@@ -32,7 +32,7 @@ import numpy as np
 from irltp_lite import paper
 from irltp_lite.baselines.base import TrainedMethod, TrainSetup
 from irltp_lite.errors import InvalidInputError
-from irltp_lite.evaluate import EvalConfig, eval_scenarios, evaluate, inference_ms
+from irltp_lite.evaluate import EvalConfig, eval_scenarios, eval_seeds, evaluate, inference_ms
 from irltp_lite.fileio import atomic_write, atomic_write_json, atomic_write_text
 from irltp_lite.metrics import convergence_episode
 from irltp_lite.sweep.cells import register_cell
@@ -429,11 +429,10 @@ def reproduce(
             err = record.get("error") or {}
             log(f"method {cell.params['method']} failed: {err.get('type')}: {err.get('message')}")
     _write_outputs(cfg, out, results)
-    scenarios = eval_scenarios(cfg.eval_config())
     config = {
         "config": asdict(cfg),
         "train_seeds": cfg.setup.train_seeds().tolist(),
-        "eval_seeds": [int(sc.seed) for sc in scenarios],
+        "eval_seeds": eval_seeds(cfg.eval_config()).tolist(),  # the seeds, not the worlds
         "versions": _versions(),
         "failed_methods": [c.split("=", 1)[-1] for c in summary.failed_ids],
         "seconds": time.perf_counter() - t0,
