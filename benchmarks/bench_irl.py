@@ -8,7 +8,9 @@ and, as the peer measured in the same run, the dense ``(S, A, S)`` transition-te
 common libraries use, on the largest world whose tensor fits in ``--dense-gib`` (default 1.5),
 reported as a time ratio and checked to give the same visitation.
 
-The main size is also timed with ``dtype=np.float32`` (half the memory traffic).
+The main size is also timed with ``dtype=np.float32`` (``MaxEntConfig(precision="float32")``:
+half the memory traffic, float32's fast exp); ``meets_target_with`` lists the precisions that
+meet the target.
 
 Usage: ``irltp bench irl [--quick] [--repeat R] [--dense-gib G]``. ``--quick``: horizon 20,
 sizes up to 10⁵, dense on 10³ states. Timings on a shared machine are noisy; the verdict uses
@@ -162,6 +164,11 @@ def main() -> None:
                     "target_seconds": TARGET_S,
                     "meets_target": bool(horizon == 200 and main_run["seconds"] <= TARGET_S),
                 },
+                "meets_target_with": [
+                    run["dtype"]
+                    for run in (main_run, main_f32)
+                    if horizon == 200 and run["seconds"] <= TARGET_S
+                ],
                 "one_iteration_float32": {
                     **main_f32,
                     "meets_target": bool(horizon == 200 and main_f32["seconds"] <= TARGET_S),

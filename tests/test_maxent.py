@@ -151,6 +151,57 @@ def test_visitation_sums_equal_horizon_and_discounted_closed_form(rng):
     assert inf.state.sum() == pytest.approx(mass / (1 - g), rel=1e-9)
 
 
+def forward_by_loop(mdp: TabularMDP, policy: np.ndarray) -> np.ndarray:
+    """``Σ_t P(s_t = s, a_t = a)`` moving the mass one (state, move, successor) at a time."""
+    T, S, A = policy.shape
+    D, total = mdp.start_dist.astype(np.float64), np.zeros((S, A))
+    for t in range(T):
+        nxt = np.zeros(S)
+        for s in range(S):
+            if mdp.absorbing[s]:
+                nxt[s] += D[s]
+                continue
+            for a in range(A):
+                total[s, a] += D[s] * policy[t, s, a]
+                for k in range(mdp.transition_next.shape[2]):
+                    nxt[mdp.transition_next[s, a, k]] += (
+                        D[s] * policy[t, s, a] * mdp.transition_prob[s, a, k]
+                    )
+        D = nxt
+    return total
+
+
+@pytest.mark.parametrize("slip", [0.0, 0.3])
+def test_forward_pass_equals_a_loop_over_states(rng, slip):
+    mdp = random_mdp(rng, 8, 4, slip=slip)
+    policy = soft_value_iteration(mdp, rng.normal(size=(8, 4)), horizon=7).policy
+    np.testing.assert_allclose(
+        expected_svf(mdp, policy).state_action, forward_by_loop(mdp, policy), atol=1e-12
+    )
+
+
+@pytest.mark.parametrize("slip", [0.0, 0.3])
+def test_float32_passes_agree_with_float64(rng, slip):
+    """float32 (the big-world option) gives the float64 policy and visitation to ~1e-5, with
+    exact zeros for invalid moves and absorbing states (no clipping leak)."""
+    world = HexWorld.from_obstacles((6, 5, 3), [(2, 2, z) for z in range(3)] + [(3, 1, 0)])
+    mdp = TabularMDP.from_world(world, (5, 4, 2), slip=slip, features=False)
+    reward = -rng.random((mdp.n_states, mdp.n_actions)) * 3
+    reward[rng.random(reward.shape) < 0.05] = -150.0  # moves far below the best one
+    f64 = soft_value_iteration(mdp, reward, horizon=12, dtype=np.float64)
+    f32 = soft_value_iteration(mdp, reward, horizon=12, dtype=np.float32)
+    assert f32.policy.dtype == np.float32
+    np.testing.assert_allclose(f32.policy, f64.policy, atol=2e-6)
+    np.testing.assert_allclose(f32.V, f64.V, rtol=1e-5, atol=1e-4)
+    assert np.all(f32.policy[:, ~mdp.valid | mdp.absorbing[:, None]] == 0.0)
+    start = np.zeros(mdp.n_states)
+    start[~mdp.absorbing] = 1.0
+    v64 = expected_svf(mdp, f64.policy, start_dist=start).state_action
+    v32 = expected_svf(mdp, f32.policy, start_dist=start).state_action
+    assert v32.dtype == np.float32
+    np.testing.assert_allclose(v32, v64, rtol=1e-4, atol=1e-5)
+
+
 def test_infinite_horizon_is_a_fixed_point(rng):
     mdp = random_mdp(rng, 6, 3)
     reward = rng.normal(size=(6, 3)) - 1
@@ -334,3 +385,7 @@ def test_bad_inputs_raise(rng):
     problem = build_problem(m, trajs, features=[feats])
     with pytest.raises(InvalidInputError, match="horizon"):
         evaluate_reward(problem, problem.reward(np.zeros(len(problem.table))), horizon=2)
+    with pytest.raises(InvalidInputError, match="MaxEntConfig.precision"):
+        MaxEntConfig(precision="float16")
+    with pytest.raises(InvalidInputError, match="dtype"):
+        soft_value_iteration(mdp, np.zeros(5), horizon=3, dtype=np.float16)

@@ -22,6 +22,7 @@ from irltp_lite.irl.maxent import (
     _progress,
     evaluate_reward,
     expert_weights,
+    precision_dtype,
     row_gradient,
 )
 
@@ -94,6 +95,8 @@ class DeepMaxEntConfig:
     """Stop when the largest visitation gap ``max |D_E − D_π| / N`` is at most this."""
     seed: int = 0
     """Seed of the network initialisation."""
+    precision: str = "float64"
+    """``"float64"`` or ``"float32"`` for the backward and forward passes."""
 
     def __post_init__(self) -> None:  # bad hyper-parameters fail here, naming the field
         hidden = self.hidden
@@ -114,6 +117,7 @@ class DeepMaxEntConfig:
             raise InvalidInputError(
                 f"DeepMaxEntConfig.eval_every must be >= 1, got {self.eval_every}"
             )
+        precision_dtype(self.precision, "DeepMaxEntConfig.precision")
 
 
 @dataclass(frozen=True)
@@ -161,7 +165,12 @@ def deep_maxent_irl(
     x_val = None if validation is None else validation.table
     opt = torch.optim.Adam(net.parameters(), lr=config.lr, weight_decay=config.weight_decay)
     weights = expert_weights(problem, config.gamma)
-    kw = dict(horizon=config.horizon, gamma=config.gamma, causal=config.causal)
+    kw = dict(
+        horizon=config.horizon,
+        gamma=config.gamma,
+        causal=config.causal,
+        precision=config.precision,
+    )
     history: dict[str, list[float]] = {
         k: [] for k in ("nll", "nll_per_step", "grad_norm", "visit_gap")
     }

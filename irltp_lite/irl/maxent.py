@@ -16,6 +16,7 @@ from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
+from scipy import sparse
 
 from irltp_lite.errors import DivergenceError, InvalidInputError
 from irltp_lite.mdp import TabularMDP
@@ -77,14 +78,37 @@ class _Dynamics:
         self.act = np.ascontiguousarray(mdp.valid.T & ~self.absorbing)  # (A, S) moves allowed
         self.act_f = self.act.astype(self.dtype)
         self.penalty = np.where(self.act, 0.0, self.MASKED).astype(self.dtype)
+        self.absorbing_idx = np.flatnonzero(self.absorbing)
+        # float32's exp is fast at -1e30 (exactly 0), so only valid moves are clipped there and
+        # masked ones stay exact zeros; float64's is slow at -1e30, so it clips all and re-zeros.
+        self.zero_masked = self.dtype == np.float64
+        self.clip = (
+            self.dtype.type(self.floor)
+            if self.zero_masked
+            else np.where(self.act, self.floor, self.MASKED).astype(self.dtype)
+        )
         self.n_states = mdp.n_states
         self._buf = np.empty(self.act.shape, dtype=self.dtype)
 
+    def inflow(self) -> sparse.csr_matrix:
+        """``(S, A·S)`` matrix ``M[s', a·S + s] = P(s' | s, a)``: one forward step of the
+        state-action mass ``d (A, S)`` is ``M @ d.ravel()`` (a CSR product: a row gathers its
+        few predecessors, about twice as fast as scattering with ``np.bincount``)."""
+        K, A, S = self.next.shape
+        cols = np.broadcast_to(np.arange(A * S).reshape(A, S), (K, A, S))
+        return sparse.csr_matrix(
+            (self.prob.reshape(-1), (self.next.reshape(-1), cols.reshape(-1))),
+            shape=(S, A * S),
+            dtype=self.dtype,
+        )
+
     def continuation(self, V: np.ndarray, causal: bool, out: np.ndarray) -> np.ndarray:
         """``(A, S)``: E_{s'} V(s') (causal, MCE) or log E_{s'} exp V(s') (plain, Ziebart 2008)."""
+        # The MDP validated every index into [0, S): mode="wrap" never wraps, it only skips the
+        # bounds check that makes the default mode about twice as slow.
         if self.deterministic:
-            return np.take(V, self.next[0], out=out)
-        Vn = V[self.next]  # (K, A, S)
+            return np.take(V, self.next[0], out=out, mode="wrap")
+        Vn = np.take(V, self.next, mode="wrap")  # (K, A, S)
         if causal:
             return np.einsum("kas,kas->as", self.prob, Vn, out=out, casting="same_kind")
         m = Vn.max(axis=0)
@@ -109,15 +133,18 @@ class _Dynamics:
             Q *= gamma
         Q += r_masked
         m = Q.max(axis=0)
+        m[self.absorbing_idx] = 0.0  # no valid move there: every x below is about -1e30
         x = np.subtract(Q, m, out=policy_out)
-        np.maximum(x, self.floor, out=x)
+        np.maximum(x, self.clip, out=x)
         np.exp(x, out=x)
-        x *= self.act_f  # exact zeros for invalid moves and absorbing states
+        if self.zero_masked:
+            x *= self.act_f  # exact zeros for invalid moves and absorbing states
         Z = x.sum(axis=0)
-        Z[self.absorbing] = 1.0
+        Z[self.absorbing_idx] = 1.0
         x /= Z
-        V = m + np.log(Z)
-        V[self.absorbing] = 0.0  # goals absorb: no move, no reward, no entropy
+        V = np.log(Z, out=Z)
+        V += m
+        V[self.absorbing_idx] = 0.0  # goals absorb: no move, no reward, no entropy
         return V, Q
 
 
@@ -216,8 +243,8 @@ def expected_svf(
 
     Args:
         mdp: the MDP; its transitions (with slip) move the mass.
-        policy: ``(T, S, A)`` time-varying or ``(S, A)`` stationary action probabilities
-            (float32 or float64; the mass is propagated in float64).
+        policy: ``(T, S, A)`` time-varying or ``(S, A)`` stationary action probabilities;
+            the mass is propagated and summed in float32 for a float32 policy, else float64.
         start_dist: ``(S,)`` start mass (default ``mdp.start_dist``).
         horizon: number of steps; defaults to ``T`` for a time-varying policy. For a stationary
             policy ``None`` runs until ``gamma^t`` × mass ``<= tol`` (needs ``gamma < 1``).
@@ -227,7 +254,7 @@ def expected_svf(
         `Visitation` with ``state (S,)`` and ``state_action (S, A)``.
     """
     policy = np.asarray(policy)
-    dtype = np.dtype(np.float64)  # mass in float64 whatever the policy's precision
+    dtype = np.dtype(np.float32 if policy.dtype == np.float32 else np.float64)
     dyn = _Dynamics(mdp, dtype)
     D = np.array(mdp.start_dist if start_dist is None else start_dist, dtype=dtype)
     if D.shape != (mdp.n_states,):
@@ -244,21 +271,19 @@ def expected_svf(
     acc_s = np.zeros(mdp.n_states, dtype=dtype)
     acc_sa = np.zeros((mdp.n_actions, mdp.n_states), dtype=dtype)
     total, weight = D.sum(), 1.0
-    flat_next = dyn.next.reshape(-1)
-    stay = dyn.absorbing
+    inflow = dyn.inflow()
+    stay = np.flatnonzero(dyn.absorbing)
     d_sa = np.empty((mdp.n_actions, mdp.n_states), dtype=dtype)
     for t in range(steps):  # loop over time only; states are vectorised
         pi = (policy[t] if timed else policy).T  # (A, S)
-        np.multiply(pi, D, out=d_sa)
+        np.multiply(pi, D, out=d_sa)  # mass taking each move
         if weight == 1.0:
             acc_s += D
             acc_sa += d_sa
         else:
             acc_s += weight * D
             acc_sa += weight * d_sa
-        flow = d_sa if dyn.deterministic else d_sa[None] * dyn.prob  # (K, A, S)
-        D_next = np.bincount(flat_next, weights=flow.reshape(-1), minlength=mdp.n_states)
-        D_next = D_next.astype(dtype, copy=False)
+        D_next = inflow @ d_sa.reshape(-1)  # Σ_{s,a} P(s'|s,a) d(s,a)
         D_next[stay] += D[stay]  # absorbed mass stays put
         D, weight = D_next, weight * gamma
         if horizon is None and weight * total <= tol:
@@ -515,23 +540,41 @@ def evaluate_reward(
     horizon: int,
     gamma: float = 1.0,
     causal: bool = True,
+    precision: str = "float64",
 ) -> Evaluation:
-    """Backward pass, forward pass and the demonstrations' NLL under one reward ``(S[, A])``."""
+    """Backward pass, forward pass and the demonstrations' NLL under one reward ``(S[, A])``.
+
+    ``precision="float32"`` runs both passes in float32 (about half the time on big worlds; the
+    NLL is still summed in float64).
+    """
     t, s, a, w = problem.steps
     if t.max(initial=0) >= horizon:
         raise InvalidInputError(f"a demonstration has {t.max() + 1} moves > horizon {horizon}")
     soft = soft_value_iteration(
-        problem.mdp, reward, horizon=horizon, gamma=gamma, causal=causal, keep_q=False
+        problem.mdp,
+        reward,
+        horizon=horizon,
+        gamma=gamma,
+        causal=causal,
+        keep_q=False,
+        dtype=precision_dtype(precision),
     )
     visits = expected_svf(
         problem.mdp, soft.policy, start_dist=problem.start, horizon=horizon, gamma=gamma
     )
     with np.errstate(divide="ignore"):
-        logp = np.log(soft.policy[t, s, a])
+        logp = np.log(soft.policy[t, s, a].astype(np.float64))
     nll = -float(np.sum(w * gamma**t * logp)) / problem.n_trajectories
     if not np.isfinite(nll):
         raise DivergenceError(f"non-finite negative log-likelihood {nll}")
     return Evaluation(nll, visits.state_action, soft.policy)
+
+
+def precision_dtype(name: str, what: str = "precision") -> type:
+    """``"float64"`` or ``"float32"`` as a numpy type; anything else names ``what`` in the error."""
+    if name not in ("float64", "float32"):
+        raise InvalidInputError(f"{what} must be 'float64' or 'float32', got {name!r}")
+    return np.float64 if name == "float64" else np.float32
 
 
 def row_gradient(problem: IrlProblem, dnll_dreward: np.ndarray) -> np.ndarray:
@@ -556,6 +599,7 @@ def linear_objective(
     horizon: int,
     gamma: float = 1.0,
     causal: bool = True,
+    precision: str = "float64",
 ) -> tuple[float, np.ndarray, np.ndarray]:
     """NLL per demonstration of the linear reward ``φ · θ`` and its gradient ``μ_π − μ_E``.
 
@@ -564,7 +608,12 @@ def linear_objective(
         demonstration (Eq. 6–7) and summed over all stacked scenario MDPs.
     """
     ev = evaluate_reward(
-        problem, (problem.table @ theta)[problem.index], horizon=horizon, gamma=gamma, causal=causal
+        problem,
+        (problem.table @ theta)[problem.index],
+        horizon=horizon,
+        gamma=gamma,
+        causal=causal,
+        precision=precision,
     )
     diff = ev.visitation - expert_weights(problem, gamma)  # D_π − D_E per (s, a)
     grad = problem.table.T @ row_gradient(problem, diff) / problem.n_trajectories
@@ -594,6 +643,9 @@ class MaxEntConfig:
     patience: int | None = None
     """With a validation problem: stop after this many iterations without a better held-out
     NLL and return the best θ (None = no early stopping)."""
+    precision: str = "float64"
+    """``"float64"`` or ``"float32"`` for the backward and forward passes (float32: about half
+    the time and memory on big worlds)."""
 
     def __post_init__(self) -> None:  # bad hyper-parameters fail here, naming the field
         if not (np.isfinite(self.lr) and self.lr > 0):
@@ -605,6 +657,7 @@ class MaxEntConfig:
                 raise InvalidInputError(
                     f"MaxEntConfig.{name} must be >= 0, got {getattr(self, name)!r}"
                 )
+        precision_dtype(self.precision, "MaxEntConfig.precision")
 
 
 @dataclass(frozen=True)
@@ -651,7 +704,12 @@ def maxent_irl(
     }
     if validation is not None:
         history["val_nll_per_step"] = []
-    kw = dict(horizon=config.horizon, gamma=config.gamma, causal=config.causal)
+    kw = dict(
+        horizon=config.horizon,
+        gamma=config.gamma,
+        causal=config.causal,
+        precision=config.precision,
+    )
     converged, it, stale, best = False, 0, 0, (np.inf, theta.copy())
     bar = _progress(config.iterations, progress, "maxent")
     for it in range(1, config.iterations + 1):
