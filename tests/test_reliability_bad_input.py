@@ -125,6 +125,10 @@ class Cli:
 
 
 TRAIN = "train sac --steps 20 --shape 4 4 2 --hidden 8 --no-progress --out {OUT}/run"
+IRLTP = (
+    "train irltp --experts 2 --validation 0 --outer-iterations 1 --steps-per-iteration 10"
+    " --shape 4 4 2 --hidden 8 --no-progress --out {OUT}/run"
+)
 CLI_CASES = [
     # dataset
     Cli("dataset-missing", "dataset validate {G}/missing", ("{G}/missing", "does not exist")),
@@ -230,6 +234,34 @@ CLI_CASES = [
     Cli(
         "train-resume-corrupt",
         "train sac --steps 20 --resume --out {G}/corruptrun",
+        ("checkpoint.pt", "truncated or corrupt"),
+    ),
+    # train irltp
+    Cli(
+        "irltp-outer",
+        IRLTP.replace("--outer-iterations 1", "--outer-iterations 0"),
+        ("--outer-iterations",),
+    ),
+    Cli(
+        "irltp-steps",
+        IRLTP.replace("--steps-per-iteration 10", "--steps-per-iteration 0"),
+        ("--steps-per-iteration",),
+    ),
+    Cli("irltp-every", IRLTP + " --checkpoint-every 0", ("--checkpoint-every",)),
+    Cli("irltp-experts", IRLTP.replace("--experts 2", "--experts 0"), ("--experts",)),
+    Cli("irltp-validation", IRLTP.replace("--validation 0", "--validation 3"), ("--validation 3",)),
+    Cli("irltp-negative-lr", IRLTP + " --lr -1", ("lr", "-1")),
+    Cli("irltp-empty-hidden", IRLTP.replace("--hidden 8", "--hidden ''"), ("hidden_sizes",)),
+    Cli("irltp-bad-hidden", IRLTP.replace("--hidden 8", "--hidden a"), ("--hidden", "'a'")),
+    Cli("irltp-reward-hidden", IRLTP + " --reward-hidden 8", ("--reward-hidden", "'8'")),
+    Cli("irltp-reward-lr", IRLTP + " --reward-lr 0", ("reward_lr",)),
+    Cli("irltp-shape", IRLTP.replace("4 4 2", "0 1 1"), ("grid shape",)),
+    Cli("irltp-density", IRLTP + " --density 3", ("rho", "3")),
+    Cli("irltp-max-steps", IRLTP + " --max-steps 0", ("max_steps",)),
+    Cli("irltp-huge-buffer", IRLTP + " --buffer-size 1000000000000", ("bytes", "available")),
+    Cli(
+        "irltp-resume-corrupt",
+        "train irltp --resume --out {G}/corruptrun",
         ("checkpoint.pt", "truncated or corrupt"),
     ),
     Cli(

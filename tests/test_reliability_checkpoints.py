@@ -1,9 +1,11 @@
-"""Checkpoints survive faults: SIGKILL mid-run then --resume gives the uninterrupted result;
-foreign, truncated and corrupt checkpoints get one clear line; NaN stops training and keeps the
-last good checkpoint; a replay buffer bigger than the machine is refused before anything starts."""
+"""Checkpoints survive faults: SIGKILL mid-run then --resume gives the uninterrupted result
+(`train sac` and `train irltp`); foreign, truncated and corrupt checkpoints get one clear line;
+NaN stops training and keeps the last good checkpoint; a replay buffer bigger than the machine
+is refused before anything starts."""
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import signal
@@ -19,9 +21,20 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from irltp_lite import checkpoint as ck
+from irltp_lite.baselines.base import TrainLog, TrainSetup, train_env
+from irltp_lite.baselines.irltp_method import (
+    GOAL_RADIUS,
+    IRLTPConfig,
+    irltp_expert,
+    setup_config,
+    training_validation,
+)
 from irltp_lite.cli import main
 from irltp_lite.commands import train
+from irltp_lite.envs.corridor import CorridorObservation
 from irltp_lite.errors import DivergenceError, InvalidInputError, SchemaVersionError
+from irltp_lite.experts import generate_experts
+from irltp_lite.irl.irltp import CHECKPOINT_KIND, IRLTP
 from irltp_lite.resources import (
     ResourceError,
     available_memory_bytes,
@@ -357,3 +370,307 @@ def test_sac_construction_refuses_a_buffer_the_machine_cannot_hold():
         SAC(env, SACConfig(buffer_size=10**12))
     agent = SAC(env, SACConfig(buffer_size=1000, hidden_sizes=(4,)))  # a sane one is built
     assert agent.buffer.nbytes == replay_buffer_nbytes(31, 3, 1000)
+
+
+# --- IRL-TP (Algorithm 1): save, load, kill, resume ------------------------------------------
+
+IRLTP_SETUP = TrainSetup(
+    shape=(4, 4, 3),
+    density="dense",
+    n_scenarios=3,
+    seed=0,
+    env_steps=210,
+    hidden_sizes=(16, 16),
+    batch_size=32,
+    max_steps=100,  # > K: episodes run across outer iterations, so resuming must continue one
+)
+IRLTP_TINY = setup_config(
+    IRLTP_SETUP,
+    IRLTPConfig(
+        outer_iterations=3,
+        steps_per_iteration=70,
+        bc_epochs=2,
+        reward_hidden=(8, 8),
+        buffer_size=5000,
+        actor_warmup=30,
+        validation_scenarios=1,
+    ),
+)
+
+
+@pytest.fixture(scope="module")
+def irltp_expert_tr():
+    demos = generate_experts(3, IRLTP_SETUP.shape, IRLTP_SETUP.density, 0, progress=False)
+    return irltp_expert(demos)
+
+
+def _irltp_env(setup=IRLTP_SETUP):
+    return CorridorObservation(train_env(setup, TrainLog(), goal_radius=GOAL_RADIUS))
+
+
+def _irltp_fingerprint(tr: IRLTP) -> dict:
+    agent = tr.agent
+    return {
+        "weights": train.modules_sha256(
+            (
+                ("actor", agent.actor),
+                ("critic", agent.critic),
+                ("critic_target", agent.critic_target),
+                ("reward", tr.reward_net),
+            )
+        ),
+        "history": [{k: v for k, v in h.items() if k != "seconds"} for h in tr.history],
+        "selected": tr.selected_iteration,
+        "returns": list(agent.episode_returns),
+        "counters": (agent.num_timesteps, agent.n_updates, agent.log_alpha, len(agent.buffer)),
+    }
+
+
+@pytest.mark.slow
+def test_irltp_paused_saved_and_loaded_equals_uninterrupted(tmp_path, irltp_expert_tr):
+    import random
+
+    validate = training_validation(IRLTP_SETUP, 1)
+    full = IRLTP(_irltp_env(), irltp_expert_tr, IRLTP_TINY, goal_radius=GOAL_RADIUS)
+    full.train(validate=validate)
+    path = tmp_path / "irltp.pt"
+    seen = {}
+
+    def pause_after_first(tr, log):
+        seen["t"], seen["pending"] = tr.recorder._t, len(tr.recorder._rows)  # noqa: SLF001
+        tr.save_checkpoint(path, extra={"note": "mine"})
+        seen["draws"] = (random.random(), torch.rand(2))  # the global RNGs go on after the save
+        return False
+
+    first = IRLTP(_irltp_env(), irltp_expert_tr, IRLTP_TINY, goal_radius=GOAL_RADIUS)
+    first.train(validate=validate, callback=pause_after_first)
+    assert first.iteration == 1 and first.selected_iteration is None  # paused, not finished
+    assert seen["t"] > 0 and seen["pending"] == 0  # saved mid-episode, at an outer boundary
+    random.random(), torch.rand(5)  # move the global RNGs on
+    resumed = IRLTP.load_checkpoint(path, _irltp_env(), irltp_expert_tr)  # fresh env, object
+    assert (random.random(), *torch.rand(2).tolist()) == (seen["draws"][0], *seen["draws"][1])
+    assert resumed.iteration == 1 and resumed.checkpoint_extra == {"note": "mine"}
+    assert resumed.recorder._t == seen["t"]  # noqa: SLF001 (the episode in progress replayed)
+    (score, actor, it), saved = resumed._best, first._best  # noqa: SLF001 (model selection)
+    assert (score, it) == saved[::2] and all(map(torch.equal, actor, saved[1]))
+    resumed.train(validate=validate)
+    assert resumed.iteration == 3 and resumed.selected_iteration is not None
+    assert _irltp_fingerprint(resumed) == _irltp_fingerprint(full)
+    probe = irltp_expert_tr.obs[:7]
+    np.testing.assert_array_equal(resumed.predict(probe), full.predict(probe))
+    assert [p.name for p in tmp_path.iterdir()] == ["irltp.pt"]  # no temporary debris
+
+
+@pytest.fixture(scope="module")
+def irltp_checkpoint(tmp_path_factory, irltp_expert_tr):
+    """An IRL-TP checkpoint after one outer iteration (mid-episode), and its raw bytes."""
+    path = tmp_path_factory.mktemp("irltp") / "c.pt"
+    cfg = dataclasses.replace(IRLTP_TINY, outer_iterations=1, validation_scenarios=0)
+    IRLTP(_irltp_env(), irltp_expert_tr, cfg, goal_radius=GOAL_RADIUS).train(
+        callback=lambda tr, log: tr.save_checkpoint(path)
+    )
+    return path, path.read_bytes()
+
+
+def _rewrite(path, tmp_path, **override):
+    c = ck.load_checkpoint(path, kind=CHECKPOINT_KIND)
+    payload = {
+        "format": ck.FORMAT,
+        "schema_version": ck.SCHEMA_VERSION,
+        "kind": CHECKPOINT_KIND,
+        "rng": c.rng,
+        "state": c.state,
+    }
+    for key, value in override.items():
+        if key == "version":
+            payload["state"] = {**c.state, "version": value}
+        else:
+            payload[key] = value
+    out = tmp_path / "x.pt"
+    torch.save(payload, out)
+    return out
+
+
+@pytest.mark.parametrize(
+    ("make", "error", "words"),
+    [
+        ("sac", InvalidInputError, "kind 'train-sac', expected 'irltp'"),
+        ("truncated", InvalidInputError, "truncated or corrupt"),
+        ("schema", SchemaVersionError, "schema version 99"),
+        ("version", SchemaVersionError, "IRL-TP state version 99"),
+        ("partial", InvalidInputError, "IRL-TP state lacks recorder, sac"),
+    ],
+)
+def test_irltp_foreign_truncated_or_other_schema_checkpoint_is_one_typed_line(
+    tmp_path, irltp_checkpoint, irltp_expert_tr, make, error, words
+):
+    path, data = irltp_checkpoint
+    if make == "sac":
+        bad = tmp_path / "sac.pt"
+        ck.save_checkpoint(bad, {"step": 1}, kind=train.KIND)
+    elif make == "truncated":
+        bad = tmp_path / "half.pt"
+        bad.write_bytes(data[: len(data) // 2])
+    elif make == "schema":
+        bad = _rewrite(path, tmp_path, schema_version=99)
+    elif make == "partial":
+        state = ck.load_checkpoint(path, kind=CHECKPOINT_KIND).state
+        bad = tmp_path / "partial.pt"
+        kept = {k: v for k, v in state.items() if k not in ("sac", "recorder")}
+        ck.save_checkpoint(bad, kept, kind=CHECKPOINT_KIND)
+    else:
+        bad = _rewrite(path, tmp_path, version=99)
+    with pytest.raises(error) as exc:
+        IRLTP.load_checkpoint(bad, _irltp_env(), irltp_expert_tr)
+    msg = str(exc.value)
+    assert words in msg and str(bad) in msg and "\n" not in msg
+
+
+def test_irltp_checkpoint_refuses_other_experts_or_another_env(irltp_checkpoint, irltp_expert_tr):
+    path, _ = irltp_checkpoint
+    other = dataclasses.replace(irltp_expert_tr, obs=irltp_expert_tr.obs + 1e-3)
+    with pytest.raises(InvalidInputError, match="other expert transitions") as exc:
+        IRLTP.load_checkpoint(path, _irltp_env(), other)
+    assert str(path) in str(exc.value)
+    elsewhere = _irltp_env(dataclasses.replace(IRLTP_SETUP, seed=5))  # other scenarios
+    with pytest.raises(InvalidInputError, match="replaying the episode in progress") as exc:
+        IRLTP.load_checkpoint(path, elsewhere, irltp_expert_tr)
+    assert str(path) in str(exc.value) and "\n" not in str(exc.value)
+
+
+IRLTP_KILL_ITERATIONS = 5
+
+
+def _train_irltp(out, every=1, *extra):
+    return [
+        "train",
+        "irltp",
+        "--out",
+        str(out),
+        "--outer-iterations",
+        str(IRLTP_KILL_ITERATIONS),
+        "--steps-per-iteration",
+        "80",
+        "--checkpoint-every",
+        str(every),
+        "--experts",
+        "3",
+        "--shape",
+        "4",
+        "4",
+        "3",
+        "--max-steps",
+        "100",
+        "--validation",
+        "1",
+        "--hidden",
+        "16,16",
+        "--reward-hidden",
+        "8,8",
+        "--batch-size",
+        "32",
+        "--buffer-size",
+        "5000",
+        "--bc-epochs",
+        "2",
+        "--actor-warmup",
+        "40",
+        "--no-progress",
+        *extra,
+    ]
+
+
+@pytest.fixture(scope="module")
+def irltp_uninterrupted(tmp_path_factory):
+    """A run that only checkpoints at its end: checkpoints must not change the numbers."""
+    out = tmp_path_factory.mktemp("irltp_full")
+    assert main(_train_irltp(out, 100)) == 0
+    return out, json.loads((out / "result.json").read_text())
+
+
+@pytest.mark.slow
+def test_irltp_cli_sigkill_then_resume_equals_uninterrupted(tmp_path, irltp_uninterrupted):
+    expected = irltp_uninterrupted[1]
+    assert expected["iterations"] == IRLTP_KILL_ITERATIONS and len(expected["history"]) == 5
+    out = tmp_path / "killed"
+    cmd = [sys.executable, "-m", "irltp_lite", *_train_irltp(out, 1)]
+    env = dict(os.environ, OMP_NUM_THREADS="1")
+    child = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)
+    deadline = time.monotonic() + 60
+    while not (out / "checkpoint.pt").exists() and child.poll() is None:
+        assert time.monotonic() < deadline, "no checkpoint appeared"
+        time.sleep(0.02)
+    os.kill(child.pid, signal.SIGKILL)
+    assert child.wait() == -signal.SIGKILL
+    assert not (out / "result.json").exists()
+    state = ck.load_checkpoint(out / "checkpoint.pt", kind=CHECKPOINT_KIND).state
+    assert 1 <= state["iteration"] < IRLTP_KILL_ITERATIONS  # really interrupted midway
+    assert main(_train_irltp(out, 2, "--resume")) == 0  # another --checkpoint-every is fine
+    assert json.loads((out / "result.json").read_text()) == expected
+    assert sorted(p.name for p in out.iterdir()) == ["checkpoint.pt", "result.json"]
+
+
+def test_irltp_cli_refuses_another_run_overwrite_and_foreign_kind(
+    tmp_path, irltp_uninterrupted, capsys
+):
+    out = irltp_uninterrupted[0]
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    capsys.readouterr()
+    assert main(_train_irltp(out)) == 2  # no --resume: would clobber the checkpoint
+    assert "pass --resume" in capsys.readouterr().err
+    assert main(_train_irltp(out, 1, "--resume", "--max-steps", "90")) == 2
+    assert "another run" in capsys.readouterr().err
+    assert main(_train_irltp(out, 1, "--resume", "--lr", "1e-3")) == 2
+    assert "hyper-parameters differ" in capsys.readouterr().err
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+    sac_run = tmp_path / "sac"
+    assert main(_train(sac_run, 100, 100)) == 0
+    capsys.readouterr()
+    assert main(_train_irltp(sac_run, 1, "--resume")) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "kind 'train-sac', expected 'irltp'" in err
+    assert str(sac_run / "checkpoint.pt") in err
+
+
+@pytest.mark.parametrize(
+    ("flags", "words"),
+    [
+        (["--outer-iterations", "0"], "--outer-iterations must be >= 1"),
+        (["--checkpoint-every", "0"], "--checkpoint-every must be >= 1"),
+        (["--experts", "0"], "--experts must be >= 1"),
+        (["--validation", "4"], "--validation 4"),
+        (["--reward-hidden", "8"], "--reward-hidden"),
+        (["--lr", "-1"], "lr"),
+    ],
+)
+def test_irltp_cli_bad_flags_exit_2_and_write_nothing(tmp_path, capsys, flags, words):
+    out = tmp_path / "run"
+    assert main(_train_irltp(out, 1, *flags)) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and err.startswith("irltp: error: ") and words in err
+    assert not out.exists()
+
+
+def test_irltp_cli_divergence_exits_3_keeping_the_last_good_checkpoint(
+    tmp_path, monkeypatch, capsys
+):
+    real = IRLTP.update_reward
+
+    def poisoned(self, agent):
+        log = real(self, agent)
+        if self.iteration == 2:
+            with torch.no_grad():
+                next(self.reward_net.parameters()).fill_(float("nan"))
+        return log
+
+    monkeypatch.setattr(IRLTP, "update_reward", poisoned)
+    out = tmp_path / "nan"
+    assert main(_train_irltp(out, 1, "--validation", "0")) == train.EXIT_DIVERGED
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0, err
+    assert "network weight reward_net." in err and "not finite at outer iteration 2" in err
+    assert "last good checkpoint" in err and "(outer iteration 1)" in err
+    assert sorted(p.name for p in out.iterdir()) == ["checkpoint.pt"]
+    state = ck.load_checkpoint(out / "checkpoint.pt", kind=CHECKPOINT_KIND).state
+    assert state["iteration"] == 1
+    assert all(torch.isfinite(v).all() for v in state["reward_net"].values())

@@ -10,6 +10,14 @@ Files in ``--out``: ``checkpoint.pt`` (the last good one; replaced atomically) a
 ``result.json`` (episode returns, steps, SHA-256 of the final weights). Exit status: 0 done,
 2 bad input (one line on stderr, nothing written), 3 divergence (NaN/inf: the message names the
 quantity and the step; ``checkpoint.pt`` still holds the last good state).
+
+`irltp train irltp …` runs IRL-TP (Algorithm 1) the way `baselines.irltp_method.train_irltp`
+does (expert demonstrations of the training scenarios, corridor-wrapped `HexNav3D-v0`,
+validation on training scenarios), with a checkpoint (`IRLTP.save_checkpoint`) after every
+``--checkpoint-every`` outer iterations. The checkpoint holds the episode in progress too, so
+a resumed run is bit-identical to one never interrupted, whatever ``--checkpoint-every``;
+``--outer-iterations`` may be raised on ``--resume`` to extend a finished run. Same files and
+exit codes as ``train sac``.
 """
 
 from __future__ import annotations
@@ -44,10 +52,15 @@ def make_env(env_id: str, shape: tuple[int, ...], density: str | float, max_step
 
 def weights_sha256(agent) -> str:
     """SHA-256 over the actor's and critics' parameters (names sorted, float32 bytes)."""
+    return modules_sha256((("actor", agent.actor), ("critic", agent.critic)))
+
+
+def modules_sha256(modules) -> str:
+    """SHA-256 over ``(prefix, torch module)`` pairs' parameters (names sorted, raw bytes)."""
     import hashlib
 
     h = hashlib.sha256()
-    for prefix, module in (("actor", agent.actor), ("critic", agent.critic)):
+    for prefix, module in modules:
         for name, tensor in sorted(module.state_dict().items()):
             h.update(f"{prefix}.{name}".encode())
             h.update(tensor.detach().cpu().contiguous().numpy().tobytes())
@@ -247,6 +260,216 @@ def _train_sac(args: argparse.Namespace) -> int:
     return 0
 
 
+# --- irltp train irltp ------------------------------------------------------------------------
+
+
+def _widths(text: str, flag: str) -> tuple[int, ...]:
+    try:
+        return tuple(int(h) for h in text.split(",") if h.strip())
+    except ValueError:
+        raise InvalidInputError(f"{flag} must be comma-separated integers, got {text!r}") from None
+
+
+def _irltp_run_spec(args: argparse.Namespace) -> dict:
+    """What must match between an IRL-TP run and the checkpoint it resumes (the rest of the
+    hyper-parameters is compared as the `IRLTPConfig`; --outer-iterations may grow)."""
+    return {
+        "shape": list(args.shape),
+        "density": args.density,
+        "max_steps": args.max_steps,
+        "experts": args.experts,
+        "steps_per_iteration": args.steps_per_iteration,
+        "validation": args.validation,
+        "seed": args.seed,
+    }
+
+
+def _irltp_setup(args: argparse.Namespace):
+    """The `TrainSetup` and `IRLTPConfig` of the command line (bad values fail here)."""
+    import dataclasses
+
+    from irltp_lite.baselines.base import TrainSetup
+    from irltp_lite.baselines.irltp_method import IRLTPConfig, setup_config
+
+    for flag, value, low in (
+        ("--outer-iterations", args.outer_iterations, 1),
+        ("--steps-per-iteration", args.steps_per_iteration, 1),
+        ("--checkpoint-every", args.checkpoint_every, 1),
+        ("--experts", args.experts, 1),
+        ("--validation", args.validation, 0),
+    ):
+        if value < low:
+            raise InvalidInputError(f"{flag} must be >= {low}, got {value}")
+    if args.validation > args.experts:
+        raise InvalidInputError(
+            f"--validation {args.validation}: at most --experts ({args.experts}) scenarios"
+        )
+    hidden = _widths(args.hidden, "--hidden")
+    if args.reward_hidden.strip().lower() == "linear":
+        reward_hidden = None
+    else:
+        reward_hidden = _widths(args.reward_hidden, "--reward-hidden")
+        if len(reward_hidden) != 2 or min(reward_hidden) < 1:
+            raise InvalidInputError(
+                f"--reward-hidden must be two positive widths (e.g. 64,64) or 'linear', "
+                f"got {args.reward_hidden!r}"
+            )
+    setup = TrainSetup(
+        shape=tuple(args.shape),
+        density=args.density,
+        n_scenarios=args.experts,
+        seed=args.seed,
+        env_steps=args.outer_iterations * args.steps_per_iteration,
+        hidden_sizes=hidden,
+        batch_size=args.batch_size,
+        max_steps=args.max_steps,
+    )
+    config = IRLTPConfig(
+        outer_iterations=args.outer_iterations,
+        steps_per_iteration=args.steps_per_iteration,
+        epsilon=args.epsilon,
+        reward_hidden=reward_hidden,
+        reward_lr=args.reward_lr,
+        expert_init=args.expert_init,
+        bc_epochs=args.bc_epochs,
+        actor_warmup=args.actor_warmup,
+        validation_scenarios=args.validation,
+        lr=args.lr,
+        buffer_size=args.buffer_size,
+    )
+    config = setup_config(setup, config)
+    config = dataclasses.replace(config, outer_iterations=args.outer_iterations)
+    config.sac_config()  # SAC's own checks (learning rate, sizes) before anything runs
+    return setup, config
+
+
+def _check_world(args: argparse.Namespace) -> int:
+    """Build and reset a throw-away env (a bad grid, density or step limit fails here, and the
+    training env's RNGs stay untouched); returns the policy's observation size."""
+    from irltp_lite.envs.corridor import CorridorObservation
+    from irltp_lite.envs.hexnav3d import HexNav3DEnv
+
+    env = CorridorObservation(
+        HexNav3DEnv(tuple(args.shape), args.density, max_steps=args.max_steps)
+    )
+    env.reset(seed=args.seed)
+    return int(env.observation_space.shape[0])
+
+
+def _train_irltp(args: argparse.Namespace) -> int:
+    import dataclasses
+
+    from irltp_lite.baselines.base import TrainLog, train_env
+    from irltp_lite.baselines.irltp_method import GOAL_RADIUS, irltp_expert, training_validation
+    from irltp_lite.checkpoint import load_checkpoint, restore_rng_states
+    from irltp_lite.envs.corridor import CorridorObservation
+    from irltp_lite.experts import generate_experts
+    from irltp_lite.fileio import atomic_write_json
+    from irltp_lite.irl.irltp import CHECKPOINT_KIND, IRLTP
+    from irltp_lite.resources import check_sac_memory, format_bytes
+
+    out, run = Path(args.out), _irltp_run_spec(args)
+    ckpt_path = out / CHECKPOINT
+    setup, config = _irltp_setup(args)  # bad hyper-parameters fail here, before anything runs
+    if out.exists() and not out.is_dir():
+        raise InvalidInputError(f"--out {out} is a file, need a folder")
+    if ckpt_path.exists() and not args.resume:
+        raise InvalidInputError(f"{ckpt_path} exists: pass --resume, or choose another --out")
+    ckpt = None
+    if args.resume and ckpt_path.exists():  # a foreign or broken checkpoint fails early
+        ckpt = load_checkpoint(ckpt_path, kind=CHECKPOINT_KIND)
+        saved_run = (ckpt.state.get("extra") or {}).get("run")
+        if saved_run != run:
+            raise InvalidInputError(
+                f"checkpoint {ckpt_path} was written by another run: {saved_run}"
+            )
+    obs_dim = _check_world(args)
+    buffer_bytes = check_sac_memory(config.sac_config(), obs_dim, 3)
+    demos = generate_experts(args.experts, setup.shape, setup.density, setup.seed, args.progress)
+    expert = irltp_expert(demos)  # none succeeded: InvalidInputError
+    log = TrainLog()
+    env = CorridorObservation(train_env(setup, log, goal_radius=GOAL_RADIUS))
+    validate = training_validation(setup, config.validation_scenarios)
+    if ckpt is not None:
+        trainer = IRLTP.from_state(ckpt.state, env, expert, where=f"checkpoint {ckpt_path}")
+        if dataclasses.replace(trainer.config, outer_iterations=config.outer_iterations) != config:
+            raise InvalidInputError(
+                f"checkpoint {ckpt_path}: hyper-parameters differ from the command line"
+            )
+        restore_rng_states(ckpt.rng)
+        saved_log = trainer.checkpoint_extra["train_log"]  # the replay re-counted env steps
+        log.success[:] = [bool(v) for v in saved_log["success"]]
+        log.task_return[:] = [float(v) for v in saved_log["task_return"]]
+        log.env_steps = int(saved_log["env_steps"])
+        trainer.config = config
+        print(f"resuming from {ckpt_path} at outer iteration {trainer.iteration}", file=sys.stderr)
+    else:
+        trainer = IRLTP(env, expert, config, goal_radius=GOAL_RADIUS)
+    out.mkdir(parents=True, exist_ok=True)
+    _remove_debris(out)
+    if args.progress:
+        print(
+            f"replay buffer: {config.buffer_size} transitions, {format_bytes(buffer_bytes)} "
+            "preallocated (bounded: the oldest are overwritten)",
+            file=sys.stderr,
+        )
+    last_good = trainer.iteration if ckpt is not None else None
+
+    def checkpoint(tr: IRLTP, _log: dict) -> None:
+        nonlocal last_good
+        done = tr.iteration >= tr.config.outer_iterations or tr.converged
+        if tr.iteration % args.checkpoint_every == 0 or done:
+            train_log = {
+                "success": list(log.success),
+                "task_return": list(log.task_return),
+                "env_steps": log.env_steps,
+            }
+            tr.save_checkpoint(ckpt_path, extra={"run": run, "train_log": train_log})
+            last_good = tr.iteration
+
+    try:
+        trainer.train(progress=args.progress, validate=validate, callback=checkpoint)
+    except DivergenceError as err:
+        kept = (
+            f"last good checkpoint {ckpt_path} (outer iteration {last_good})"
+            if last_good is not None
+            else "no checkpoint was written yet"
+        )
+        print(f"irltp: error: training diverged: {err}; {kept}", file=sys.stderr)
+        return EXIT_DIVERGED
+    agent = trainer.agent
+    returns = [float(r) for r in agent.episode_returns]
+    result = {
+        "method": "irltp",
+        **run,
+        "outer_iterations": config.outer_iterations,
+        "iterations": trainer.iteration,
+        "converged": trainer.converged,
+        "selected_iteration": trainer.selected_iteration,
+        "env_steps": agent.num_timesteps,
+        "updates": agent.n_updates,
+        "expert_transitions": len(expert),
+        "episodes": len(returns),
+        "episode_returns": returns,
+        "train_success": [bool(v) for v in log.success],
+        "history": [{k: v for k, v in h.items() if k != "seconds"} for h in trainer.history],
+        "buffer_bytes": buffer_bytes,
+        "actor_sha256": modules_sha256((("actor", agent.actor),)),
+        "weights_sha256": weights_sha256(agent),
+        "reward_sha256": modules_sha256((("reward_net", trainer.reward_net),)),
+    }
+    atomic_write_json(out / RESULT, result)
+    if args.json:
+        print(json.dumps(result))
+    else:
+        print(
+            f"irltp: {result['iterations']} outer iterations, {result['env_steps']} env steps, "
+            f"{result['episodes']} episodes, selected iteration {result['selected_iteration']}, "
+            f"actor {result['actor_sha256'][:12]}; {out / RESULT}"
+        )
+    return 0
+
+
 def _density(text: str) -> str | float:
     try:
         return float(text)
@@ -280,3 +503,38 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     s.add_argument("--no-progress", dest="progress", action="store_false")
     s.add_argument("--json", action="store_true", help="print result.json on stdout")
     s.set_defaults(func=_train_sac)
+
+    i = sub.add_parser(
+        "irltp",
+        help="IRL-TP (Algorithm 1) on corridor-wrapped HexNav3D",
+        description="Exit 0 done, 2 bad input, 3 diverged (NaN/inf; last good checkpoint kept).",
+    )
+    i.add_argument("--out", required=True, help="folder for checkpoint.pt and result.json")
+    i.add_argument("--seed", type=int, default=0, help="scenarios, experts, agent and reward")
+    i.add_argument("--outer-iterations", type=int, default=20, help="IRL iterations (budget)")
+    i.add_argument("--steps-per-iteration", type=int, default=1000, help="K: SAC env steps each")
+    i.add_argument("--checkpoint-every", type=int, default=1, help="outer iterations per save")
+    i.add_argument("--resume", action="store_true", help="continue from OUT/checkpoint.pt")
+    i.add_argument("--experts", type=int, default=100, help="training scenarios = demonstrations")
+    i.add_argument("--shape", type=int, nargs=3, default=[6, 6, 4], metavar=("C", "R", "L"))
+    i.add_argument("--density", type=_density, default="dense")
+    i.add_argument("--max-steps", type=int, default=300, help="episode step limit")
+    i.add_argument("--validation", type=int, default=10, help="validation scenarios (0: off)")
+    i.add_argument("--hidden", default="128,128", help="SAC hidden layer widths")
+    i.add_argument("--reward-hidden", default="64,64", help="r_θ's two widths, or 'linear'")
+    i.add_argument("--lr", type=float, default=3e-4, help="SAC learning rate")
+    i.add_argument("--reward-lr", type=float, default=3e-3)
+    i.add_argument("--epsilon", type=float, default=0.05, help="ε of the stopping test (Eq. 14)")
+    i.add_argument("--batch-size", type=int, default=128)
+    i.add_argument("--buffer-size", type=int, default=200_000)
+    i.add_argument("--bc-epochs", type=int, default=30, help="behaviour-cloning epochs")
+    i.add_argument("--actor-warmup", type=int, default=1000, help="critic-only SAC steps")
+    i.add_argument(
+        "--no-expert-init",
+        dest="expert_init",
+        action="store_false",
+        help="no behaviour cloning or expert transitions in the replay buffer",
+    )
+    i.add_argument("--no-progress", dest="progress", action="store_false")
+    i.add_argument("--json", action="store_true", help="print result.json on stdout")
+    i.set_defaults(func=_train_irltp)

@@ -29,20 +29,33 @@ the terminal transition's reward plus the absorbing state's value ``γ r_abs / (
 
 An output-magnitude penalty λ · mean f_θ² and Adam weight decay keep f_θ, the paper's
 linear-output network (Eq. 5), small.
+
+Checkpoints. `IRLTP.save_checkpoint` between outer iterations writes the whole state of
+Algorithm 1 (SAC with its replay buffer and RNGs, r_θ and its Adam, history, model selection)
+atomically (`irltp_lite.checkpoint`); `IRLTP.load_checkpoint` continues bit-identically to a run
+never interrupted. The env's episode in progress is not cut: the `TrajectoryRecorder` keeps the
+env RNG states at that episode's reset and its actions, and the load replays them.
 """
 
 from __future__ import annotations
 
+import dataclasses
+import hashlib
+import io
 import math
+import os
+import tempfile
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
 import torch
 
-from irltp_lite.errors import DivergenceError, InvalidInputError
+from irltp_lite.errors import DivergenceError, InvalidInputError, SchemaVersionError
 from irltp_lite.irl.reward_net import (
     ALL_GROUPS,
     TransitionFeatures,
@@ -169,9 +182,61 @@ class IRLTPConfig:
         )
 
 
+def _env_layers(env: gym.Env) -> list[gym.Env]:
+    """``env``, the env it wraps, and so on down to the unwrapped env."""
+    layers = [env]
+    while isinstance(layers[-1], gym.Wrapper):
+        layers.append(layers[-1].env)
+    return layers
+
+
+def env_rng_states(env: gym.Env) -> dict[str, Any]:
+    """States of every ``numpy.random.Generator`` attribute of ``env`` and the envs it wraps,
+    keyed ``"<depth>.<attribute>"`` (depth 0 = ``env``); a gymnasium env not seeded yet gives
+    ``None`` for its ``_np_random``."""
+    out: dict[str, Any] = {}
+    for depth, layer in enumerate(_env_layers(env)):
+        for name, value in vars(layer).items():
+            if isinstance(value, np.random.Generator):
+                out[f"{depth}.{name}"] = value.bit_generator.state
+            elif name == "_np_random" and value is None:
+                out[f"{depth}.{name}"] = None
+    return out
+
+
+def set_env_rng_states(env: gym.Env, states: Mapping[str, Any], where: str = "env") -> None:
+    """Put the generators of `env_rng_states` back (a generator missing now is created).
+
+    Raises:
+        InvalidInputError: ``env`` has fewer layers than the envs the states came from.
+    """
+    layers = _env_layers(env)
+    for key, state in states.items():
+        depth, name = key.split(".", 1)
+        if int(depth) >= len(layers):
+            raise InvalidInputError(f"{where}: env has no wrapper layer {depth} (state {key!r})")
+        layer = layers[int(depth)]
+        if state is None:
+            setattr(layer, name, None)
+            continue
+        gen = getattr(layer, name, None)
+        if not isinstance(gen, np.random.Generator):
+            kind = getattr(np.random, str(state.get("bit_generator")), None)
+            if not (isinstance(kind, type) and issubclass(kind, np.random.BitGenerator)):
+                raise InvalidInputError(f"{where}: RNG state {key!r} is no numpy bit generator")
+            gen = np.random.Generator(kind())
+            setattr(layer, name, gen)
+        gen.bit_generator.state = state
+
+
 class TrajectoryRecorder(gym.Wrapper):
     """Records every step ``(obs, action, next_obs, t, episode, terminated, success)`` the
-    agent takes (the trajectory buffer D_π of Alg. 1 lines 6, 23); `drain` empties it."""
+    agent takes (the trajectory buffer D_π of Alg. 1 lines 6, 23); `drain` empties it.
+
+    For checkpoints it also keeps what re-creates the episode in progress: the RNG states of
+    the wrapped envs just before its ``reset`` (`env_rng_states`), the reset arguments and the
+    actions since (`state_dict` / `load_state_dict` replay them).
+    """
 
     def __init__(self, env: gym.Env):
         super().__init__(env)
@@ -179,14 +244,20 @@ class TrajectoryRecorder(gym.Wrapper):
         self._obs: np.ndarray | None = None
         self._t = 0
         self._episode = -1
+        self._reset_rng: dict[str, Any] = {}
+        self._reset_kwargs: dict[str, Any] = {}
+        self._actions: list[np.ndarray] = []
 
     def reset(self, **kwargs):
+        self._reset_rng, self._reset_kwargs = env_rng_states(self.env), dict(kwargs)
+        self._actions = []
         obs, info = self.env.reset(**kwargs)
         self._obs, self._t = obs, 0
         self._episode += 1
         return obs, info
 
     def step(self, action):
+        self._actions.append(np.array(action, copy=True))
         next_obs, reward, terminated, truncated, info = self.env.step(action)
         act = np.asarray(action, dtype=np.float32).reshape(-1)
         row = (self._obs, act, next_obs, self._t, self._episode, terminated, info["success"])
@@ -203,6 +274,77 @@ class TrajectoryRecorder(gym.Wrapper):
         cols = list(zip(*rows, strict=True))
         keys = ("obs", "action", "next_obs", "t", "episode", "terminated", "success")
         return {k: np.asarray(c) for k, c in zip(keys, cols, strict=True)}
+
+    def state_dict(self) -> dict[str, Any]:
+        """Pending rows, counters, the current episode's reset RNG states, reset arguments and
+        actions (tensors), and the wrapped envs' RNG states now (for a checkpoint)."""
+        rows = None
+        if self._rows:
+            cols = list(zip(*self._rows, strict=True))
+            rows = {
+                "obs": torch.as_tensor(np.stack(cols[0])),
+                "action": torch.as_tensor(np.stack(cols[1])),
+                "next_obs": torch.as_tensor(np.stack(cols[2])),
+                "t": [int(v) for v in cols[3]],
+                "episode": [int(v) for v in cols[4]],
+                "terminated": [bool(v) for v in cols[5]],
+                "success": [bool(v) for v in cols[6]],
+            }
+        actions = torch.as_tensor(np.stack(self._actions)) if self._actions else None
+        return {
+            "rows": rows,
+            "obs": None if self._obs is None else torch.as_tensor(np.array(self._obs)),
+            "t": self._t,
+            "episode": self._episode,
+            "reset_rng": self._reset_rng,
+            "reset_kwargs": self._reset_kwargs,
+            "actions": actions,
+            "env_rng": env_rng_states(self.env),
+        }
+
+    def load_state_dict(self, state: Mapping[str, Any], where: str = "checkpoint") -> None:
+        """Restore `state_dict`: replay the episode in progress on the wrapped env (its RNGs as
+        at that episode's reset, the same reset arguments and actions), check that it arrives
+        at the saved observation, then set the RNGs as they were at save time.
+
+        Raises:
+            InvalidInputError: the replay does not reproduce the saved observation (another
+                env, or a non-deterministic one).
+        """
+        if state["obs"] is not None:
+            set_env_rng_states(self.env, state["reset_rng"], where)
+            obs, _ = self.env.reset(**dict(state["reset_kwargs"]))
+            actions = [] if state["actions"] is None else list(state["actions"].numpy())
+            for a in actions:
+                obs = self.env.step(a)[0]
+            if not np.array_equal(np.asarray(obs), state["obs"].numpy()):
+                raise InvalidInputError(
+                    f"{where}: replaying the episode in progress ({len(actions)} steps) does not "
+                    "reach the saved observation (another env or scenario set?)"
+                )
+            self._obs = obs
+            self._actions = actions
+        else:
+            self._obs, self._actions = None, []
+        set_env_rng_states(self.env, state["env_rng"], where)
+        self._reset_rng = dict(state["reset_rng"])
+        self._reset_kwargs = dict(state["reset_kwargs"])
+        self._t, self._episode = int(state["t"]), int(state["episode"])
+        self._rows = []
+        rows = state["rows"]
+        if rows is not None:
+            self._rows = list(
+                zip(
+                    list(rows["obs"].numpy()),
+                    list(rows["action"].numpy()),
+                    list(rows["next_obs"].numpy()),
+                    rows["t"],
+                    rows["episode"],
+                    rows["terminated"],
+                    rows["success"],
+                    strict=True,
+                )
+            )
 
 
 @dataclass
@@ -300,6 +442,51 @@ def reward_loss(
     return loss, float(gap.detach())
 
 
+CHECKPOINT_KIND = "irltp"
+"""`checkpoint.save_checkpoint` kind of `IRLTP.save_checkpoint` files."""
+STATE_VERSION = 1
+"""Layout version of `IRLTP.state_dict` (inside the checkpoint's own schema version)."""
+
+
+_STATE_KEYS = frozenset(
+    {
+        "config",
+        "goal_radius",
+        "expert_sha256",
+        "sac",
+        "sac_episode",
+        "recorder",
+        "reward_net",
+        "reward_optimizer",
+        "history",
+        "iteration",
+        "converged",
+        "selected_iteration",
+        "bc_losses",
+        "best",
+    }
+)
+
+
+def transitions_sha256(tr: Transitions) -> str:
+    """SHA-256 of the expert transitions' arrays (to check a resume uses the same experts)."""
+    h = hashlib.sha256()
+    for name in ("obs", "actions", "next_obs", "terminated", "episode", "t"):
+        arr = np.ascontiguousarray(getattr(tr, name))
+        h.update(f"{name}{arr.dtype}{arr.shape}".encode())
+        h.update(arr.tobytes())
+    return h.hexdigest()
+
+
+def _config_from_dict(d: Mapping[str, Any]) -> IRLTPConfig:
+    """`IRLTPConfig` from `dataclasses.asdict` output (lists back to tuples)."""
+    d = dict(d)
+    for key in ("reward_hidden", "feature_groups", "hidden_sizes"):
+        if isinstance(d.get(key), list):
+            d[key] = tuple(d[key])
+    return IRLTPConfig(**d)
+
+
 class IRLTP:
     """Algorithm 1 on a corridor-wrapped `HexNav3DEnv` (or a wrapper of it).
 
@@ -315,6 +502,33 @@ class IRLTP:
     def __init__(
         self, env: gym.Env, expert: Transitions, config: IRLTPConfig, *, goal_radius: float = 1.0
     ):
+        self._build(env, expert, config, goal_radius)
+        cfg = self.config
+        if cfg.expert_init:  # expert-based initialisation
+            self.bc_losses = self.agent.pretrain_bc(
+                expert.obs, expert.actions, cfg.bc_epochs, objective=cfg.bc_objective
+            )
+            self.agent.set_bc_data(expert.obs, expert.actions)
+            self.agent.prefill(
+                {
+                    "obs": expert.obs,
+                    "action": expert.actions,
+                    "next_obs": expert.next_obs,
+                    "terminated": expert.terminated,
+                }
+            )
+
+    def _build(
+        self,
+        env: gym.Env,
+        expert: Transitions,
+        config: IRLTPConfig,
+        goal_radius: float,
+        sac_state: dict | None = None,
+        where: str = "IRLTP",
+    ) -> None:
+        """Everything but the expert-based initialisation; ``sac_state`` (`SAC.save`'s
+        content) restores the agent instead of building a fresh one."""
         self.config = cfg = config
         torch.set_num_threads(1)
         names = getattr(env, "observation_names", None) or env.unwrapped.observation_names
@@ -333,8 +547,20 @@ class IRLTP:
             self.feature_gamma,
             cfg.terminal != "none",
         )
+        self.expert_sha256 = transitions_sha256(expert)
         self.recorder = TrajectoryRecorder(env)
-        self.agent = SAC(self.recorder, cfg.sac_config(), reward_fn=self.sac_reward)
+        if sac_state is None:
+            self.agent = SAC(self.recorder, cfg.sac_config(), reward_fn=self.sac_reward)
+        else:
+            buf = io.BytesIO()
+            torch.save(sac_state, buf)
+            buf.seek(0)
+            try:
+                self.agent = SAC.load(buf, env=self.recorder, reward_fn=self.sac_reward)
+            except InvalidInputError as err:
+                raise type(err)(f"{where}: {err}") from None
+            if cfg.expert_init:  # not saved with the agent
+                self.agent.set_bc_data(expert.obs, expert.actions)
         self.reward_net = make_reward_net(feats.n_features, cfg.reward_hidden, cfg.seed)
         self.reward_optimizer = torch.optim.Adam(
             self.reward_net.parameters(), cfg.reward_lr, weight_decay=cfg.reward_weight_decay
@@ -348,19 +574,8 @@ class IRLTP:
         self.iteration = 0
         self.selected_iteration: int | None = None
         self.bc_losses: list[float] = []
-        if cfg.expert_init:  # expert-based initialisation
-            self.bc_losses = self.agent.pretrain_bc(
-                expert.obs, expert.actions, cfg.bc_epochs, objective=cfg.bc_objective
-            )
-            self.agent.set_bc_data(expert.obs, expert.actions)
-            self.agent.prefill(
-                {
-                    "obs": expert.obs,
-                    "action": expert.actions,
-                    "next_obs": expert.next_obs,
-                    "terminated": expert.terminated,
-                }
-            )
+        self._best: tuple[float, list[torch.Tensor], int] | None = None  # of `train(validate)`
+        self.checkpoint_extra: dict = {}
         self._extent = None
 
     # ------------------------------------------------------------------ rewards
@@ -494,39 +709,205 @@ class IRLTP:
         self,
         progress: bool = False,
         validate: Callable[[Callable[[np.ndarray], np.ndarray]], float] | None = None,
+        callback: Callable[[IRLTP, dict[str, float]], bool | None] | None = None,
     ) -> IRLTP:
         """Alg. 1 lines 5–29: outer iterations until ‖μ_E − μ_π‖₂ ≤ ε or the budget.
 
+        A trainer restored by `load_checkpoint` continues where the saved one stopped (its
+        iteration, best policy so far and episode in progress).
+
         Args:
-            progress: show a tqdm bar.
+            progress: show a tqdm bar (with an ETA) over the outer iterations.
             validate: optional ``validate(predict) -> score`` on *training* scenarios, called
                 before the first and after every outer iteration; the policy that scored best
                 (the latest among ties) is kept at the end (model selection: the held-out
                 scenarios are never seen). Without it the last policy is kept.
+            callback: optional ``callback(trainer, log)`` after every outer iteration (after
+                its validation), e.g. to `save_checkpoint`; returning ``False`` pauses: the loop
+                stops *without* selecting the best policy, so calling `train` again (or
+                resuming a checkpoint) continues the same run.
         """
         from tqdm.auto import tqdm
 
-        best = None
-        if validate is not None:
-            best = (validate(self.agent.predict), self._actor_state(), self.iteration)
-        bar = tqdm(total=self.config.outer_iterations, desc="IRL-TP", disable=not progress)
+        if validate is not None and self._best is None:
+            self._best = (validate(self.agent.predict), self._actor_state(), self.iteration)
+        total = self.config.outer_iterations
+        bar = tqdm(
+            total=total, initial=min(self.iteration, total), desc="IRL-TP", disable=not progress
+        )
         try:
             while self.iteration < self.config.outer_iterations and not self.converged:
                 log = self.outer_iteration()
                 if validate is not None:
                     log["validation"] = score = validate(self.agent.predict)
-                    if score >= best[0]:
-                        best = (score, self._actor_state(), self.iteration)
+                    if score >= self._best[0]:
+                        self._best = (score, self._actor_state(), self.iteration)
                 bar.update(1)
                 bar.set_postfix(gap=f"{log['feature_gap']:.3f}", alpha=f"{log['alpha']:.3f}")
+                if callback is not None and callback(self, log) is False:
+                    return self
         finally:
             bar.close()
-        if best is not None:
+        if self._best is not None:
             with torch.no_grad():  # in place: SAC's numpy inference views the same memory
-                for param, saved in zip(self.agent.actor.parameters(), best[1], strict=True):
+                for param, saved in zip(self.agent.actor.parameters(), self._best[1], strict=True):
                     param.copy_(saved)
-            self.selected_iteration = best[2]
+            self.selected_iteration = self._best[2]
         return self
+
+    # ------------------------------------------------------------------ checkpoints
+    def check_finite(self) -> None:
+        """Raise `DivergenceError` naming the first non-finite weight (actor, critics, targets,
+        reward network): a diverged state must never replace a good checkpoint."""
+        modules = (
+            ("actor", self.agent.actor),
+            ("critic", self.agent.critic),
+            ("critic_target", self.agent.critic_target),
+            ("reward_net", self.reward_net),
+        )
+        for prefix, module in modules:
+            for name, p in module.state_dict().items():
+                if not torch.isfinite(p).all():
+                    raise DivergenceError(
+                        f"network weight {prefix}.{name} is not finite at outer iteration "
+                        f"{self.iteration} (env step {self.agent.num_timesteps})"
+                    )
+
+    def state_dict(self) -> dict[str, Any]:
+        """The whole training state (tensors, numbers, strings, containers): config, SAC (weights,
+        optimisers, log α and its Adam, replay buffer, RNGs, counters, returns), the episode in
+        progress (`TrajectoryRecorder.state_dict`), reward network and its Adam, history,
+        iteration, convergence, model-selection state."""
+        agent = self.agent
+        with tempfile.TemporaryDirectory(prefix="irltp-sac-") as tmp:
+            agent.save(Path(tmp) / "agent.pt")
+            sac = torch.load(Path(tmp) / "agent.pt", map_location="cpu", weights_only=True)
+        last_obs = agent._last_obs
+        best = self._best
+        return {
+            "version": STATE_VERSION,
+            "config": dataclasses.asdict(self.config),
+            "goal_radius": self.goal_radius,
+            "expert_sha256": self.expert_sha256,
+            "sac": sac,
+            "sac_episode": {
+                "obs": None if last_obs is None else torch.as_tensor(np.array(last_obs)),
+                "return": float(agent._episode[0]),
+                "length": int(agent._episode[1]),
+                "last_losses": {k: float(v) for k, v in agent.last_losses.items()},
+            },
+            "recorder": self.recorder.state_dict(),
+            "reward_net": self.reward_net.state_dict(),
+            "reward_optimizer": self.reward_optimizer.state_dict(),
+            "history": [dict(h) for h in self.history],
+            "iteration": self.iteration,
+            "converged": self.converged,
+            "selected_iteration": self.selected_iteration,
+            "bc_losses": [float(x) for x in self.bc_losses],
+            "best": None
+            if best is None
+            else {"score": float(best[0]), "actor": list(best[1]), "iteration": int(best[2])},
+            "extra": dict(self.checkpoint_extra),
+        }
+
+    def save_checkpoint(
+        self, path: str | os.PathLike, extra: Mapping[str, Any] | None = None
+    ) -> Path:
+        """Write `state_dict` and the global RNG states atomically (`checkpoint.save_checkpoint`,
+        kind `CHECKPOINT_KIND`). Call it between outer iterations (e.g. from `train`'s
+        ``callback``); resuming with `load_checkpoint` then gives bit-identical results to a run
+        that was never interrupted.
+
+        Args:
+            path: the file (its folder must exist); replaced only once the new one is complete.
+            extra: the caller's own state (tensors, numbers, strings, containers), returned by
+                `load_checkpoint` as ``checkpoint_extra``.
+
+        Raises:
+            DivergenceError: a network weight is NaN/inf (the previous file is kept).
+        """
+        from irltp_lite.checkpoint import save_checkpoint
+
+        self.check_finite()
+        if extra is not None:
+            self.checkpoint_extra = dict(extra)
+        return save_checkpoint(path, self.state_dict(), kind=CHECKPOINT_KIND)
+
+    @classmethod
+    def load_checkpoint(
+        cls,
+        path: str | os.PathLike,
+        env: gym.Env,
+        expert: Transitions,
+        *,
+        restore_global_rng: bool = True,
+    ) -> IRLTP:
+        """Rebuild a trainer saved by `save_checkpoint` on a fresh ``env`` built like the saved
+        one (same wrappers and scenarios) and the same ``expert`` transitions.
+
+        The episode in progress is replayed on ``env`` (`TrajectoryRecorder.load_state_dict`);
+        with ``restore_global_rng`` the global Python and torch RNGs are set as at save time.
+
+        Raises:
+            InvalidInputError: missing, truncated or corrupt file, another kind, other expert
+                transitions, or an env that does not replay the saved episode (one line naming
+                the file).
+            SchemaVersionError: another checkpoint or IRL-TP state version.
+        """
+        from irltp_lite.checkpoint import load_checkpoint, restore_rng_states
+
+        ckpt = load_checkpoint(path, kind=CHECKPOINT_KIND)
+        trainer = cls.from_state(ckpt.state, env, expert, where=f"checkpoint {ckpt.path}")
+        if restore_global_rng:
+            restore_rng_states(ckpt.rng)
+        return trainer
+
+    @classmethod
+    def from_state(
+        cls, state: Mapping[str, Any], env: gym.Env, expert: Transitions, where: str = "state"
+    ) -> IRLTP:
+        """A trainer from `state_dict`'s content (see `load_checkpoint`)."""
+        if state.get("version") != STATE_VERSION:
+            raise SchemaVersionError(
+                f"{where}: IRL-TP state version {state.get('version')!r}, this irltp_lite "
+                f"reads {STATE_VERSION}"
+            )
+        missing = sorted(_STATE_KEYS - set(state))
+        if missing:
+            raise InvalidInputError(f"{where}: IRL-TP state lacks {', '.join(missing)}")
+        try:
+            config = _config_from_dict(state["config"])
+        except (TypeError, KeyError) as err:
+            raise InvalidInputError(f"{where}: bad IRL-TP config ({err})") from None
+        if transitions_sha256(expert) != state["expert_sha256"]:
+            raise InvalidInputError(
+                f"{where}: was trained on other expert transitions than the ones given"
+            )
+        trainer = cls.__new__(cls)
+        trainer._build(env, expert, config, state["goal_radius"], state["sac"], where)
+        agent = trainer.agent
+        trainer.reward_net.load_state_dict(state["reward_net"])
+        trainer.reward_optimizer.load_state_dict(state["reward_optimizer"])
+        trainer._refresh_absorbing()
+        trainer.history = [dict(h) for h in state["history"]]
+        trainer.iteration = int(state["iteration"])
+        trainer.converged = bool(state["converged"])
+        sel = state["selected_iteration"]
+        trainer.selected_iteration = None if sel is None else int(sel)
+        trainer.bc_losses = [float(x) for x in state["bc_losses"]]
+        best = state["best"]
+        if best is not None:
+            trainer._best = (float(best["score"]), list(best["actor"]), int(best["iteration"]))
+        trainer.checkpoint_extra = dict(state.get("extra") or {})
+        trainer.recorder.load_state_dict(state["recorder"], where)
+        episode = state["sac_episode"]
+        if episode["obs"] is not None:
+            if not np.array_equal(np.asarray(trainer.recorder._obs), episode["obs"].numpy()):
+                raise InvalidInputError(f"{where}: the agent's and the recorder's episodes differ")
+            agent._last_obs = trainer.recorder._obs
+        agent._episode = [float(episode["return"]), int(episode["length"])]
+        agent.last_losses = {k: torch.tensor(v) for k, v in episode["last_losses"].items()}
+        return trainer
 
     def _actor_state(self) -> list[torch.Tensor]:
         return [p.detach().clone() for p in self.agent.actor.parameters()]
