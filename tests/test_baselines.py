@@ -243,3 +243,16 @@ def test_hop_observation_points_at_the_current_waypoint_and_switches():
         hops.append(info["hop"])
         done = terminated or truncated
     assert info["success"] and hops == sorted(hops) and hops[-1] == 5
+
+
+@pytest.mark.parametrize("name", ["ppo", "dqn"])
+def test_stable_baselines3_learners_write_no_log_folder(demos, name, monkeypatch):
+    """SB3's default logger makes a ``SB3-<date>`` folder in the temp directory per ``learn``."""
+    import stable_baselines3.common.utils as sb3_utils
+
+    def refuse(*args, **kwargs):
+        raise AssertionError("SB3's default logger was configured")
+
+    monkeypatch.setattr(sb3_utils, "configure_logger", refuse)
+    tiny = TrainSetup(**{**SETUP.__dict__, "env_steps": 64})
+    assert METHODS[name].train(tiny, demos).log.env_steps == 64

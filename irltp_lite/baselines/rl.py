@@ -203,6 +203,15 @@ def _sb3_kwargs(setup: TrainSetup) -> dict:
     )
 
 
+def sb3_quiet(model):  # noqa: ANN001, ANN201
+    """``model`` with a logger that writes nowhere: SB3's default logger makes a folder
+    ``SB3-<date>`` in the temp directory on every ``learn`` call, even with ``verbose=0``."""
+    from stable_baselines3.common.logger import Logger
+
+    model.set_logger(Logger(folder=None, output_formats=[]))
+    return model
+
+
 def sb3_predict_one(policy) -> Callable[[np.ndarray], np.ndarray]:
     """Single-observation deterministic inference of an SB3 policy: one torch ``no_grad``
     forward of ``policy._predict`` (SB3's ``predict`` minus its numpy/space checks)."""
@@ -227,13 +236,15 @@ def train_ppo(
     t0, log = time.perf_counter(), TrainLog()
     batch = setup.batch_size
     n_steps = max(batch, int(min(1024, max(64, setup.env_steps // 4))) // batch * batch)
-    model = PPO(
-        "MlpPolicy",
-        training_env(setup, log),
-        n_steps=n_steps,
-        batch_size=batch,
-        n_epochs=5,
-        **_sb3_kwargs(setup),
+    model = sb3_quiet(
+        PPO(
+            "MlpPolicy",
+            training_env(setup, log),
+            n_steps=n_steps,
+            batch_size=batch,
+            n_epochs=5,
+            **_sb3_kwargs(setup),
+        )
     )
     model.learn(setup.env_steps, callback=TqdmCallback(setup.env_steps, "PPO", progress))
     predict = sb3_predict_one(model.policy)
@@ -259,18 +270,20 @@ def train_dqn(
     torch.set_num_threads(1)
     t0, log = time.perf_counter(), TrainLog()
     steps = setup.env_steps
-    model = DQN(
-        "MlpPolicy",
-        train_env(setup, log, discrete=True),
-        learning_rate=1e-3,
-        buffer_size=max(steps, 1000),
-        learning_starts=min(1000, max(steps // 10, setup.batch_size)),
-        batch_size=setup.batch_size,
-        train_freq=4,
-        target_update_interval=max(100, min(1000, steps // 20)),
-        exploration_fraction=0.3,
-        exploration_final_eps=0.05,
-        **_sb3_kwargs(setup),
+    model = sb3_quiet(
+        DQN(
+            "MlpPolicy",
+            train_env(setup, log, discrete=True),
+            learning_rate=1e-3,
+            buffer_size=max(steps, 1000),
+            learning_starts=min(1000, max(steps // 10, setup.batch_size)),
+            batch_size=setup.batch_size,
+            train_freq=4,
+            target_update_interval=max(100, min(1000, steps // 20)),
+            exploration_fraction=0.3,
+            exploration_final_eps=0.05,
+            **_sb3_kwargs(setup),
+        )
     )
     model.learn(steps, callback=TqdmCallback(steps, "DQN", progress))
     predict = sb3_predict_one(model.policy)
