@@ -13,9 +13,11 @@ held-out ``dense`` scenarios; prints one JSON object on stdout (progress on stde
   episodes, inference <= 0.1 ms/step) and whether each is met;
 * ``history``: the per-outer-iteration log of Algorithm 1.
 
-Usage: ``irltp bench irltp [--quick] [--seed N] [--steps N]`` (quick: 6x6x4 worlds, ~2 min; full:
-10x10x5, the harness default, 100k env steps, ~8 min on a quiet 2-core machine, more when
-shared).
+Usage: ``irltp bench irltp [--quick] [--seed N] [--steps N] [--scenarios N] [--patience P]
+[--target-entropy H]`` (quick: 6x6x4 worlds, ~1 min; full: the setup of ``irltp reproduce
+--full``, 10x10x5 dense, 500 demonstrations, up to 60k env steps, ~5 min on a quiet 2-core
+machine, more when shared). Convergence is read on the training episodes behind the policy that
+was kept (`TrainLog.kept_success`).
 """
 
 from __future__ import annotations
@@ -86,6 +88,13 @@ def main() -> None:
     parser.add_argument("--quick", action="store_true")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--steps", type=int, default=None, help="override the env-step budget")
+    parser.add_argument("--scenarios", type=int, default=None, help="override the demonstrations")
+    parser.add_argument(
+        "--patience", type=int, default=None, help="override IRLTPConfig.patience (early stopping)"
+    )
+    parser.add_argument(
+        "--target-entropy", type=float, default=None, help="override IRLTPConfig.target_entropy"
+    )
     args = parser.parse_args()
     torch.set_num_threads(1)
     setup, eval_cfg, cfg = budgets(args.quick, args.seed)
@@ -94,6 +103,12 @@ def main() -> None:
         cfg = dataclasses.replace(
             cfg, outer_iterations=max(1, args.steps // cfg.steps_per_iteration)
         )
+    if args.scenarios is not None:
+        setup = dataclasses.replace(setup, n_scenarios=args.scenarios)
+    if args.patience is not None:
+        cfg = dataclasses.replace(cfg, patience=args.patience)
+    if args.target_entropy is not None:
+        cfg = dataclasses.replace(cfg, target_entropy=args.target_entropy)
     t0 = time.perf_counter()
     log(f"experts: {setup.n_scenarios} scenarios {setup.shape} {setup.density}")
     demos = generate_experts(
@@ -111,7 +126,7 @@ def main() -> None:
     obs, _ = corridor_policy_env(scenarios[0], eval_cfg).reset(seed=0)
     infer = inference_ms(trained.predict_one, obs)
     costs = step_costs(scenarios[0], eval_cfg)
-    conv = convergence_episode(trained.log.success)
+    conv = convergence_episode(trained.log.kept_success)
     measured = {
         "success_rate": summary["success_rate"],
         "collisions_per_100": summary["collisions_per_100"],
@@ -122,9 +137,13 @@ def main() -> None:
         k: (measured[k] >= v if k == "success_rate" else measured[k] <= v)
         for k, v in TARGETS.items()
     }
-    # convergence_episode returns the episode count when the final moving success rate is 0:
-    # a number, but no convergence; it cannot meet the target then.
-    converged_any = bool(np.any(trained.log.success[-20:]))
+    # convergence_episode returns the episode count when the final moving success rate is 0,
+    # or when the rate was still short of 0.9 x its final value one episode before the end: a
+    # number, but no convergence within the run; it cannot meet the target then.
+    kept = trained.log.kept_success
+    converged_any = (len(kept) < 20 and all(kept)) or (
+        bool(np.any(kept[-20:])) and conv < len(kept)
+    )
     met["convergence_episodes"] = met["convergence_episodes"] and converged_any
     out = {
         "benchmark": "irltp",
@@ -142,9 +161,12 @@ def main() -> None:
         "convergence_episodes": conv,
         "convergence_defined": converged_any,
         "train_episodes": trained.log.episodes,
+        "kept_episodes": len(trained.log.kept_success),
         "train_success_rate": float(np.mean(trained.log.success)) if trained.log.episodes else 0.0,
         "outer_iterations": trainer.iteration,
         "converged_at_epsilon": trainer.converged,
+        "stopped_early": trainer.stalled,
+        "selected_iteration": trainer.selected_iteration,
         "inference_ms": infer,
         **costs,
         "targets": TARGETS,

@@ -6,9 +6,15 @@ Prints one JSON object on stdout (progress on stderr):
       256, one update a step, one torch thread) trained in the same process, interleaved in
       chunks so that both see the same machine load; env-steps/s after ``learning_starts``, their
       ratio, and the deterministic return of each at equal steps;
-  (c) ``inference``: median single-observation ``predict`` time over ``--calls`` calls.
+  (c) ``inference``: median single-observation ``predict`` time over ``--calls`` calls;
+  (d) ``hexnav``: SAC with the hand-made reward on ``HexNav3D-v0`` ``simple`` (the env's default
+      6x6x4 grid), trained as the ``sac`` baseline is (`baselines.rl.train_sac`: 500 training
+      scenarios, the corridor observation) for ``--hexnav-steps`` steps, then scored by the
+      harness on ``--hexnav-episodes`` held-out scenarios (target: success >= 90 %).
 
-Usage: ``irltp bench sac [--quick]`` (quick: minutes; full: 3 seeds x 20,000 steps, ~1 h here).
+Usage: ``irltp bench sac [--quick] [--matmul-precision highest|medium]`` (quick: minutes; full:
+3 seeds x 20,000 steps, ~30 min on a quiet machine). ``medium`` lets torch run the float32
+matmuls of both agents in bf16 where the CPU supports it (AMX here).
 """
 
 from __future__ import annotations
@@ -77,23 +83,27 @@ def our_config(seed: int) -> SACConfig:
 def sb3_model(seed: int):
     from stable_baselines3 import SAC as SB3SAC
 
-    return SB3SAC(
-        "MlpPolicy",
-        gym.make(ENV_ID),
-        learning_rate=3e-4,
-        buffer_size=1_000_000,
-        learning_starts=LEARNING_STARTS,
-        batch_size=256,
-        tau=0.005,
-        gamma=0.99,
-        train_freq=1,
-        gradient_steps=1,
-        ent_coef="auto",
-        target_entropy="auto",
-        policy_kwargs={"net_arch": list(HIDDEN)},
-        seed=seed,
-        device="cpu",
-        verbose=0,
+    from irltp_lite.baselines.rl import sb3_quiet
+
+    return sb3_quiet(
+        SB3SAC(
+            "MlpPolicy",
+            gym.make(ENV_ID),
+            learning_rate=3e-4,
+            buffer_size=1_000_000,
+            learning_starts=LEARNING_STARTS,
+            batch_size=256,
+            tau=0.005,
+            gamma=0.99,
+            train_freq=1,
+            gradient_steps=1,
+            ent_coef="auto",
+            target_entropy="auto",
+            policy_kwargs={"net_arch": list(HIDDEN)},
+            seed=seed,
+            device="cpu",
+            verbose=0,
+        )
     )
 
 
@@ -176,6 +186,44 @@ def inference(agent: SAC, calls: int) -> dict:
     }
 
 
+def hexnav(steps: int, episodes: int, seed: int = 0) -> dict:
+    """(d): the ``sac`` baseline on held-out ``simple`` HexNav3D scenarios."""
+    from irltp_lite.baselines.base import TrainSetup
+    from irltp_lite.baselines.rl import train_sac
+    from irltp_lite.evaluate import EvalConfig, evaluate
+
+    shape = (6, 6, 4)
+    setup = TrainSetup(
+        shape=shape,
+        density="simple",
+        n_scenarios=500,
+        seed=seed,
+        env_steps=steps,
+        hidden_sizes=(128, 128),
+        batch_size=128,
+        max_steps=400,
+    )
+    log(f"hexnav: {steps} steps on {shape} simple")
+    trained = train_sac(setup)
+    _, summary = evaluate(
+        trained.method, EvalConfig(shape=shape, density="simple", episodes=episodes, seed=seed)
+    )
+    recent = trained.log.success[-200:]
+    return {
+        "env": "irltp_lite/HexNav3D-v0",
+        "shape": list(shape),
+        "density": "simple",
+        "steps": steps,
+        "seed": seed,
+        "train_episodes": trained.log.episodes,
+        "train_success_last_200": float(np.mean(recent)) if recent else 0.0,
+        "train_seconds": trained.log.seconds,
+        "held_out": summary,
+        "target_success": 0.9,
+        "passed": bool(summary["success_rate"] >= 0.9),
+    }
+
+
 def main(argv: list[str] | None = None) -> dict:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--quick", action="store_true", help="minutes: 1 seed, short runs")
@@ -189,10 +237,25 @@ def main(argv: list[str] | None = None) -> dict:
     p.add_argument("--chunk", type=int, default=100, help="interleaving chunk of (b)")
     p.add_argument("--eval-episodes", type=int, default=10)
     p.add_argument("--calls", type=int, default=2000, help="predict calls for (c)")
+    p.add_argument(
+        "--hexnav-steps", type=int, help="training steps of (d) (150000; quick 0: skipped)"
+    )
+    p.add_argument("--hexnav-episodes", type=int, default=100, help="held-out scenarios of (d)")
+    p.add_argument(
+        "--matmul-precision",
+        choices=("highest", "high", "medium"),
+        default="highest",
+        help="torch.set_float32_matmul_precision for the whole run, both agents alike "
+        "(medium: bf16 matmuls where the CPU has them, e.g. AMX)",
+    )
     args = p.parse_args(argv)
     torch.set_num_threads(1)
+    torch.set_float32_matmul_precision(args.matmul_precision)
     steps = args.steps or (5000 if args.quick else 20_000)
     seeds = args.seeds or (1 if args.quick else 3)
+    hexnav_steps = (
+        (0 if args.quick else 150_000) if args.hexnav_steps is None else args.hexnav_steps
+    )
     cmp_steps = args.compare_steps or (2000 if args.quick else steps - LEARNING_STARTS)
     t_start = time.perf_counter()
 
@@ -225,11 +288,13 @@ def main(argv: list[str] | None = None) -> dict:
             "platform": platform.platform(),
             "torch": torch.__version__,
             "torch_threads": torch.get_num_threads(),
+            "float32_matmul_precision": torch.get_float32_matmul_precision(),
             "note": "shared CPU: absolute timings are noisy; compare ratios",
         },
         "pendulum": pendulum,
         "vs_sb3": vs_sb3,
         "inference": inference(seed0_agent, args.calls),
+        "hexnav": hexnav(hexnav_steps, args.hexnav_episodes) if hexnav_steps > 0 else None,
         "seconds": time.perf_counter() - t_start,
     }
     assert all(math.isfinite(r) for r in returns)

@@ -127,7 +127,7 @@ def run_ablation(
             # metrics.convergence_episode returns the episode count when the final moving
             # success rate is 0: no convergence then, so NaN.
             convergence_episodes=(
-                convergence_episode(log.success) if any(log.success[-20:]) else math.nan
+                convergence_episode(log.kept_success) if any(log.kept_success[-20:]) else math.nan
             ),
             train_episodes=log.episodes,
             train_success=float(sum(log.success) / max(log.episodes, 1)),
@@ -198,18 +198,10 @@ def quick_setup(seed: int = 0, *, quick: bool = True) -> tuple[TrainSetup, EvalC
             EvalConfig(shape=(6, 6, 4), episodes=30, seed=seed),
             IRLTPConfig(steps_per_iteration=1000, bc_epochs=15, reward_steps=20, reward_lr=3e-3),
         )
-    setup = TrainSetup(
-        shape=(10, 10, 5),
-        density="dense",
-        n_scenarios=150,
-        seed=seed,
-        env_steps=100_000,
-        hidden_sizes=(128, 128),
-        batch_size=128,
-        max_steps=400,
-    )
+    from irltp_lite.reproduce import ReproduceConfig
+
     return (
-        setup,
+        ReproduceConfig.full(seed).setup,
         EvalConfig(episodes=100, seed=seed),
         IRLTPConfig(steps_per_iteration=1000, bc_epochs=20, reward_steps=20, reward_lr=3e-3),
     )

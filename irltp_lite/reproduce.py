@@ -135,7 +135,7 @@ def _score(
 ) -> MethodResult:
     _, summary = evaluate(tm.method, cfg.eval_config(), scenarios=scenarios)
     log = tm.log
-    conv = float(convergence_episode(log.success)) if log.episodes else float("nan")
+    conv = float(convergence_episode(log.kept_success)) if log.episodes else float("nan")
     infer = inference_ms(tm.predict_one, probe_obs) if tm.predict_one is not None else float("nan")
     return MethodResult(
         name, tm.method.family, summary, conv, infer, log.seconds, list(log.task_return)

@@ -13,7 +13,7 @@ from irltp_lite.baselines.base import TrainSetup
 from irltp_lite.baselines.irltp_method import IRLTPConfig, irltp_expert, train_irltp
 from irltp_lite.envs.corridor import CORRIDOR_FEATURE_NAMES, Corridor, CorridorObservation
 from irltp_lite.envs.hexnav3d import HexNav3DEnv
-from irltp_lite.errors import DivergenceError
+from irltp_lite.errors import DivergenceError, InvalidInputError
 from irltp_lite.experts import generate_experts
 from irltp_lite.features import polyline_distance
 from irltp_lite.irl.irltp import Samples, reward_loss, reward_values
@@ -203,6 +203,11 @@ def test_irltp_runs_end_to_end_and_is_deterministic(tiny_demos):
     np.testing.assert_array_equal(a.predict(probe), b.predict(probe))
     assert runs[0].log.success == runs[1].log.success and runs[0].log.env_steps == 180
     assert runs[0].method.family == "irl" and runs[0].predict_one(probe[0]).shape == (3,)
+    # convergence is read on the episodes of the iterations up to the kept policy
+    kept = sum(h["episodes"] for h in a.history[: a.selected_iteration])
+    assert (
+        runs[0].log.kept_episodes == kept and runs[0].log.kept_success == runs[0].log.success[:kept]
+    )
 
 
 def test_irltp_stops_at_epsilon(tiny_demos):
@@ -213,6 +218,28 @@ def test_irltp_stops_at_epsilon(tiny_demos):
     cfg = dataclasses.replace(TINY, epsilon=0.0, outer_iterations=2)
     trainer = train_irltp(_setup(300), tiny_demos, cfg, progress=False).method.trainer
     assert not trainer.converged and trainer.iteration == 2
+
+
+def test_irltp_early_stopping_keeps_the_best_validated_policy(tiny_demos):
+    """patience = 2: validation scores 0.5, 0.9, 0.9, 0.3, 0.2, ... stop after iteration 4 (two
+    iterations past the latest best, iteration 2) and restore iteration 2's actor."""
+    cfg = dataclasses.replace(TINY, outer_iterations=8, patience=2)
+    trainer = train_irltp(_setup(60), tiny_demos, TINY, progress=False).method.trainer
+    scores = iter([0.5, 0.9, 0.9, 0.3, 0.2, 0.1, 0.1, 0.1, 0.1])
+    snapshots = {}
+
+    def validate(predict):
+        snapshots[trainer.iteration] = trainer._actor_state()
+        return next(scores)
+
+    trainer.config = cfg
+    trainer.iteration, trainer._best, trainer.converged = 0, None, False
+    trainer.train(validate=validate)
+    assert trainer.stalled and trainer.iteration == 4 and trainer.selected_iteration == 2
+    for now, kept in zip(trainer._actor_state(), snapshots[2], strict=True):
+        assert torch.equal(now, kept)
+    with pytest.raises(InvalidInputError, match="patience"):
+        IRLTPConfig(patience=0)
 
 
 def test_nan_reward_raises_divergence(tiny_demos):

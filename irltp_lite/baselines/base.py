@@ -70,10 +70,18 @@ class TrainLog:
     task_return: list[float] = field(default_factory=list)
     env_steps: int = 0
     seconds: float = 0.0
+    kept_episodes: int | None = None
+    """Training episodes behind the policy that was kept, when model selection kept an earlier
+    one than the last (IRL-TP); None: all of them."""
 
     @property
     def episodes(self) -> int:
         return len(self.success)
+
+    @property
+    def kept_success(self) -> list[bool]:
+        """Success flags of the episodes behind the kept policy (what convergence is read on)."""
+        return self.success if self.kept_episodes is None else self.success[: self.kept_episodes]
 
 
 class TrainScenarios(gym.Wrapper):

@@ -97,6 +97,10 @@ def train_irltp(
         progress=progress, validate=training_validation(setup, config.validation_scenarios)
     )
     log.seconds = time.perf_counter() - t0
+    if trainer.selected_iteration is not None:  # the episodes of the iterations before the kept
+        log.kept_episodes = sum(
+            h["episodes"] for h in trainer.history[: trainer.selected_iteration]
+        )
     method = PolicyMethod("irltp", trainer.predict, family="irl", make_env=corridor_policy_env)
     method.trainer = trainer
     return TrainedMethod(method, log, trainer.agent.predict)

@@ -163,11 +163,19 @@ def _finish(log: TrainLog, t0: float) -> TrainLog:
 # --- SAC (ours) -----------------------------------------------------------------------------
 
 
+INITIAL_ALPHA = 0.05
+"""Starting temperature of every SAC-based learner (IRL-TP's too). The hand-made reward pays at
+most ~0.1 a step for progress, so with α = 1 the entropy bonus (~α per step) outweighs it and the
+agent flails until log α has been tuned down, ~15k updates at lr 3e-4."""
+
+
 def sac_config(setup: TrainSetup, **overrides: Any):
-    """The `SACConfig` every SAC-based learner uses: the setup's network, batch and seed."""
+    """The `SACConfig` every SAC-based learner uses: the setup's network, batch and seed, and
+    α tuned from 0.05 (`INITIAL_ALPHA`) rather than SACConfig's 1.0."""
     from irltp_lite.rl import SACConfig
 
     base = dict(
+        initial_alpha=INITIAL_ALPHA,
         hidden_sizes=tuple(setup.hidden_sizes),
         batch_size=setup.batch_size,
         seed=setup.seed,

@@ -143,6 +143,17 @@ def _save(agent, out: Path, run: dict) -> Path:
     )
 
 
+def _announce_buffer(capacity: int, nbytes: int) -> None:
+    """Say on stderr how much memory the replay buffer holds (it is preallocated)."""
+    from irltp_lite.resources import format_bytes
+
+    print(
+        f"replay buffer: {capacity} transitions, {format_bytes(nbytes)} "
+        "preallocated (bounded: the oldest are overwritten)",
+        file=sys.stderr,
+    )
+
+
 def _remove_debris(out: Path) -> None:
     """Temporary files a SIGKILL left mid-write (an exception would have removed them)."""
     import shutil
@@ -160,7 +171,7 @@ def _train_sac(args: argparse.Namespace) -> int:
 
     from irltp_lite.checkpoint import load_checkpoint
     from irltp_lite.fileio import atomic_write_json
-    from irltp_lite.resources import check_sac_memory, format_bytes
+    from irltp_lite.resources import check_sac_memory
     from irltp_lite.rl import SAC
 
     if args.steps < 1:
@@ -196,11 +207,7 @@ def _train_sac(args: argparse.Namespace) -> int:
     out.mkdir(parents=True, exist_ok=True)
     _remove_debris(out)
     if args.progress:
-        print(
-            f"replay buffer: {config.buffer_size} transitions, {format_bytes(buffer_bytes)} "
-            "preallocated (bounded: the oldest are overwritten)",
-            file=sys.stderr,
-        )
+        _announce_buffer(config.buffer_size, buffer_bytes)
     every, last_good = args.checkpoint_every, agent.num_timesteps if ckpt_path.exists() else None
     bar = tqdm(
         total=args.steps,
@@ -366,7 +373,7 @@ def _train_irltp(args: argparse.Namespace) -> int:
     from irltp_lite.experts import generate_experts
     from irltp_lite.fileio import atomic_write_json
     from irltp_lite.irl.irltp import CHECKPOINT_KIND, IRLTP
-    from irltp_lite.resources import check_sac_memory, format_bytes
+    from irltp_lite.resources import check_sac_memory
 
     out, run = Path(args.out), _irltp_run_spec(args)
     ckpt_path = out / CHECKPOINT
@@ -408,16 +415,12 @@ def _train_irltp(args: argparse.Namespace) -> int:
     out.mkdir(parents=True, exist_ok=True)
     _remove_debris(out)
     if args.progress:
-        print(
-            f"replay buffer: {config.buffer_size} transitions, {format_bytes(buffer_bytes)} "
-            "preallocated (bounded: the oldest are overwritten)",
-            file=sys.stderr,
-        )
+        _announce_buffer(config.buffer_size, buffer_bytes)
     last_good = trainer.iteration if ckpt is not None else None
 
     def checkpoint(tr: IRLTP, _log: dict) -> None:
         nonlocal last_good
-        done = tr.iteration >= tr.config.outer_iterations or tr.converged
+        done = tr.iteration >= tr.config.outer_iterations or tr.converged or tr.stalled
         if tr.iteration % args.checkpoint_every == 0 or done:
             train_log = {
                 "success": list(log.success),

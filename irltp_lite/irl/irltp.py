@@ -97,6 +97,8 @@ class IRLTPConfig:
     """SAC temperature: ``"auto"`` (tuned to −|A|) or a fixed α ≥ 0."""
     initial_alpha: float = 0.05
     """Starting α when tuned."""
+    target_entropy: float | None = None
+    """Entropy target of the tuned α (None: SAC's −|A|)."""
     expert_init: bool = True
     """Expert-based initialisation: behaviour cloning of the actor and expert transitions in the
     replay buffer."""
@@ -109,9 +111,14 @@ class IRLTPConfig:
     actor_warmup: int = 1000
     """SAC gradient steps that train only the critics (with ``expert_init``): a random critic
     would otherwise drag the cloned actor away (0/20 successes after 1,000 steps without)."""
-    validation_scenarios: int = 10
+    validation_scenarios: int = 30
     """Training scenarios on which the policy is validated after every outer iteration, keeping
     the best (`IRLTP.train`'s ``validate``); 0: keep the last policy."""
+    patience: int | None = 5
+    """With validation: stop after this many outer iterations without a validation score at
+    least as good as the best (`IRLTP.stalled`); None: run the whole budget. Under a reward
+    still being learnt the fine-tuning drifts from the cloned policy after some 10–20 outer
+    iterations (10×10×5 dense), so running on only costs time."""
     bc_weight: float = 50.0
     """λ of the behaviour-cloning term kept in the actor loss (with ``expert_init``; 0: off).
     On 10×10×5 dense worlds (300 demonstrations, 20,000 steps, seed 0) λ = 50 kept 100/100
@@ -140,6 +147,12 @@ class IRLTPConfig:
     """Seed of the SAC agent and of the reward network."""
 
     def __post_init__(self) -> None:
+        if self.patience is not None and not (
+            isinstance(self.patience, int) and self.patience >= 1
+        ):
+            raise InvalidInputError(
+                f"IRLTPConfig.patience must be None or an integer >= 1, got {self.patience!r}"
+            )
         for name in ("outer_iterations", "steps_per_iteration", "reward_steps", "batch_size"):
             if getattr(self, name) < 1:
                 raise InvalidInputError(
@@ -176,6 +189,7 @@ class IRLTPConfig:
             gradient_steps=self.gradient_steps,
             alpha=self.alpha,
             initial_alpha=self.initial_alpha,
+            target_entropy=self.target_entropy,
             actor_warmup=self.actor_warmup if self.expert_init else 0,
             bc_weight=self.bc_weight if self.expert_init else 0.0,
             seed=self.seed,
@@ -736,7 +750,11 @@ class IRLTP:
             total=total, initial=min(self.iteration, total), desc="IRL-TP", disable=not progress
         )
         try:
-            while self.iteration < self.config.outer_iterations and not self.converged:
+            while (
+                self.iteration < self.config.outer_iterations
+                and not self.converged
+                and not self.stalled
+            ):
                 log = self.outer_iteration()
                 if validate is not None:
                     log["validation"] = score = validate(self.agent.predict)
@@ -754,6 +772,17 @@ class IRLTP:
                     param.copy_(saved)
             self.selected_iteration = self._best[2]
         return self
+
+    @property
+    def stalled(self) -> bool:
+        """Early stopping: `IRLTPConfig.patience` outer iterations have passed since the best
+        validation score (ties count as new bests)."""
+        patience = self.config.patience
+        return (
+            patience is not None
+            and self._best is not None
+            and (self.iteration - self._best[2] >= patience)
+        )
 
     # ------------------------------------------------------------------ checkpoints
     def check_finite(self) -> None:
