@@ -180,8 +180,9 @@ def write_tables(
 def quick_setup(seed: int = 0, *, quick: bool = True) -> tuple[TrainSetup, EvalConfig, IRLTPConfig]:
     """Budgets of ``irltp ablate``: ``quick`` 6x6x4 dense worlds, 30 training scenarios, 30k env
     steps and 30 held-out scenarios per variant (~1.5–3 min a variant on 2 shared cores); else
-    10x10x5 (the harness default), 150 scenarios, 100k steps, 100 held-out scenarios (~8 min a
-    variant), the budget of ``irltp bench irltp``."""
+    the setup of ``irltp reproduce --full`` (10x10x5, 500 scenarios, up to 60k steps), 100
+    held-out scenarios and the default `IRLTPConfig` (~5 min a variant), the budget of
+    ``irltp bench irltp``."""
     if quick:
         setup = TrainSetup(
             shape=(6, 6, 4),
@@ -200,11 +201,7 @@ def quick_setup(seed: int = 0, *, quick: bool = True) -> tuple[TrainSetup, EvalC
         )
     from irltp_lite.reproduce import ReproduceConfig
 
-    return (
-        ReproduceConfig.full(seed).setup,
-        EvalConfig(episodes=100, seed=seed),
-        IRLTPConfig(steps_per_iteration=1000, bc_epochs=20, reward_steps=20, reward_lr=3e-3),
-    )
+    return (ReproduceConfig.full(seed).setup, EvalConfig(episodes=100, seed=seed), IRLTPConfig())
 
 
 def ablation_cell(kind: str, variant: str, seed: int = 0, quick: bool = True) -> dict[str, Any]:
