@@ -183,19 +183,25 @@ def test_fuzz_mutated_checkpoints_give_only_typed_errors(tmp_path, ckpt_bytes, d
 # --- kill and resume ------------------------------------------------------------------------
 
 
-@pytest.mark.slow
-def test_sigkill_then_resume_equals_uninterrupted(tmp_path, uninterrupted):
-    out = tmp_path / "killed"
-    cmd = [sys.executable, "-m", "irltp_lite", *_train(out)]
+def kill_after_first_checkpoint(args: list[str], out, *, timeout: float) -> None:
+    """Run ``irltp ARGS`` in a child process, SIGKILL it once ``out/checkpoint.pt`` exists, and
+    check it died there, before writing ``result.json``."""
+    cmd = [sys.executable, "-m", "irltp_lite", *args]
     env = dict(os.environ, OMP_NUM_THREADS="1")
     child = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)
-    deadline = time.monotonic() + 50
+    deadline = time.monotonic() + timeout
     while not (out / "checkpoint.pt").exists() and child.poll() is None:
         assert time.monotonic() < deadline, "no checkpoint appeared"
         time.sleep(0.02)
     os.kill(child.pid, signal.SIGKILL)
     assert child.wait() == -signal.SIGKILL
     assert not (out / "result.json").exists()
+
+
+@pytest.mark.slow
+def test_sigkill_then_resume_equals_uninterrupted(tmp_path, uninterrupted):
+    out = tmp_path / "killed"
+    kill_after_first_checkpoint(_train(out), out, timeout=50)
     step = ck.load_checkpoint(out / "checkpoint.pt", kind=train.KIND).state["step"]
     assert 100 <= step < KILL_RUN  # really interrupted midway, at a checkpoint boundary
     assert main(_train(out, KILL_RUN, 100, "--resume")) == 0
@@ -593,16 +599,7 @@ def test_irltp_cli_sigkill_then_resume_equals_uninterrupted(tmp_path, irltp_unin
     expected = irltp_uninterrupted[1]
     assert expected["iterations"] == IRLTP_KILL_ITERATIONS and len(expected["history"]) == 5
     out = tmp_path / "killed"
-    cmd = [sys.executable, "-m", "irltp_lite", *_train_irltp(out, 1)]
-    env = dict(os.environ, OMP_NUM_THREADS="1")
-    child = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)
-    deadline = time.monotonic() + 60
-    while not (out / "checkpoint.pt").exists() and child.poll() is None:
-        assert time.monotonic() < deadline, "no checkpoint appeared"
-        time.sleep(0.02)
-    os.kill(child.pid, signal.SIGKILL)
-    assert child.wait() == -signal.SIGKILL
-    assert not (out / "result.json").exists()
+    kill_after_first_checkpoint(_train_irltp(out, 1), out, timeout=60)
     state = ck.load_checkpoint(out / "checkpoint.pt", kind=CHECKPOINT_KIND).state
     assert 1 <= state["iteration"] < IRLTP_KILL_ITERATIONS  # really interrupted midway
     assert main(_train_irltp(out, 2, "--resume")) == 0  # another --checkpoint-every is fine

@@ -143,6 +143,17 @@ def _save(agent, out: Path, run: dict) -> Path:
     )
 
 
+def _diverged(err: Exception, ckpt_path: Path, last_good: str | None) -> int:
+    """Report a divergence on stderr, naming the last good checkpoint; the exit status 3."""
+    kept = (
+        f"last good checkpoint {ckpt_path} ({last_good})"
+        if last_good is not None
+        else "no checkpoint was written yet"
+    )
+    print(f"irltp: error: training diverged: {err}; {kept}", file=sys.stderr)
+    return EXIT_DIVERGED
+
+
 def _announce_buffer(capacity: int, nbytes: int) -> None:
     """Say on stderr how much memory the replay buffer holds (it is preallocated)."""
     from irltp_lite.resources import format_bytes
@@ -232,13 +243,7 @@ def _train_sac(args: argparse.Namespace) -> int:
             bar.set_postfix(checkpoint=last_good, refresh=False)
     except DivergenceError as err:
         bar.close()
-        kept = (
-            f"last good checkpoint {ckpt_path} (step {last_good})"
-            if last_good is not None
-            else "no checkpoint was written yet"
-        )
-        print(f"irltp: error: training diverged: {err}; {kept}", file=sys.stderr)
-        return EXIT_DIVERGED
+        return _diverged(err, ckpt_path, None if last_good is None else f"step {last_good}")
     bar.update(agent.num_timesteps - bar.n)
     bar.close()
     returns = [float(r) for r in agent.episode_returns]
@@ -433,13 +438,8 @@ def _train_irltp(args: argparse.Namespace) -> int:
     try:
         trainer.train(progress=args.progress, validate=validate, callback=checkpoint)
     except DivergenceError as err:
-        kept = (
-            f"last good checkpoint {ckpt_path} (outer iteration {last_good})"
-            if last_good is not None
-            else "no checkpoint was written yet"
-        )
-        print(f"irltp: error: training diverged: {err}; {kept}", file=sys.stderr)
-        return EXIT_DIVERGED
+        where = None if last_good is None else f"outer iteration {last_good}"
+        return _diverged(err, ckpt_path, where)
     agent = trainer.agent
     returns = [float(r) for r in agent.episode_returns]
     result = {
