@@ -18,24 +18,13 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
 import argparse  # noqa: E402
 import json  # noqa: E402
 import platform  # noqa: E402
-import time  # noqa: E402
 
 import numpy as np  # noqa: E402
+from timing import best_of  # noqa: E402
 
 from irltp_lite.hexgrid import HexLayout  # noqa: E402
 
 TARGET_S = 0.5
-
-
-def best_of(fn, repeat: int) -> tuple[float, float]:
-    """Fastest wall and CPU time of ``repeat`` calls (the least disturbed by other processes)."""
-    wall, cpu = [], []
-    for _ in range(repeat):
-        t0, c0 = time.perf_counter(), time.process_time()
-        fn()
-        wall.append(time.perf_counter() - t0)
-        cpu.append(time.process_time() - c0)
-    return min(wall), min(cpu)
 
 
 def main() -> None:

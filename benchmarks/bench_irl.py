@@ -27,9 +27,9 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
 import argparse  # noqa: E402
 import json  # noqa: E402
 import platform  # noqa: E402
-import time  # noqa: E402
 
 import numpy as np  # noqa: E402
+from timing import best_of  # noqa: E402
 
 from irltp_lite.irl.maxent import expected_svf, soft_value_iteration  # noqa: E402
 from irltp_lite.mdp import TabularMDP  # noqa: E402
@@ -37,17 +37,6 @@ from irltp_lite.world import HexWorld, generate_obstacles  # noqa: E402
 
 TARGET_S = 2.0
 N_ACTIONS = 8
-
-
-def best_of(fn, repeat: int) -> tuple[float, float]:
-    """Fastest wall and CPU time of ``repeat`` calls."""
-    wall, cpu = [], []
-    for _ in range(repeat):
-        t0, c0 = time.perf_counter(), time.process_time()
-        fn()
-        wall.append(time.perf_counter() - t0)
-        cpu.append(time.process_time() - c0)
-    return min(wall), min(cpu)
 
 
 def make_mdp(shape: tuple[int, int, int], seed: int = 0) -> tuple[TabularMDP, np.ndarray]:

@@ -24,7 +24,11 @@ def _run(args: argparse.Namespace) -> int:
             f"unknown benchmark {args.name!r}; available: {', '.join(available())}"
         )
     sys.argv = [str(script), *args.rest]
-    runpy.run_path(str(script), run_name="__main__")
+    sys.path.insert(0, str(BENCH_DIR))  # as when the script runs directly: shared helpers import
+    try:
+        runpy.run_path(str(script), run_name="__main__")
+    finally:
+        sys.path.remove(str(BENCH_DIR))
     return 0
 
 
