@@ -275,6 +275,20 @@ def test_callback_can_stop_and_sees_history():
     assert agent.num_timesteps == 10 and seen[-1] == (10, 10, 10)
 
 
+def _denormal_survives() -> bool:
+    tiny = torch.tensor([1e-39])  # below float32's smallest normal, 1.18e-38
+    return bool((tiny * 1.0).item() != 0.0)
+
+
+@pytest.mark.parametrize("flush", [True, False])
+def test_denormals_are_flushed_only_inside_learn(flush):
+    inside = []
+    agent = SAC(BanditEnv(), small_config(flush_denormal=flush))
+    agent.learn(5, callback=lambda info: inside.append(_denormal_survives()), progress=False)
+    assert inside == [not flush] * 5
+    assert _denormal_survives()  # code outside learn computes as before
+
+
 def test_prefill_and_behaviour_cloning(rng):
     agent = SAC(BanditEnv(), small_config())
     obs = rng.uniform(-1, 1, (512, 1)).astype(np.float32)

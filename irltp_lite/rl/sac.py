@@ -231,6 +231,8 @@ class SAC:
         obs, (ep_return, ep_len) = self._last_obs, self._episode
         bar = tqdm(total=total_steps, desc="SAC", disable=not progress, mininterval=1.0)
         done_steps = 0
+        if cfg.flush_denormal:
+            torch.set_flush_denormal(True)
         try:
             for _ in range(total_steps):
                 if self.num_timesteps < cfg.learning_starts:
@@ -266,6 +268,8 @@ class SAC:
                 if callback is not None and callback(self._info()) is False:
                     break
         finally:
+            if cfg.flush_denormal:
+                torch.set_flush_denormal(False)
             self._last_obs, self._episode = obs, [ep_return, ep_len]
             bar.update(done_steps - bar.n)
             bar.close()
