@@ -215,7 +215,7 @@ def test_resume_refuses_another_run_and_fresh_run_refuses_to_overwrite(tmp_path,
     capsys.readouterr()
     assert main(_train(out, 200, 100)) == 2  # no --resume: would clobber the checkpoint
     assert "pass --resume" in capsys.readouterr().err
-    assert main(_train(out, 200, 50, "--resume")) == 2  # other --checkpoint-every
+    assert main(_train(out, 200, 100, "--resume", "--max-steps", "90")) == 2  # other episodes
     assert "another run" in capsys.readouterr().err
     assert main(_train(out, 200, 100, "--resume", "--lr", "1e-3")) == 2
     assert "hyper-parameters differ" in capsys.readouterr().err
@@ -225,8 +225,6 @@ def test_resume_clears_the_debris_of_a_kill_during_a_write(tmp_path):
     out = tmp_path / "d"
     assert main(_train(out, 100, 100)) == 0
     (out / ".checkpoint.pt.x1y2.tmp").write_bytes(b"half a checkpoint")  # what SIGKILL leaves
-    (out / ".sac-abc").mkdir()
-    (out / ".sac-abc" / "agent.pt").write_bytes(b"half an agent")
     assert main(_train(out, 200, 100, "--resume")) == 0
     assert sorted(p.name for p in out.iterdir()) == ["checkpoint.pt", "result.json"]
     assert json.loads((out / "result.json").read_text())["steps"] == 200
@@ -285,7 +283,7 @@ def _env_args():
 def test_nan_or_inf_reward_fn_is_named_with_its_step(bad):
     calls = []
 
-    def reward_fn(obs, action, next_obs):
+    def reward_fn(obs, action, next_obs, terminated):
         calls.append(1)
         return np.full(len(obs), bad if len(calls) > 3 else 0.0)
 

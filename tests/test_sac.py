@@ -205,7 +205,7 @@ def test_detached_critic_passes_gradient_to_actions_only():
 
 @pytest.mark.slow
 def test_reward_fn_is_used_at_sample_time():
-    def opposite(obs, action, next_obs):  # the env says +1.5c, this reward says −1.5c
+    def opposite(obs, action, next_obs, terminated):  # the env says +1.5c, this reward says −1.5c
         return -((action[:, 0] + GAIN * obs[:, 0]) ** 2)
 
     agent = SAC(BanditEnv(), small_config(), reward_fn=opposite)
@@ -236,7 +236,7 @@ def test_save_load_same_predictions_and_same_continuation(tmp_path):
     loaded = SAC.load(path, env=BanditEnv())
     np.testing.assert_array_equal(loaded.predict(OBS_GRID), agent.predict(OBS_GRID))
     assert SAC.load(path).predict(OBS_GRID).tolist() == agent.predict(OBS_GRID).tolist()
-    agent.learn(80, progress=False, reset_env=True)
+    agent.learn(80, progress=False)
     loaded.learn(80, progress=False)
     assert loaded.episode_returns == agent.episode_returns
     assert loaded.num_timesteps == agent.num_timesteps == 200
@@ -258,7 +258,7 @@ def test_load_rejects_other_schema_and_other_env(tmp_path):
 
 
 def test_nan_reward_fn_raises_divergence():
-    agent = SAC(BanditEnv(), small_config(), reward_fn=lambda o, a, n: np.full(len(o), np.nan))
+    agent = SAC(BanditEnv(), small_config(), reward_fn=lambda o, a, n, d: np.full(len(o), np.nan))
     with pytest.raises(DivergenceError, match=r"reward \(reward_fn\).*step 65"):
         agent.learn(100, progress=False)
 
@@ -325,7 +325,7 @@ def test_mse_cloning_warmup_and_bc_term_keep_the_cloned_actor(rng):
     assert agent.n_updates == 50
     assert all(torch.equal(a, b) for a, b in zip(before, agent.actor.parameters(), strict=True))
     # a reward that pays the opposite action: the BC term holds the actor near the expert's
-    anti = lambda o, a, o2: -((a[:, 0] + GAIN * o[:, 0]) ** 2)  # noqa: E731
+    anti = lambda o, a, o2, d: -((a[:, 0] + GAIN * o[:, 0]) ** 2)  # noqa: E731
     pulled = {}
     for weight in (0.0, 10.0):
         agent = SAC(BanditEnv(), replace(small_config(), bc_weight=weight), reward_fn=anti)

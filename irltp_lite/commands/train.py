@@ -1,10 +1,11 @@
 """`irltp train sac …`: a resumable SAC run (IRL-TP §3.3, Alg. 1's inner loop) with checkpoints.
 
-The run is cut into chunks of ``--checkpoint-every`` env steps. Each chunk starts a fresh
-episode (``SAC.learn(reset_env=True)``: the reset seed comes from the agent's own RNG) and ends
-with an atomic checkpoint (`irltp_lite.checkpoint`) holding the agent (weights, optimisers,
-replay buffer, RNG states, counters), so a run killed anywhere and resumed with ``--resume``
-finishes bit-identical to an uninterrupted run with the same ``--checkpoint-every``.
+The run is cut into chunks of ``--checkpoint-every`` env steps; each chunk continues the
+episode in progress (``SAC.learn``) and ends with an atomic checkpoint (`irltp_lite.checkpoint`)
+holding the agent (weights, optimisers, replay buffer, RNG states, counters and the episode in
+progress, which `SAC.load_state_dict` replays on the env). So checkpoints never change the run:
+``result.json`` is bit-identical for any ``--checkpoint-every``, and a run killed anywhere and
+resumed with ``--resume`` finishes bit-identical to one never interrupted.
 
 Files in ``--out``: ``checkpoint.pt`` (the last good one; replaced atomically) and, at the end,
 ``result.json`` (episode returns, steps, SHA-256 of the final weights). Exit status: 0 done,
@@ -68,13 +69,13 @@ def modules_sha256(modules) -> str:
 
 
 def _run_spec(args: argparse.Namespace) -> dict:
-    """What must match between a run and the checkpoint it resumes (everything but --steps)."""
+    """What must match between a run and the checkpoint it resumes (everything but --steps and
+    --checkpoint-every, which does not change the run)."""
     return {
         "env": args.env,
         "shape": list(args.shape),
         "density": args.density,
         "max_steps": args.max_steps,
-        "checkpoint_every": args.checkpoint_every,
     }
 
 
@@ -96,17 +97,6 @@ def _config(args: argparse.Namespace):
         learning_starts=args.learning_starts,
         seed=args.seed,
     )
-
-
-def _agent_state(agent, folder: Path) -> dict:
-    """The agent as `SAC.save` writes it (one format for the agent: SAC's own, schema-checked)."""
-    import tempfile
-
-    import torch
-
-    with tempfile.TemporaryDirectory(dir=folder, prefix=".sac-") as tmp:
-        agent.save(Path(tmp) / "agent.pt")
-        return torch.load(Path(tmp) / "agent.pt", map_location="cpu", weights_only=True)
 
 
 def _agent_from_state(state: dict, env, path: Path):
@@ -138,7 +128,7 @@ def _save(agent, out: Path, run: dict) -> Path:
                 )
     return save_checkpoint(
         out / CHECKPOINT,
-        {"run": run, "sac": _agent_state(agent, out), "step": agent.num_timesteps},
+        {"run": run, "sac": agent.state_dict(), "step": agent.num_timesteps},
         kind=KIND,
     )
 
@@ -167,14 +157,11 @@ def _announce_buffer(capacity: int, nbytes: int) -> None:
 
 def _remove_debris(out: Path) -> None:
     """Temporary files a SIGKILL left mid-write (an exception would have removed them)."""
-    import shutil
 
     for p in out.glob(f".{CHECKPOINT}.*.tmp"):
         p.unlink(missing_ok=True)
     for p in out.glob(f".{RESULT}.*.tmp"):
         p.unlink(missing_ok=True)
-    for p in out.glob(".sac-*"):
-        shutil.rmtree(p, ignore_errors=True)
 
 
 def _train_sac(args: argparse.Namespace) -> int:
@@ -187,8 +174,8 @@ def _train_sac(args: argparse.Namespace) -> int:
 
     if args.steps < 1:
         raise InvalidInputError(f"--steps must be >= 1, got {args.steps}")
-    if args.checkpoint_every < 1:
-        raise InvalidInputError(f"--checkpoint-every must be >= 1, got {args.checkpoint_every}")
+    if args.checkpoint_every < 0:
+        raise InvalidInputError(f"--checkpoint-every must be >= 0, got {args.checkpoint_every}")
     out, run = Path(args.out), _run_spec(args)
     ckpt_path = out / CHECKPOINT
     if out.exists() and not out.is_dir():
@@ -219,7 +206,8 @@ def _train_sac(args: argparse.Namespace) -> int:
     _remove_debris(out)
     if args.progress:
         _announce_buffer(config.buffer_size, buffer_bytes)
-    every, last_good = args.checkpoint_every, agent.num_timesteps if ckpt_path.exists() else None
+    every = args.checkpoint_every or args.steps  # 0: one chunk, no checkpoint
+    last_good = agent.num_timesteps if ckpt_path.exists() else None
     bar = tqdm(
         total=args.steps,
         initial=min(agent.num_timesteps, args.steps),
@@ -237,7 +225,9 @@ def _train_sac(args: argparse.Namespace) -> int:
     try:
         while agent.num_timesteps < args.steps:
             n = min(every - agent.num_timesteps % every, args.steps - agent.num_timesteps)
-            agent.learn(n, callback=tick, progress=False, reset_env=True)
+            agent.learn(n, callback=tick, progress=False)
+            if args.checkpoint_every == 0:
+                continue
             _save(agent, out, run)
             last_good = agent.num_timesteps
             bar.set_postfix(checkpoint=last_good, refresh=False)
@@ -492,7 +482,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     s.add_argument("--steps", type=int, required=True, help="total env steps")
     s.add_argument("--seed", type=int, default=0)
     s.add_argument("--out", required=True, help="folder for checkpoint.pt and result.json")
-    s.add_argument("--checkpoint-every", type=int, default=1000, help="env steps per checkpoint")
+    s.add_argument(
+        "--checkpoint-every",
+        type=int,
+        default=1000,
+        help="env steps per checkpoint (0: none; the result is the same for any value)",
+    )
     s.add_argument("--resume", action="store_true", help="continue from OUT/checkpoint.pt")
     s.add_argument("--shape", type=int, nargs=3, default=[6, 6, 4], metavar=("C", "R", "L"))
     s.add_argument("--density", type=_density, default="dense")

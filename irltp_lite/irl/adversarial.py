@@ -155,8 +155,15 @@ class AdversarialImitation:
 
     # --- the reward SAC sees (evaluated on each mini-batch) -----------------------------------
     @torch.no_grad()
-    def reward(self, obs: np.ndarray, action: np.ndarray, next_obs: np.ndarray) -> np.ndarray:
-        """``(B,)`` GAIL ``−log(1 − D) = softplus(logit)`` or AIRL ``log D − log(1 − D)``."""
+    def reward(
+        self,
+        obs: np.ndarray,
+        action: np.ndarray,
+        next_obs: np.ndarray,
+        terminated: np.ndarray | None = None,
+    ) -> np.ndarray:
+        """``(B,)`` GAIL ``−log(1 − D) = softplus(logit)`` or AIRL ``log D − log(1 − D)``
+        (``terminated``, SAC's ``reward_fn`` argument, does not change it)."""
         s, a, s2 = (
             torch.as_tensor(np.asarray(x, dtype=np.float32)) for x in (obs, action, next_obs)
         )

@@ -570,7 +570,9 @@ class IRLTP:
             torch.save(sac_state, buf)
             buf.seek(0)
             try:
-                self.agent = SAC.load(buf, env=self.recorder, reward_fn=self.sac_reward)
+                self.agent = SAC.load(
+                    buf, env=self.recorder, reward_fn=self.sac_reward, restore_episode=False
+                )
             except InvalidInputError as err:
                 raise type(err)(f"{where}: {err}") from None
             if cfg.expert_init:  # not saved with the agent
@@ -611,7 +613,9 @@ class IRLTP:
             r, _ = reward_values(self.reward_net, x, self.config.reward_bound, self.config.terminal)
             return r.numpy()
 
-    def sac_reward(self, obs: np.ndarray, action: np.ndarray, next_obs: np.ndarray) -> np.ndarray:
+    def sac_reward(
+        self, obs: np.ndarray, action: np.ndarray, next_obs: np.ndarray, terminated: np.ndarray
+    ) -> np.ndarray:
         """The reward SAC learns from (Alg. 1 line 12): r_θ, plus on terminal transitions the
         absorbing state's value γ r_abs / (1 − γ) (module docstring)."""
         r = self.reward(obs, action, next_obs)
@@ -622,9 +626,7 @@ class IRLTP:
             )
         if self.config.terminal == "none":
             return r
-        buf = self.agent.buffer
-        # The mini-batch being scored is buf._batch (SAC._sample_reward): read its terminal flags.
-        terminated = buf._batch[: len(r), buf.terminated_col] > 0.5
+        terminated = np.asarray(terminated, bool)
         if terminated.any():
             at_goal = self._at_goal(next_obs[terminated])
             value = np.where(at_goal, self._r_goal, self._r_crash)
@@ -811,7 +813,7 @@ class IRLTP:
         with tempfile.TemporaryDirectory(prefix="irltp-sac-") as tmp:
             agent.save(Path(tmp) / "agent.pt")
             sac = torch.load(Path(tmp) / "agent.pt", map_location="cpu", weights_only=True)
-        last_obs = agent._last_obs
+        last_obs = agent.last_obs
         best = self._best
         return {
             "version": STATE_VERSION,
@@ -821,8 +823,8 @@ class IRLTP:
             "sac": sac,
             "sac_episode": {
                 "obs": None if last_obs is None else torch.as_tensor(np.array(last_obs)),
-                "return": float(agent._episode[0]),
-                "length": int(agent._episode[1]),
+                "return": float(agent.episode_return),
+                "length": int(agent.episode_length),
                 "last_losses": {k: float(v) for k, v in agent.last_losses.items()},
             },
             "recorder": self.recorder.state_dict(),
@@ -933,8 +935,11 @@ class IRLTP:
         if episode["obs"] is not None:
             if not np.array_equal(np.asarray(trainer.recorder._obs), episode["obs"].numpy()):
                 raise InvalidInputError(f"{where}: the agent's and the recorder's episodes differ")
-            agent._last_obs = trainer.recorder._obs
-        agent._episode = [float(episode["return"]), int(episode["length"])]
+            agent.last_obs = trainer.recorder._obs
+        agent.episode_return, agent.episode_length = (
+            float(episode["return"]),
+            int(episode["length"]),
+        )
         agent.last_losses = {k: torch.tensor(v) for k, v in episode["last_losses"].items()}
         return trainer
 

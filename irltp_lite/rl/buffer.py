@@ -44,6 +44,11 @@ class ReplayBuffer:
         """Bytes held by the transition array (the preallocated part, full or not)."""
         return self.data.nbytes
 
+    @property
+    def batch(self) -> np.ndarray:
+        """The numpy array behind `batch_tensor`: the rows of the last `sample` (reused)."""
+        return self._batch
+
     def __len__(self) -> int:
         return self.size
 
@@ -121,10 +126,15 @@ class ReplayBuffer:
         """Restore what `state_dict` returned."""
         size = int(state["size"])
         data = state["data"].numpy()
+        pos = state["pos"]
         if size > self.capacity or data.shape != (size, self.width):
             raise InvalidInputError(
                 f"replay buffer state: shape {data.shape} does not fit capacity {self.capacity}"
                 f" x width {self.width}"
             )
+        if isinstance(pos, bool) or not isinstance(pos, int) or not 0 <= pos < self.capacity:
+            raise InvalidInputError(
+                f"replay buffer state: pos {pos!r} outside [0, {self.capacity})"
+            )
         self.data[:size] = data
-        self.pos, self.size = int(state["pos"]), size
+        self.pos, self.size = pos, size

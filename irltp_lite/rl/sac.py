@@ -14,7 +14,7 @@ import os
 import pickle
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import asdict, dataclass
-from typing import Any
+from typing import IO, Any
 
 import numpy as np
 import torch
@@ -30,8 +30,11 @@ from irltp_lite.rl.networks import (
     squashed_gaussian_log_prob,
 )
 
-SCHEMA_VERSION = 1
-RewardFn = Callable[[np.ndarray, np.ndarray, np.ndarray], Any]
+SCHEMA_VERSION = 2
+"""2: the episode in progress (`SAC.state_dict`'s ``"episode"``); 1 (no episode) still loads."""
+READABLE_SCHEMAS = (1, 2)
+MAX_COUNTER = 2**53  # env steps / updates beyond this are a tampered checkpoint, not a run
+RewardFn = Callable[[np.ndarray, np.ndarray, np.ndarray, np.ndarray], Any]
 
 
 def soft_bellman_target(reward, done, gamma: float, q1_next, q2_next, logp_next, alpha):
@@ -102,10 +105,11 @@ class SAC:
     Args:
         env: the environment (``reset(seed=…)``, ``step(action)``); may be ``None`` only via `load`.
         config: hyper-parameters.
-        reward_fn: optional ``reward_fn(obs, action, next_obs) -> (B,) or scalar`` called on each
-            sampled mini-batch with float32 numpy arrays (B, obs_dim), (B, act_dim) in env units,
-            (B, obs_dim) (reused buffers: copy them to keep them). When set, the stored env reward
-            is ignored for learning; episode returns still report the env reward.
+        reward_fn: optional ``reward_fn(obs, action, next_obs, terminated) -> (B,) or scalar``
+            called on each sampled mini-batch with float32 numpy arrays (B, obs_dim), (B, act_dim)
+            in env units, (B, obs_dim) (reused buffers: copy them to keep them) and the bool
+            terminal flags (B,). When set, the stored env reward is ignored for learning;
+            episode returns still report the env reward.
     """
 
     def __init__(self, env, config: SACConfig | None = None, reward_fn: RewardFn | None = None):
@@ -154,8 +158,14 @@ class SAC:
         self.episode_returns: list[float] = []
         self.episode_lengths: list[int] = []
         self.last_losses: dict[str, torch.Tensor] = {}
-        self._last_obs: np.ndarray | None = None  # current episode of `learn` (not saved)
-        self._episode = [0.0, 0]  # its return and length so far
+        self.last_obs: np.ndarray | None = None
+        """Observation of the episode in progress in `learn` (None: the next call resets)."""
+        self.episode_return = 0.0
+        """Env-reward return of the episode in progress so far."""
+        self.episode_length = 0
+        """Steps of the episode in progress so far."""
+        self._episode_reset: dict[str, Any] = {}  # how it began: {"seed"} or {"rng"}
+        self._episode_actions: list[np.ndarray] = []  # env actions since (for `load_state_dict`)
 
     @property
     def alpha(self) -> float:
@@ -203,10 +213,10 @@ class SAC:
     ) -> SAC:
         """Collect ``total_steps`` env steps, updating every `train_freq` steps after `learning_starts`.
 
-        Successive calls continue the current episode (an IRL outer loop calls ``learn(K)`` many
-        times). The first call, a call on a loaded agent, or ``reset_env=True`` starts a new
-        episode with a reset seed drawn from the agent's RNG, so a saved and reloaded agent
-        continues exactly like the original called with ``reset_env=True``.
+        Successive calls continue the episode in progress (an IRL outer loop calls ``learn(K)``
+        many times), so ``learn(a); learn(b)`` equals ``learn(a + b)``; a saved and reloaded agent
+        continues that episode too (`load_state_dict`). The first call or ``reset_env=True``
+        starts a new episode with a reset seed drawn from the agent's RNG.
 
         Args:
             total_steps: env steps to take.
@@ -225,10 +235,13 @@ class SAC:
 
         cfg, env, buf = self.config, self.env, self.buffer
         center, scale = self.action_center, self.action_scale
-        if reset_env or self._last_obs is None:
-            self._last_obs, _ = env.reset(seed=int(self._np_rng.integers(2**31)))
-            self._episode = [0.0, 0]
-        obs, (ep_return, ep_len) = self._last_obs, self._episode
+        if reset_env or self.last_obs is None:
+            seed = int(self._np_rng.integers(2**31))
+            self._episode_reset, self._episode_actions = {"seed": seed}, []
+            self.last_obs, _ = env.reset(seed=seed)
+            self.episode_return, self.episode_length = 0.0, 0
+        obs, ep_return, ep_len = self.last_obs, self.episode_return, self.episode_length
+        actions = self._episode_actions
         bar = tqdm(total=total_steps, desc="SAC", disable=not progress, mininterval=1.0)
         done_steps = 0
         if cfg.flush_denormal:
@@ -241,7 +254,9 @@ class SAC:
                     a = self._actor_numpy(obs, False, self._np_rng)  # Alg. 1 line 9
                     if not np.isfinite(a).all():
                         self._diverged("action")
-                next_obs, reward, terminated, truncated, _ = env.step(center + scale * a)
+                env_action = center + scale * a
+                actions.append(env_action)
+                next_obs, reward, terminated, truncated, _ = env.step(env_action)
                 if not math.isfinite(reward):
                     self._diverged("env reward")
                 buf.add(obs, a, next_obs, reward, terminated)  # Alg. 1 line 11
@@ -253,6 +268,8 @@ class SAC:
                     self.episode_lengths.append(ep_len)
                     bar.set_postfix(ret=f"{ep_return:.1f}", refresh=False)
                     ep_return, ep_len = 0.0, 0
+                    self._episode_reset = {"rng": _env_rng_state(env)}
+                    actions.clear()
                     obs, _ = env.reset()
                 else:
                     obs = next_obs
@@ -270,7 +287,7 @@ class SAC:
         finally:
             if cfg.flush_denormal:
                 torch.set_flush_denormal(False)
-            self._last_obs, self._episode = obs, [ep_return, ep_len]
+            self.last_obs, self.episode_return, self.episode_length = obs, ep_return, ep_len
             bar.update(done_steps - bar.n)
             bar.close()
         return self
@@ -294,9 +311,10 @@ class SAC:
         buf = self.buffer
         if self.reward_fn is None:
             return batch[:, buf.reward_col]
-        rows = buf._batch  # the numpy array behind `batch`
+        rows = buf.batch  # the numpy array behind `batch`
         action = self.action_center + self.action_scale * rows[:, buf.act_slice]
-        r = self.reward_fn(rows[:, buf.obs_slice], action, rows[:, buf.next_obs_slice])
+        terminated = rows[:, buf.terminated_col] > 0.5
+        r = self.reward_fn(rows[:, buf.obs_slice], action, rows[:, buf.next_obs_slice], terminated)
         if isinstance(r, torch.Tensor):
             r = r.detach().to("cpu", torch.float32).numpy()
         r = np.broadcast_to(np.asarray(r, dtype=np.float32).reshape(-1), (len(rows),))
@@ -497,10 +515,13 @@ class SAC:
         return losses
 
     # ---------------------------------------------------------------- persistence
-    def save(self, path: str | os.PathLike, include_buffer: bool = True) -> None:
-        """Write a checkpoint atomically (temp file + os.replace): schema version, config, spaces,
-        weights, optimiser states, RNG states, counters, history and (optionally) the buffer."""
-        state = {
+    def state_dict(self, include_buffer: bool = True) -> dict[str, Any]:
+        """The whole agent as tensors, numbers, strings and containers (``torch.save`` with
+        ``weights_only=True`` reads it back): schema version, config, spaces, weights, optimiser
+        states, RNG states, counters, history, the episode in progress (its last observation,
+        return, length, how it was reset and the env actions since) and (optionally) the buffer."""
+        obs = self.last_obs
+        return {
             "schema_version": SCHEMA_VERSION,
             "config": asdict(self.config),
             "spec": self.spec,
@@ -521,15 +542,101 @@ class SAC:
                 "episode_returns": list(self.episode_returns),
                 "episode_lengths": list(self.episode_lengths),
             },
+            "episode": {
+                "obs": None if obs is None else torch.as_tensor(np.array(obs)),
+                "return": self.episode_return,
+                "length": self.episode_length,
+                "reset": dict(self._episode_reset),
+                "actions": torch.as_tensor(np.array(self._episode_actions, np.float32)).reshape(
+                    -1, self.act_dim
+                ),
+            },
             "buffer": self.buffer.state_dict() if include_buffer else None,
         }
+
+    def load_state_dict(
+        self, state: Mapping[str, Any], restore_episode: bool = True, where: str = "SAC state"
+    ) -> None:
+        """Restore what `state_dict` returned, every field checked first (nothing changes on a
+        bad one). With an env and ``restore_episode``, the episode in progress is replayed on it
+        (the same reset, then the saved actions) and must reach the saved observation, so the
+        next `learn` continues it; otherwise the next `learn` starts a new episode.
+
+        Raises:
+            SchemaVersionError: another schema version.
+            InvalidInputError: a missing or mistyped field, a tensor of the wrong shape, another
+                config or spaces than this agent's, counters out of range, a failed replay.
+        """
+        checked = _checked_state(state, self, where, restore_episode)
+        self.actor.load_state_dict(state["actor"])  # in place: the numpy views stay valid
+        self.critic.load_state_dict(state["critic"])
+        self.critic_target.load_state_dict(state["critic_target"])
+        self.log_alpha = checked["log_alpha"]
+        try:
+            self.actor_optimizer.load_state_dict(state["actor_optimizer"])
+            self.critic_optimizer.load_state_dict(state["critic_optimizer"])
+            self._np_rng.bit_generator.state = state["rng"]["numpy"]
+            self._predict_rng.bit_generator.state = state["rng"]["predict"]
+            self._torch_gen.set_state(state["rng"]["torch"])
+        except (KeyError, TypeError, ValueError, RuntimeError) as exc:
+            raise InvalidInputError(
+                f"{where}: optimiser or RNG state is malformed ({exc})"
+            ) from None
+        if self.alpha_optimizer is not None:
+            self.alpha_optimizer.state = checked["alpha_optimizer"]
+        self.num_timesteps, self.n_updates = checked["num_timesteps"], checked["n_updates"]
+        self.episode_returns, self.episode_lengths = checked["returns"], checked["lengths"]
+        if state["buffer"] is not None:
+            self.buffer.load_state_dict(state["buffer"])
+        if self.device.type != "cpu":
+            self._np_actor = [(w.copy(), b.copy()) for w, b in self.actor.numpy_weights()]
+        self.last_obs, self.episode_return, self.episode_length = None, 0.0, 0
+        self._episode_reset, self._episode_actions = {}, []
+        episode = checked["episode"]
+        if episode is not None and restore_episode and self.env is not None:
+            self._replay_episode(episode, where)
+
+    def _replay_episode(self, episode: dict[str, Any], where: str) -> None:
+        """Re-create the saved episode in progress on ``self.env`` (reset, then its actions)."""
+        env, reset = self.env, episode["reset"]
+        if "seed" in reset:
+            obs, _ = env.reset(seed=reset["seed"])
+        else:
+            try:
+                env.unwrapped.np_random.bit_generator.state = reset["rng"]
+            except (TypeError, ValueError, KeyError) as exc:
+                raise InvalidInputError(
+                    f"{where}: episode reset RNG state is malformed ({exc})"
+                ) from None
+            obs, _ = env.reset()
+        actions = list(episode["actions"])
+        for a in actions:
+            obs = env.step(a)[0]
+        if not np.array_equal(np.asarray(obs, np.float32), episode["obs"]):
+            raise InvalidInputError(
+                f"{where}: replaying the episode in progress ({len(actions)} steps) does not reach "
+                "the saved observation (another env, or one whose randomness is not its np_random)"
+            )
+        self.last_obs, self.episode_return, self.episode_length = obs, *episode["progress"]
+        self._episode_reset, self._episode_actions = dict(reset), actions
+
+    def save(self, path: str | os.PathLike, include_buffer: bool = True) -> None:
+        """Write `state_dict` atomically (temp file + os.replace)."""
         from irltp_lite.fileio import atomic_write  # missing folder -> InvalidInputError
 
+        state = self.state_dict(include_buffer)
         atomic_write(path, lambda f: torch.save(state, f))
 
     @classmethod
-    def load(cls, path: str | os.PathLike, env=None, reward_fn: RewardFn | None = None) -> SAC:
-        """Rebuild an agent saved by `save`; with ``env`` it can keep training (spaces must match)."""
+    def load(
+        cls,
+        path: str | os.PathLike | IO[bytes],
+        env=None,
+        reward_fn: RewardFn | None = None,
+        restore_episode: bool = True,
+    ) -> SAC:
+        """Rebuild an agent saved by `save`; with ``env`` it can keep training (spaces must match)
+        and continues the saved episode in progress (`load_state_dict`)."""
         try:
             state = torch.load(path, map_location="cpu", weights_only=True)
         except (OSError, RuntimeError, EOFError, ValueError, pickle.UnpicklingError) as exc:
@@ -537,38 +644,158 @@ class SAC:
             raise InvalidInputError(
                 f"SAC.load: cannot read checkpoint {path} (truncated or corrupt: {reason})"
             ) from None
+        where = f"SAC.load: {path}"
         if not isinstance(state, dict):
-            raise InvalidInputError(f"SAC.load: {path} is not a SAC checkpoint")
-        if state.get("schema_version") != SCHEMA_VERSION:
-            raise SchemaVersionError(
-                f"SAC.load: {path} has schema {state.get('schema_version')}, "
-                f"expected {SCHEMA_VERSION}"
-            )
-        if env is not None and _space_spec(env) != state["spec"]:
+            raise InvalidInputError(f"{where} is not a SAC checkpoint")
+        _check_schema(state, where)
+        config, spec = _checked_config(state, where)
+        if env is not None and _space_spec(env) != spec:
             raise InvalidInputError(f"SAC.load: env spaces {_space_spec(env)} differ from {path}'s")
         agent = cls.__new__(cls)
         agent.env, agent.reward_fn = env, reward_fn
-        agent._build(SACConfig(**state["config"]), state["spec"])
-        agent.actor.load_state_dict(state["actor"])  # in place: the numpy views stay valid
-        agent.critic.load_state_dict(state["critic"])
-        agent.critic_target.load_state_dict(state["critic_target"])
-        agent.log_alpha = float(state["log_alpha"])
-        agent.actor_optimizer.load_state_dict(state["actor_optimizer"])
-        agent.critic_optimizer.load_state_dict(state["critic_optimizer"])
-        if agent.alpha_optimizer is not None:
-            agent.alpha_optimizer.state = dict(state["alpha_optimizer"])
-        agent._np_rng.bit_generator.state = state["rng"]["numpy"]
-        agent._predict_rng.bit_generator.state = state["rng"]["predict"]
-        agent._torch_gen.set_state(state["rng"]["torch"])
-        agent.num_timesteps = int(state["counters"]["num_timesteps"])
-        agent.n_updates = int(state["counters"]["n_updates"])
-        agent.episode_returns = list(state["history"]["episode_returns"])
-        agent.episode_lengths = list(state["history"]["episode_lengths"])
-        if state["buffer"] is not None:
-            agent.buffer.load_state_dict(state["buffer"])
-        if agent.device.type != "cpu":
-            agent._np_actor = [(w.copy(), b.copy()) for w, b in agent.actor.numpy_weights()]
+        agent._build(config, spec)
+        agent.load_state_dict(state, restore_episode, where)
         return agent
+
+
+def _env_rng_state(env) -> dict[str, Any]:
+    """The bit-generator state of the env's ``np_random`` (what an unseeded reset draws from)."""
+    return env.unwrapped.np_random.bit_generator.state
+
+
+def _check_schema(state: Mapping[str, Any], where: str) -> None:
+    version = state.get("schema_version")
+    if version not in READABLE_SCHEMAS:
+        raise SchemaVersionError(f"{where} has schema {version}, expected {SCHEMA_VERSION}")
+
+
+def _checked_config(state: Mapping[str, Any], where: str) -> tuple[SACConfig, dict]:
+    """The state's `SACConfig` (its own checks apply) and space spec, or InvalidInputError."""
+    raw, spec = state.get("config"), state.get("spec")
+    if not isinstance(raw, dict):
+        raise InvalidInputError(f"{where}: field 'config' is missing or not a mapping")
+    raw = dict(raw)
+    if isinstance(raw.get("hidden_sizes"), list):
+        raw["hidden_sizes"] = tuple(raw["hidden_sizes"])
+    try:
+        config = SACConfig(**raw)
+    except TypeError as exc:
+        raise InvalidInputError(f"{where}: field 'config' does not fit SACConfig ({exc})") from None
+    keys = {"obs_dim", "act_dim", "low", "high"}
+    if not isinstance(spec, dict) or set(spec) != keys:
+        raise InvalidInputError(f"{where}: field 'spec' must hold {sorted(keys)}")
+    for k in ("obs_dim", "act_dim"):
+        if isinstance(spec[k], bool) or not isinstance(spec[k], int) or spec[k] < 1:
+            raise InvalidInputError(f"{where}: spec[{k!r}] must be a positive integer")
+    return config, spec
+
+
+def _count(value: Any, name: str, where: str, high: int = MAX_COUNTER) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value <= high:
+        raise InvalidInputError(f"{where}: {name} must be an integer in [0, {high}], got {value!r}")
+    return value
+
+
+def _checked_state(
+    state: Mapping[str, Any], agent: SAC, where: str, with_episode: bool
+) -> dict[str, Any]:
+    """Check every field of a `SAC.state_dict` against ``agent`` (its config, spaces and
+    networks; the episode in progress only ``with_episode``); return the plain values to
+    assign. Raises InvalidInputError naming the field."""
+    if not isinstance(state, Mapping):
+        raise InvalidInputError(f"{where}: not a SAC state (a mapping)")
+    _check_schema(state, where)
+    required = (
+        "config spec actor critic critic_target log_alpha actor_optimizer critic_optimizer "
+        "alpha_optimizer rng counters history buffer"
+    ).split()
+    for key in required:
+        if key not in state:
+            raise InvalidInputError(f"{where}: field {key!r} is missing")
+    config, spec = _checked_config(state, where)
+    if config != agent.config or spec != agent.spec:
+        raise InvalidInputError(f"{where}: config or spaces differ from this agent's")
+    for name in ("actor", "critic", "critic_target"):
+        own, saved = getattr(agent, name).state_dict(), state[name]
+        if not isinstance(saved, Mapping) or set(saved) != set(own):
+            raise InvalidInputError(f"{where}: field {name!r} has other tensors than the network")
+        for key, tensor in own.items():
+            value = saved[key]
+            if not isinstance(value, torch.Tensor) or value.shape != tensor.shape:
+                shape = tuple(value.shape) if isinstance(value, torch.Tensor) else type(value)
+                raise InvalidInputError(
+                    f"{where}: {name}.{key} has shape {shape}, expected {tuple(tensor.shape)}"
+                )
+    log_alpha = state["log_alpha"]
+    if not isinstance(log_alpha, int | float) or math.isnan(log_alpha) or log_alpha == math.inf:
+        raise InvalidInputError(f"{where}: log_alpha must be a number < inf, got {log_alpha!r}")
+    alpha_opt = state["alpha_optimizer"]
+    if agent.alpha_optimizer is not None:
+        if not isinstance(alpha_opt, dict) or set(alpha_opt) != {"m", "v", "t"}:
+            raise InvalidInputError(f"{where}: alpha_optimizer must hold m, v and t")
+        alpha_opt = dict(alpha_opt)
+        _count(alpha_opt["t"], "alpha_optimizer.t", where)
+    counters, history = state["counters"], state["history"]
+    if not isinstance(counters, Mapping) or not isinstance(history, Mapping):
+        raise InvalidInputError(f"{where}: counters and history must be mappings")
+    steps = _count(counters.get("num_timesteps"), "counters.num_timesteps", where)
+    cfg = config
+    most_updates = (steps // cfg.train_freq) * cfg.gradient_steps
+    updates = _count(counters.get("n_updates"), "counters.n_updates", where, most_updates)
+    returns, lengths = history.get("episode_returns"), history.get("episode_lengths")
+    if (
+        not isinstance(returns, list)
+        or not isinstance(lengths, list)
+        or len(returns) != len(lengths)
+    ):
+        raise InvalidInputError(f"{where}: history needs equally long return and length lists")
+    lengths = [_count(n, "history.episode_lengths[i]", where, steps) for n in lengths]
+    if sum(lengths) > steps:
+        raise InvalidInputError(
+            f"{where}: history counts {sum(lengths)} episode steps, more than num_timesteps {steps}"
+        )
+    returns = [float(r) for r in returns]
+    episode = None
+    if with_episode:
+        episode = _checked_episode(state.get("episode"), agent, steps - sum(lengths), where)
+    return {
+        "log_alpha": float(log_alpha),
+        "alpha_optimizer": alpha_opt,
+        "num_timesteps": steps,
+        "n_updates": updates,
+        "returns": returns,
+        "lengths": lengths,
+        "episode": episode,
+    }
+
+
+def _checked_episode(
+    episode: Any, agent: SAC, steps_left: int, where: str
+) -> dict[str, Any] | None:
+    """The saved episode in progress as numpy values, or None (schema 1, or none in progress)."""
+    if episode is None or episode.get("obs") is None:
+        return None
+    obs, actions, reset = episode.get("obs"), episode.get("actions"), episode.get("reset")
+    if not isinstance(obs, torch.Tensor) or obs.shape != (agent.obs_dim,):
+        raise InvalidInputError(f"{where}: episode.obs must be a ({agent.obs_dim},) tensor")
+    length = _count(episode.get("length"), "episode.length", where, steps_left)
+    if not isinstance(actions, torch.Tensor) or actions.shape != (length, agent.act_dim):
+        raise InvalidInputError(
+            f"{where}: episode.actions must be a ({length}, {agent.act_dim}) tensor"
+        )
+    if not isinstance(reset, dict) or len(reset) != 1 or not {"seed", "rng"} & set(reset):
+        raise InvalidInputError(f"{where}: episode.reset must hold a 'seed' or an 'rng' state")
+    if "seed" in reset:
+        _count(reset["seed"], "episode.reset.seed", where, 2**32 - 1)
+    ret = episode.get("return")
+    if not isinstance(ret, int | float) or not math.isfinite(ret):
+        raise InvalidInputError(f"{where}: episode.return must be a finite number, got {ret!r}")
+    return {
+        "obs": obs.numpy().astype(np.float32),
+        "actions": actions.numpy(),
+        "reset": reset,
+        "progress": (float(ret), length),
+    }
 
 
 def _space_spec(env) -> dict:
