@@ -3,18 +3,42 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
 import pkgutil
+import signal
 import sys
-from collections.abc import Sequence
+import threading
+from collections.abc import Callable, Sequence
 
 from irltp_lite import __version__, commands
 from irltp_lite.errors import IrltpError
 
 
+class HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
+    """Adds "(default: …)" to every option's help, except where the default is None."""
+
+    def _get_help_string(self, action: argparse.Action) -> str:
+        if action.default is None or isinstance(action.default, bool):
+            return action.help or ""
+        return super()._get_help_string(action)
+
+
+class OneLineParser(argparse.ArgumentParser):
+    """An `argparse.ArgumentParser` whose errors are one line (``irltp: error: …``, exit 2) and
+    whose help shows every default; sub-command parsers inherit both."""
+
+    def __init__(self, *args, **kwargs) -> None:
+        kwargs.setdefault("formatter_class", HelpFormatter)
+        super().__init__(*args, **kwargs)
+
+    def error(self, message: str):
+        self.exit(2, f"irltp: error: {self.prog.removeprefix('irltp ')}: {message}\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
     """Build the parser with every sub-command module found in `irltp_lite.commands`."""
-    parser = argparse.ArgumentParser(
+    parser = OneLineParser(
         prog="irltp",
         description="Learn UAV trajectory planning from expert demonstrations (IRL-TP).",
         epilog="Quick start: irltp reproduce --quick --out runs/quick",
@@ -26,18 +50,59 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def writes(target: str, is_folder: bool = True, flag: str | None = None) -> dict:
+    """``set_defaults`` keywords declaring a command's output (``args.<target>``), which `main`
+    holds the writer's lock of (`irltp_lite.outlock`) while the command runs."""
+    return {"lock_output": (target, is_folder, flag or f"--{target}")}
+
+
+def _stop_on_sigterm() -> Callable[[], None]:
+    """Turn SIGTERM into KeyboardInterrupt (so it stops work like Ctrl-C); returns the undo."""
+    if threading.current_thread() is not threading.main_thread():
+        return lambda: None
+
+    def interrupt(signum, frame):
+        raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGTERM, interrupt)
+    return lambda: signal.signal(signal.SIGTERM, previous)
+
+
+def _run(args: argparse.Namespace) -> int:
+    lock = getattr(args, "lock_output", None)
+    with contextlib.ExitStack() as stack:
+        if lock is not None and getattr(args, lock[0], None):
+            from irltp_lite.outlock import output_lock
+
+            stack.enter_context(output_lock(getattr(args, lock[0]), lock[1], lock[2]))
+        return int(args.func(args) or 0)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command; bad input exits 2 with a one-line reason on stderr."""
+    """Run the command: bad input (an `IrltpError`, or an `OSError` such as a read-only or
+    full disk) exits 2 with one line on stderr; SIGINT/SIGTERM exit 130 with one line saying
+    how to resume (work already finished is kept)."""
     parser = build_parser()
     args = parser.parse_args(argv)
+    restore = _stop_on_sigterm()
     try:
-        return int(args.func(args) or 0)
+        return _run(args)
     except IrltpError as err:
         print(f"irltp: error: {err}", file=sys.stderr)
         return 2
+    except OSError as err:
+        where = f": {err.filename}" if err.filename else ""
+        print(f"irltp: error: {err.strerror or err}{where}", file=sys.stderr)
+        return 2
+    except MemoryError:
+        print("irltp: error: out of memory (ask for a smaller run)", file=sys.stderr)
+        return 2
     except KeyboardInterrupt:
-        print("irltp: interrupted", file=sys.stderr)
+        hint = getattr(args, "resume_hint", None) or "nothing was kept"
+        print(f"irltp: interrupted; {hint}", file=sys.stderr)
         return 130
+    finally:
+        restore()
 
 
 if __name__ == "__main__":

@@ -180,7 +180,7 @@ CLI_CASES = [
     Cli("demo-shape", "demo --shape 0 3 3", ("grid shape",)),
     Cli("demo-unsolvable", "demo --shape 1 1 1", ("no solvable scenario", "(1, 1, 1)")),
     # view
-    Cli("view-no-folder", "view --html {OUT}/nodir/x.html", ("--html", "existing folder")),
+    Cli("view-no-folder", "view --html {OUT}/nodir/x.html", ("--html", "does not exist")),
     Cli("view-density", "view --density bogus --html {OUT}/x.html", ("bogus",)),
     Cli("view-too-big", "view --shape 1000 1000 1000 --html {OUT}/x.html", ("100000 cells",)),
     Cli("view-d-safe", "view --d-safe -1 --html {OUT}/x.html", ("--d-safe",)),
@@ -223,13 +223,13 @@ CLI_CASES = [
     Cli("train-bad-hidden", TRAIN.replace("--hidden 8", "--hidden a"), ("--hidden", "'a'")),
     Cli("train-zero-width", TRAIN.replace("--hidden 8", "--hidden 0,4"), ("hidden_sizes",)),
     Cli("train-gamma", TRAIN + " --gamma 2", ("gamma",)),
-    Cli("train-batch", TRAIN + " --batch-size 0", ("batch_size",)),
+    Cli("train-batch", TRAIN + " --batch-size 0", ("--batch-size",)),
     Cli("train-steps", TRAIN.replace("--steps 20", "--steps 0"), ("--steps",)),
-    Cli("train-every", TRAIN + " --checkpoint-every 0", ("--checkpoint-every",)),
+    Cli("train-every", TRAIN + " --checkpoint-every -1", ("--checkpoint-every",)),
     Cli("train-env", TRAIN + " --env CartPole-v1", ("CartPole-v1",)),
     Cli("train-shape", TRAIN.replace("4 4 2", "0 1 1"), ("grid shape",)),
     Cli("train-density", TRAIN + " --density 3", ("rho", "3")),
-    Cli("train-max-steps", TRAIN + " --max-steps 0", ("max_steps",)),
+    Cli("train-max-steps", TRAIN + " --max-steps 0", ("--max-steps",)),
     Cli("train-huge-buffer", TRAIN + " --buffer-size 1000000000000", ("bytes", "available")),
     Cli(
         "train-resume-corrupt",
@@ -254,10 +254,10 @@ CLI_CASES = [
     Cli("irltp-empty-hidden", IRLTP.replace("--hidden 8", "--hidden ''"), ("hidden_sizes",)),
     Cli("irltp-bad-hidden", IRLTP.replace("--hidden 8", "--hidden a"), ("--hidden", "'a'")),
     Cli("irltp-reward-hidden", IRLTP + " --reward-hidden 8", ("--reward-hidden", "'8'")),
-    Cli("irltp-reward-lr", IRLTP + " --reward-lr 0", ("reward_lr",)),
+    Cli("irltp-reward-lr", IRLTP + " --reward-lr 0", ("--reward-lr",)),
     Cli("irltp-shape", IRLTP.replace("4 4 2", "0 1 1"), ("grid shape",)),
     Cli("irltp-density", IRLTP + " --density 3", ("rho", "3")),
-    Cli("irltp-max-steps", IRLTP + " --max-steps 0", ("max_steps",)),
+    Cli("irltp-max-steps", IRLTP + " --max-steps 0", ("--max-steps",)),
     Cli("irltp-huge-buffer", IRLTP + " --buffer-size 1000000000000", ("bytes", "available")),
     Cli(
         "irltp-resume-corrupt",
@@ -323,7 +323,7 @@ def test_every_command_has_a_row():
 
 def test_argparse_errors_are_exit_2_without_traceback(capsys):
     rc, err = run_cli(["train", "sac", "--steps", "many", "--out", "x"], capsys)
-    assert rc == 2 and "Traceback" not in err and "invalid int value: 'many'" in err
+    assert rc == 2 and "Traceback" not in err and "must be an integer, got 'many'" in err
 
 
 # --- the Python API catalogue ---------------------------------------------------------------

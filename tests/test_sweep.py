@@ -181,14 +181,15 @@ def test_a_cell_can_be_named_with_its_module():
             "cell": "irltp_lite.sweep.cells:scenario_stats",
             "grid": {"seed": [2]},
             "fixed": {"shape": [5, 5, 3], "density": "dense"},
-        }
+        },
+        allow_import=True,
     )
     record = run_cell(spec.cell, "irltp_lite.sweep.cells", expand(spec)[0].params)
     assert record["result"] == scenario_stats([5, 5, 3], "dense", 2)
     with pytest.raises(
         InvalidInputError, match="spec key 'cell': cannot import cell module 'nope_mod'"
     ):
-        parse_spec({"cell": "nope_mod:x", "grid": {"seed": [0]}})
+        parse_spec({"cell": "nope_mod:x", "grid": {"seed": [0]}}, allow_import=True)
 
 
 def test_cli_exits_2_on_bad_spec_naming_file_and_key(tmp_path, capsys):

@@ -14,8 +14,10 @@ def _ablate(args: argparse.Namespace) -> int:
     from irltp_lite.ablations import quick_setup, variants, write_tables
     from irltp_lite.errors import InvalidInputError
     from irltp_lite.sweep import parse_spec, read_result, result_path, run_sweep
+    from irltp_lite.sweep.backends import make_backend
     from irltp_lite.sweep.spec import expand
 
+    backend = make_backend(args.backend, args.workers, args.address)  # before any file
     names = args.variant or list(variants(args.kind))
     missing = sorted(set(names) - set(variants(args.kind)))
     if missing:
@@ -31,9 +33,7 @@ def _ablate(args: argparse.Namespace) -> int:
         source="ablate",
     )
     folder = Path(args.out) / f"sweep_{args.kind}"
-    summary = run_sweep(
-        spec, folder, backend=args.backend, workers=args.workers, address=args.address, merge=False
-    )
+    summary = run_sweep(spec, folder, backend=backend, merge=False)
     records = [read_result(result_path(folder, cell.id)) for cell in expand(spec)]
     rows = [r["result"] for r in records if r and r.get("status") == "ok"]
     meta = {
@@ -61,21 +61,18 @@ def _ablate(args: argparse.Namespace) -> int:
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
+    from irltp_lite import cliargs
+    from irltp_lite.cli import writes
+    from irltp_lite.commands.sweep import RESUME_HINT, add_backend_flags
+
     p = subparsers.add_parser("ablate", help="IRL-TP ablations (entropy, features, init)")
     p.add_argument("kind", choices=("entropy", "features", "init"), help="what to ablate")
     p.add_argument("--quick", action="store_true", help="small worlds and budgets (minutes)")
-    p.add_argument("--seed", type=int, default=0, help="scenario, network and evaluation seed")
+    p.add_argument(
+        "--seed", type=cliargs.seed, default=0, help="scenario, network and evaluation seed"
+    )
     p.add_argument("--out", required=True, help="folder for ablation_KIND.{md,csv,json}")
     p.add_argument("--variant", action="append", help="run only this variant (repeatable)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
-    p.add_argument(
-        "--backend",
-        choices=("local", "ray"),
-        default="local",
-        help="run the variants on a local process pool (default) or a Ray cluster",
-    )
-    p.add_argument(
-        "--workers", type=int, default=None, help="parallel variants (default: all cores)"
-    )
-    p.add_argument("--address", default=None, help="Ray cluster address (e.g. auto)")
-    p.set_defaults(func=_ablate)
+    add_backend_flags(p, "variants")
+    p.set_defaults(func=_ablate, resume_hint=RESUME_HINT, **writes("out"))

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 
-from irltp_lite.commands.experts import parse_density
+from irltp_lite import cliargs
 
 
 def demo_metrics(
@@ -17,8 +17,10 @@ def demo_metrics(
     from irltp_lite import metrics
     from irltp_lite.experts import expert_demonstration
     from irltp_lite.features import distance_to_obstacles
+    from irltp_lite.resources import check_grid
     from irltp_lite.world import make_scenario
 
+    check_grid(shape)
     t0 = time.perf_counter()
     scenario = make_scenario(shape, density, seed=seed)
     t1 = time.perf_counter()
@@ -80,12 +82,12 @@ def _run(args: argparse.Namespace) -> int:
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser("demo", help="plan and fly an expert in one dense scenario")
-    p.add_argument("--seed", type=int, default=0, help="scenario seed (default 0)")
+    p.add_argument("--seed", type=cliargs.seed, default=0, help="scenario seed")
     p.add_argument(
         "--density",
-        type=parse_density,
+        type=cliargs.density,
         default="dense",
-        help="simple, medium, dense (default) or a number rho",
+        help="simple, medium, dense or a number rho in [0, 1]",
     )
     p.add_argument(
         "--shape",
@@ -93,7 +95,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         nargs=3,
         default=[10, 10, 5],
         metavar=("COLS", "ROWS", "LEVELS"),
-        help="grid shape (default 10 10 5)",
+        help="grid shape",
     )
     p.add_argument("--json", action="store_true", help="print the metrics as JSON")
     p.set_defaults(func=_run)

@@ -5,15 +5,8 @@ from __future__ import annotations
 import argparse
 import json
 
+from irltp_lite import cliargs
 from irltp_lite.errors import InvalidInputError
-
-
-def parse_density(text: str) -> str | float:
-    """A preset name (``simple``, ``medium``, ``dense``) or a number rho."""
-    try:
-        return float(text)
-    except ValueError:
-        return text
 
 
 def _print_summary(summary: dict, as_json: bool, extra: str = "") -> None:
@@ -34,10 +27,13 @@ def _generate(args: argparse.Namespace) -> int:
     import numpy as np
 
     from irltp_lite.experts import generate_experts, save_demonstrations, summarize_demonstrations
+    from irltp_lite.resources import MAX_DEMONSTRATIONS, check_count, check_grid
     from irltp_lite.world import resolve_density
 
     if args.n < 1:
         raise InvalidInputError(f"--n must be >= 1, got {args.n}")
+    check_count(args.n, MAX_DEMONSTRATIONS, "--n")
+    check_grid(args.shape, "--shape")
     resolve_density(args.density)  # fail fast with a clear message
     from pathlib import Path
 
@@ -70,24 +66,26 @@ def _info(args: argparse.Namespace) -> int:
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
+    from irltp_lite.cli import writes
+
     p = subparsers.add_parser("experts", help="generate or inspect expert demonstrations")
     sub = p.add_subparsers(dest="experts_command", metavar="ACTION", required=True)
     g = sub.add_parser("generate", help="fly the safety-aware expert in N random scenarios")
-    g.add_argument("--n", type=int, default=500, help="number of scenarios (default 500, §4)")
+    g.add_argument("--n", type=int, default=500, help="number of scenarios (§4)")
     g.add_argument(
         "--density",
-        type=parse_density,
+        type=cliargs.density,
         default="dense",
-        help="simple, medium, dense (default) or a number rho",
+        help="simple, medium, dense or a number rho in [0, 1]",
     )
-    g.add_argument("--seed", type=int, default=0, help="master seed (default 0)")
+    g.add_argument("--seed", type=cliargs.seed, default=0, help="master seed")
     g.add_argument(
         "--shape",
         type=int,
         nargs=3,
         default=[10, 10, 5],
         metavar=("COLS", "ROWS", "LEVELS"),
-        help="grid shape (default 10 10 5)",
+        help="grid shape",
     )
     g.add_argument("--out", required=True, help="output .npz file")
     g.add_argument(
@@ -97,8 +95,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     g.add_argument("--no-progress", action="store_true", help="no progress bar")
     g.add_argument("--json", action="store_true", help="print the summary as JSON")
-    g.set_defaults(func=_generate)
+    g.set_defaults(
+        func=_generate,
+        resume_hint="no file was written: rerun the command",
+        **writes("out", is_folder=False),
+    )
     i = sub.add_parser("info", help="summarise a demonstrations file")
-    i.add_argument("path")
-    i.add_argument("--json", action="store_true")
+    i.add_argument("path", help="a demonstrations .npz file (experts generate --out)")
+    i.add_argument("--json", action="store_true", help="print the summary as JSON")
     i.set_defaults(func=_info)

@@ -10,7 +10,9 @@ from irltp_lite.errors import InvalidInputError
 
 def _run(args: argparse.Namespace) -> int:
     from irltp_lite.reproduce import ReproduceConfig, reproduce, with_methods
+    from irltp_lite.sweep.backends import make_backend
 
+    make_backend(args.backend, args.workers, args.address)  # a bad backend fails before any file
     cfg = ReproduceConfig.full(args.seed) if args.full else ReproduceConfig.quick(args.seed)
     if args.methods:
         names = [m.strip() for m in args.methods.split(",") if m.strip()]
@@ -36,6 +38,10 @@ def _run(args: argparse.Namespace) -> int:
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
+    from irltp_lite import cliargs
+    from irltp_lite.cli import writes
+    from irltp_lite.commands.sweep import RESUME_HINT, add_backend_flags
+
     p = subparsers.add_parser(
         "reproduce", help="reproduce Tables 1-2 and Figs. 4-5 (ours beside the paper's)"
     )
@@ -45,17 +51,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     mode.add_argument("--full", action="store_true", help="the full run, <= 3 h on 2 cores")
     p.add_argument("--out", required=True, help="output folder (created if needed)")
-    p.add_argument("--seed", type=int, default=0, help="master seed (default 0)")
+    p.add_argument("--seed", type=cliargs.seed, default=0, help="master seed")
     p.add_argument("--methods", default="", help="comma-separated subset, e.g. astar,sac,irltp")
-    p.add_argument(
-        "--backend",
-        choices=("local", "ray"),
-        default="local",
-        help="run the methods on a local process pool (default) or a Ray cluster",
-    )
-    p.add_argument(
-        "--workers", type=int, default=None, help="parallel methods (default: all cores)"
-    )
-    p.add_argument("--address", default=None, help="Ray cluster address (e.g. auto)")
+    add_backend_flags(p, "methods")
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
-    p.set_defaults(func=_run)
+    p.set_defaults(func=_run, resume_hint=RESUME_HINT, **writes("out"))

@@ -10,8 +10,10 @@ def _run(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
     from irltp_lite.sweep import load_spec, run_sweep
+    from irltp_lite.sweep.backends import make_backend
 
-    spec = load_spec(args.spec)  # bad spec -> InvalidInputError -> exit 2 (cli.py)
+    spec = load_spec(args.spec, allow_import=args.allow_import)  # bad spec: exit 2 (cli.py)
+    backend = make_backend(args.backend, args.workers, args.address)  # before any file
     bar: list[tqdm] = []
 
     def on_start(todo: int, skipped: int) -> None:
@@ -32,9 +34,7 @@ def _run(args: argparse.Namespace) -> int:
         summary = run_sweep(
             spec,
             args.out,
-            backend=args.backend,
-            workers=args.workers,
-            address=args.address,
+            backend=backend,
             on_start=on_start,
             on_result=on_result,
         )
@@ -55,28 +55,53 @@ def _run(args: argparse.Namespace) -> int:
     return 0
 
 
+RESUME_HINT = "finished cells are kept in --out: rerun the same command to run the rest"
+
+
+def add_backend_flags(parser: argparse.ArgumentParser, what: str) -> None:
+    """--backend, --address and --workers (sweep, reproduce, ablate)."""
+    from irltp_lite import cliargs
+
+    parser.add_argument(
+        "--backend",
+        choices=("local", "ray"),
+        default="local",
+        help=f"run the {what} on a local process pool, or on a running Ray cluster "
+        "(needs --address: no private Ray instance is started, it would listen on every "
+        "network interface)",
+    )
+    parser.add_argument(
+        "--address",
+        default=None,
+        help="Ray cluster to join, HOST:PORT of its head, or 'auto' (the cluster this node "
+        "belongs to); unreachable: exit 2 within 5 s",
+    )
+    parser.add_argument(
+        "--workers",
+        type=cliargs.positive,
+        default=None,
+        help=f"parallel {what} (default: all cores)",
+    )
+
+
 def register(subparsers: argparse._SubParsersAction) -> None:
+    from irltp_lite.cli import writes
+
     p = subparsers.add_parser(
         "sweep",
         help="run a grid of cells (seeds x methods x densities ...) locally or on Ray",
         description="Run every missing cell of a YAML/JSON sweep spec, write OUT/cells/<id>.json "
         "per cell, merge into OUT/summary.{md,csv,json,png}. Exit 1 if a cell failed, 2 on a "
-        "bad spec.",
+        "bad spec, 130 when interrupted (finished cells are kept).",
     )
     p.add_argument("spec", help="sweep spec (.yaml, .yml or .json)")
     p.add_argument("--out", required=True, help="output folder (reused to resume)")
-    p.add_argument("--backend", choices=("local", "ray"), default="local")
+    add_backend_flags(p, "cells")
     p.add_argument(
-        "--address",
-        default=None,
-        help="Ray cluster to join ('auto' = the cluster of this node); none starts "
-        "a local Ray instance",
-    )
-    p.add_argument(
-        "--workers",
-        type=int,
-        default=None,
-        help="worker processes / local Ray CPUs (default: all cores)",
+        "--allow-import",
+        action="store_true",
+        help="let the spec name its cell as 'package.module:name', importing (running) that "
+        "module; without it a spec may only name registered cells",
     )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
-    p.set_defaults(func=_run)
+    p.set_defaults(func=_run, resume_hint=RESUME_HINT, **writes("out"))

@@ -133,6 +133,19 @@ def _save(agent, out: Path, run: dict) -> Path:
     )
 
 
+def _check_resume(args: argparse.Namespace, ckpt_path: Path) -> None:
+    """A fresh run must not clobber a checkpoint; --resume must find one (or be told it may
+    start afresh with --fresh-if-missing)."""
+    if args.fresh_if_missing and not args.resume:
+        raise InvalidInputError("--fresh-if-missing only goes with --resume")
+    if ckpt_path.exists() and not args.resume:
+        raise InvalidInputError(f"{ckpt_path} exists: pass --resume, or choose another --out")
+    if args.resume and not ckpt_path.exists() and not args.fresh_if_missing:
+        raise InvalidInputError(
+            f"--resume: no checkpoint {ckpt_path}; pass --fresh-if-missing to start a new run"
+        )
+
+
 def _diverged(err: Exception, ckpt_path: Path, last_good: str | None) -> int:
     """Report a divergence on stderr, naming the last good checkpoint; the exit status 3."""
     kept = (
@@ -169,7 +182,7 @@ def _train_sac(args: argparse.Namespace) -> int:
 
     from irltp_lite.checkpoint import load_checkpoint
     from irltp_lite.fileio import atomic_write_json
-    from irltp_lite.resources import check_sac_memory
+    from irltp_lite.resources import check_grid, check_sac_memory
     from irltp_lite.rl import SAC
 
     if args.steps < 1:
@@ -180,9 +193,9 @@ def _train_sac(args: argparse.Namespace) -> int:
     ckpt_path = out / CHECKPOINT
     if out.exists() and not out.is_dir():
         raise InvalidInputError(f"--out {out} is a file, need a folder")
-    if ckpt_path.exists() and not args.resume:
-        raise InvalidInputError(f"{ckpt_path} exists: pass --resume, or choose another --out")
+    _check_resume(args, ckpt_path)
     config = _config(args)  # bad hyper-parameters fail here, before anything is written
+    check_grid(args.shape, "--shape")
     env = make_env(args.env, tuple(args.shape), args.density, args.max_steps)
     env.reset(seed=args.seed)  # a bad grid or density fails here, before the folder exists
     buffer_bytes = check_sac_memory(
@@ -350,7 +363,9 @@ def _check_world(args: argparse.Namespace) -> int:
     training env's RNGs stay untouched); returns the policy's observation size."""
     from irltp_lite.envs.corridor import CorridorObservation
     from irltp_lite.envs.hexnav3d import HexNav3DEnv
+    from irltp_lite.resources import check_grid
 
+    check_grid(args.shape, "--shape")
     env = CorridorObservation(
         HexNav3DEnv(tuple(args.shape), args.density, max_steps=args.max_steps)
     )
@@ -375,8 +390,7 @@ def _train_irltp(args: argparse.Namespace) -> int:
     setup, config = _irltp_setup(args)  # bad hyper-parameters fail here, before anything runs
     if out.exists() and not out.is_dir():
         raise InvalidInputError(f"--out {out} is a file, need a folder")
-    if ckpt_path.exists() and not args.resume:
-        raise InvalidInputError(f"{ckpt_path} exists: pass --resume, or choose another --out")
+    _check_resume(args, ckpt_path)
     ckpt = None
     if args.resume and ckpt_path.exists():  # a foreign or broken checkpoint fails early
         ckpt = load_checkpoint(ckpt_path, kind=CHECKPOINT_KIND)
@@ -463,76 +477,131 @@ def _train_irltp(args: argparse.Namespace) -> int:
     return 0
 
 
-def _density(text: str) -> str | float:
-    try:
-        return float(text)
-    except ValueError:
-        return text
+RESUME_HINT = "the last checkpoint in --out is kept: rerun the same command with --resume"
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
+    from irltp_lite import cliargs as ca
+    from irltp_lite.cli import writes
+
     p = subparsers.add_parser("train", help="resumable training runs with atomic checkpoints")
     sub = p.add_subparsers(dest="train_command", metavar="METHOD", required=True)
     s = sub.add_parser(
         "sac",
         help="SAC on a continuous hex env",
-        description="Exit 0 done, 2 bad input, 3 diverged (NaN/inf; last good checkpoint kept).",
+        description="Exit 0 done, 2 bad input, 3 diverged (NaN/inf; last good checkpoint kept), "
+        "130 interrupted.",
     )
     s.add_argument("--env", default="irltp_lite/HexNav3D-v0", help="a continuous env id")
-    s.add_argument("--steps", type=int, required=True, help="total env steps")
-    s.add_argument("--seed", type=int, default=0)
+    s.add_argument("--steps", type=ca.positive, required=True, help="total env steps")
+    s.add_argument("--seed", type=ca.seed, default=0, help="network, exploration and env seed")
     s.add_argument("--out", required=True, help="folder for checkpoint.pt and result.json")
     s.add_argument(
         "--checkpoint-every",
-        type=int,
+        type=ca.non_negative,
         default=1000,
         help="env steps per checkpoint (0: none; the result is the same for any value)",
     )
-    s.add_argument("--resume", action="store_true", help="continue from OUT/checkpoint.pt")
-    s.add_argument("--shape", type=int, nargs=3, default=[6, 6, 4], metavar=("C", "R", "L"))
-    s.add_argument("--density", type=_density, default="dense")
-    s.add_argument("--max-steps", type=int, default=300, help="episode step limit")
+    _resume_flags(s)
+    s.add_argument(
+        "--shape",
+        type=int,
+        nargs=3,
+        default=[6, 6, 4],
+        metavar=("C", "R", "L"),
+        help="grid columns, rows, levels",
+    )
+    s.add_argument("--density", type=ca.density, default="dense", help=DENSITY_HELP)
+    s.add_argument("--max-steps", type=ca.positive, default=300, help="episode step limit")
     s.add_argument("--hidden", default="64,64", help="hidden layer widths, e.g. 64,64")
-    s.add_argument("--lr", type=float, default=3e-4)
-    s.add_argument("--gamma", type=float, default=0.99)
-    s.add_argument("--batch-size", type=int, default=64)
-    s.add_argument("--buffer-size", type=int, default=100_000)
-    s.add_argument("--learning-starts", type=int, default=100)
-    s.add_argument("--no-progress", dest="progress", action="store_false")
+    s.add_argument("--lr", type=ca.positive_number, default=3e-4, help="Adam learning rate")
+    s.add_argument("--gamma", type=ca.number(0.0, 1.0), default=0.99, help="discount factor")
+    s.add_argument("--batch-size", type=ca.positive, default=64, help="mini-batch size")
+    s.add_argument(
+        "--buffer-size", type=ca.positive, default=100_000, help="replay buffer transitions"
+    )
+    s.add_argument(
+        "--learning-starts",
+        type=ca.non_negative,
+        default=100,
+        help="random-action env steps before the first update",
+    )
+    s.add_argument("--no-progress", dest="progress", action="store_false", help="no progress bar")
     s.add_argument("--json", action="store_true", help="print result.json on stdout")
-    s.set_defaults(func=_train_sac)
+    s.set_defaults(func=_train_sac, resume_hint=RESUME_HINT, **writes("out"))
 
     i = sub.add_parser(
         "irltp",
         help="IRL-TP (Algorithm 1) on corridor-wrapped HexNav3D",
-        description="Exit 0 done, 2 bad input, 3 diverged (NaN/inf; last good checkpoint kept).",
+        description="Exit 0 done, 2 bad input, 3 diverged (NaN/inf; last good checkpoint kept), "
+        "130 interrupted.",
     )
     i.add_argument("--out", required=True, help="folder for checkpoint.pt and result.json")
-    i.add_argument("--seed", type=int, default=0, help="scenarios, experts, agent and reward")
-    i.add_argument("--outer-iterations", type=int, default=20, help="IRL iterations (budget)")
-    i.add_argument("--steps-per-iteration", type=int, default=1000, help="K: SAC env steps each")
-    i.add_argument("--checkpoint-every", type=int, default=1, help="outer iterations per save")
-    i.add_argument("--resume", action="store_true", help="continue from OUT/checkpoint.pt")
-    i.add_argument("--experts", type=int, default=100, help="training scenarios = demonstrations")
-    i.add_argument("--shape", type=int, nargs=3, default=[6, 6, 4], metavar=("C", "R", "L"))
-    i.add_argument("--density", type=_density, default="dense")
-    i.add_argument("--max-steps", type=int, default=300, help="episode step limit")
-    i.add_argument("--validation", type=int, default=10, help="validation scenarios (0: off)")
+    i.add_argument("--seed", type=ca.seed, default=0, help="scenarios, experts, agent and reward")
+    i.add_argument(
+        "--outer-iterations", type=ca.positive, default=20, help="IRL iterations (budget)"
+    )
+    i.add_argument(
+        "--steps-per-iteration", type=ca.positive, default=1000, help="K: SAC env steps each"
+    )
+    i.add_argument(
+        "--checkpoint-every", type=ca.positive, default=1, help="outer iterations per save"
+    )
+    _resume_flags(i)
+    i.add_argument(
+        "--experts", type=ca.positive, default=100, help="training scenarios = demonstrations"
+    )
+    i.add_argument(
+        "--shape",
+        type=int,
+        nargs=3,
+        default=[6, 6, 4],
+        metavar=("C", "R", "L"),
+        help="grid columns, rows, levels",
+    )
+    i.add_argument("--density", type=ca.density, default="dense", help=DENSITY_HELP)
+    i.add_argument("--max-steps", type=ca.positive, default=300, help="episode step limit")
+    i.add_argument(
+        "--validation", type=ca.non_negative, default=10, help="validation scenarios (0: off)"
+    )
     i.add_argument("--hidden", default="128,128", help="SAC hidden layer widths")
     i.add_argument("--reward-hidden", default="64,64", help="r_θ's two widths, or 'linear'")
-    i.add_argument("--lr", type=float, default=3e-4, help="SAC learning rate")
-    i.add_argument("--reward-lr", type=float, default=3e-3)
-    i.add_argument("--epsilon", type=float, default=0.05, help="ε of the stopping test (Eq. 14)")
-    i.add_argument("--batch-size", type=int, default=128)
-    i.add_argument("--buffer-size", type=int, default=200_000)
-    i.add_argument("--bc-epochs", type=int, default=30, help="behaviour-cloning epochs")
-    i.add_argument("--actor-warmup", type=int, default=1000, help="critic-only SAC steps")
+    i.add_argument("--lr", type=ca.positive_number, default=3e-4, help="SAC learning rate")
+    i.add_argument(
+        "--reward-lr", type=ca.positive_number, default=3e-3, help="r_θ's Adam learning rate"
+    )
+    i.add_argument(
+        "--epsilon",
+        type=ca.number(0.0),
+        default=0.05,
+        help="ε of the stopping test (Eq. 14)",
+    )
+    i.add_argument("--batch-size", type=ca.positive, default=128, help="SAC mini-batch size")
+    i.add_argument(
+        "--buffer-size", type=ca.positive, default=200_000, help="replay buffer transitions"
+    )
+    i.add_argument("--bc-epochs", type=ca.non_negative, default=30, help="behaviour-cloning epochs")
+    i.add_argument(
+        "--actor-warmup", type=ca.non_negative, default=1000, help="critic-only SAC steps"
+    )
     i.add_argument(
         "--no-expert-init",
         dest="expert_init",
         action="store_false",
         help="no behaviour cloning or expert transitions in the replay buffer",
     )
-    i.add_argument("--no-progress", dest="progress", action="store_false")
+    i.add_argument("--no-progress", dest="progress", action="store_false", help="no progress bar")
     i.add_argument("--json", action="store_true", help="print result.json on stdout")
-    i.set_defaults(func=_train_irltp)
+    i.set_defaults(func=_train_irltp, resume_hint=RESUME_HINT, **writes("out"))
+
+
+DENSITY_HELP = "obstacle density: simple, medium, dense or a number rho in [0, 1]"
+
+
+def _resume_flags(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--resume", action="store_true", help="continue from OUT/checkpoint.pt")
+    parser.add_argument(
+        "--fresh-if-missing",
+        action="store_true",
+        help="with --resume: start a new run when OUT holds no checkpoint (else exit 2)",
+    )

@@ -15,13 +15,6 @@ from pathlib import Path
 MAX_CELLS = 100_000  # a bigger grid makes a page of hundreds of MB
 
 
-def _density(text: str) -> str | float:
-    try:
-        return float(text)
-    except ValueError:
-        return text
-
-
 def _case(spec: str):  # noqa: ANN202 (the dataset's Case type is imported lazily)
     from irltp_lite.datasets import load_cases
     from irltp_lite.errors import InvalidInputError
@@ -61,7 +54,7 @@ def _run(args: argparse.Namespace) -> int:
     else:
         if np.prod(args.shape) > MAX_CELLS:
             raise InvalidInputError(f"--shape {args.shape} has more than {MAX_CELLS} cells")
-        scenario = make_scenario(tuple(args.shape), _density(args.density), args.seed)
+        scenario = make_scenario(tuple(args.shape), args.density, args.seed)
         world, start, goal = scenario.world, scenario.start, scenario.goal
         title = f"irltp_lite: seed {args.seed}, density {args.density}, shape {tuple(args.shape)}"
     clear = clearance(world)
@@ -103,14 +96,18 @@ def _case_id(args: argparse.Namespace) -> int | None:
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
+    from irltp_lite import cliargs
+    from irltp_lite.cli import writes
+
     p = subparsers.add_parser(
         "view", help="write a standalone meshcat page of a scenario and its A* trajectory"
     )
-    p.add_argument("--seed", type=int, default=0, help="scenario seed (default 0)")
+    p.add_argument("--seed", type=cliargs.seed, default=0, help="scenario seed")
     p.add_argument(
         "--density",
+        type=cliargs.density,
         default="dense",
-        help="obstacle density: simple, medium, dense, or rho in [0, 1] (default dense)",
+        help="obstacle density: simple, medium, dense, or rho in [0, 1]",
     )
     p.add_argument(
         "--shape",
@@ -118,7 +115,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         nargs=3,
         default=[10, 10, 5],
         metavar=("C", "R", "L"),
-        help="grid columns, rows, levels (default 10 10 5)",
+        help="grid columns, rows, levels",
     )
     p.add_argument(
         "--case",
@@ -127,10 +124,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     p.add_argument(
         "--d-safe",
-        type=float,
+        type=cliargs.number(0.0),
         default=1.0,
         help="corridor: free cells within one move of the path with clearance >= this",
     )
     p.add_argument("--paused", action="store_true", help="load the UAV animation paused")
     p.add_argument("--html", required=True, metavar="FILE", help="the page to write")
-    p.set_defaults(func=_run)
+    p.set_defaults(func=_run, **writes("html", is_folder=False))

@@ -16,7 +16,6 @@ rerun retries failures and recomputes cells whose spec changed.
 from __future__ import annotations
 
 import json
-import os
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -72,14 +71,12 @@ def result_path(out_dir: str | Path, cid: str) -> Path:
 
 
 def write_result(path: Path, record: dict[str, Any]) -> None:
-    """Write JSON atomically: a temp file in the same folder, fsync, then `os.replace`."""
+    """Write JSON atomically (`irltp_lite.fileio.atomic_write`: no temp file survives a failed
+    write, e.g. a full disk)."""
+    from irltp_lite.fileio import atomic_write_text
+
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    with open(tmp, "w") as fh:
-        json.dump(record, fh, indent=1, sort_keys=True)
-        fh.flush()
-        os.fsync(fh.fileno())
-    os.replace(tmp, path)  # atomic on POSIX and Windows: readers see the old file or the new one
+    atomic_write_text(path, json.dumps(record, indent=1, sort_keys=True))
 
 
 def read_result(path: Path) -> dict[str, Any] | None:

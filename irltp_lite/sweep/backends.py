@@ -4,6 +4,12 @@ Both backends run `run_cell` in worker processes and hand its record back to the
 alone writes result files (so a cluster needs no shared filesystem). One worker runs one cell at
 a time with one torch/OpenMP thread per reserved CPU, so cells of a 2-core machine do not fight
 over cores. Ray (https://docs.ray.io) is an optional dependency imported only by `RayBackend`.
+
+Ray only ever joins a cluster someone started (``address``): a private instance started by
+``ray.init()`` listens on every network interface (its GCS and raylet bind ``*`` even with
+``--node-ip-address=127.0.0.1``, measured with Ray 2.61; docs/reliability.md), so this machine's
+parallelism is the process pool. An interrupted run (Ctrl-C, SIGTERM) stops its workers at once
+instead of waiting for their cells; every record already handed back is kept by the driver.
 """
 
 from __future__ import annotations
@@ -11,6 +17,7 @@ from __future__ import annotations
 import contextlib
 import multiprocessing
 import os
+import signal
 import socket
 import sys
 import time
@@ -42,6 +49,8 @@ def thread_env(threads: int) -> dict[str, str]:
 
 def _limit_threads(threads: int) -> None:
     os.environ.update(thread_env(threads))
+    if multiprocessing.parent_process() is not None:  # a pool worker: the driver handles Ctrl-C
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
     if "torch" in sys.modules:  # torch imported later reads OMP_NUM_THREADS itself
         sys.modules["torch"].set_num_threads(threads)
 
@@ -87,7 +96,7 @@ def run_cell(
     try:
         from irltp_lite.sweep.cells import get_cell
 
-        func = get_cell(cell_name, module)
+        func = get_cell(cell_name.rpartition(":")[2], module)  # the driver chose the module
         _limit_threads(threads)  # the cell's module may have imported torch
         result, status, error = _clean(func(**params)), "ok", None
     except Exception as err:  # a failing cell is recorded, never fatal to the sweep
@@ -151,6 +160,7 @@ class LocalBackend:
             return
         threads = max(1, int(resources.num_cpus))
         workers = min(self.workers, len(cells))
+        before = set(multiprocessing.active_children())
         with (
             _environ(thread_env(threads)),
             ProcessPoolExecutor(
@@ -170,17 +180,33 @@ class LocalBackend:
                     for fut in sorted(done, key=lambda f: futures[f].id):
                         err = fut.exception()
                         yield futures[fut], (_lost(err) if err else fut.result())
+            except BaseException:  # interrupted (or the consumer failed): stop the workers now
+                pool.shutdown(wait=False, cancel_futures=True)
+                _stop(set(multiprocessing.active_children()) - before)
+                raise
             finally:
                 pool.shutdown(wait=True, cancel_futures=True)
 
 
-class RayBackend:
-    """Each cell a Ray task reserving ``resources`` (CPUs, optional GPUs).
+def _stop(processes: set, grace: float = 2.0) -> None:
+    """SIGTERM ``processes`` (the pool's workers), then SIGKILL whatever outlives ``grace``."""
+    for p in processes:
+        p.terminate()
+    deadline = time.monotonic() + grace
+    for p in processes:
+        p.join(max(0.0, deadline - time.monotonic()))
+        if p.is_alive():
+            p.kill()
+            p.join(1.0)
 
-    ``address=None`` starts a local Ray instance with ``workers`` CPUs (default: all cores);
-    ``address="auto"`` (or ``"HOST:6379"``) joins a running cluster, where ``workers``, if given,
-    caps the number of cells in flight. An already initialised Ray (e.g. in a notebook) is used
-    as it is and left running.
+
+class RayBackend:
+    """Each cell a Ray task reserving ``resources`` (CPUs, optional GPUs) on a running cluster.
+
+    ``address="HOST:PORT"`` (or ``"auto"``: the cluster this node belongs to) joins that
+    cluster; ``workers``, if given, caps the number of cells in flight. An already initialised
+    Ray (e.g. in a notebook) is used as it is and left running. No private instance is ever
+    started (module docstring): without either, `run` raises `InvalidInputError`.
     """
 
     def __init__(self, workers: int | None = None, address: str | None = None) -> None:
@@ -189,22 +215,17 @@ class RayBackend:
         self.workers, self.address = workers, address
 
     def _init(self, ray: Any, threads: int) -> bool:
-        """Start or join Ray unless already initialised; True when this call started it."""
+        """Join the cluster unless Ray is already initialised; True when this call joined."""
         if ray.is_initialized():
             return False
-        runtime_env = {"env_vars": thread_env(threads)}
-        if self.address:
-            try:
-                ray.init(address=self.address, runtime_env=runtime_env)
-            except ConnectionError as err:  # no cluster there: say so in one line
-                raise IrltpError(f"cannot join the Ray cluster at {self.address!r}: {err}") from err
-        else:
-            ray.init(
-                address="local",
-                num_cpus=self.workers or os.cpu_count(),
-                include_dashboard=False,
-                runtime_env=runtime_env,
-            )
+        if not self.address:
+            raise InvalidInputError(NEEDS_ADDRESS)
+        check_reachable(self.address)
+        try:
+            ray.init(address=self.address, runtime_env={"env_vars": thread_env(threads)})
+        except ConnectionError as err:  # no cluster there: say so in one line
+            reason = " ".join(str(err).split())[:200]
+            raise IrltpError(f"cannot join the Ray cluster at {self.address!r}: {reason}") from None
         return True
 
     def run(
@@ -223,7 +244,7 @@ class RayBackend:
         task = ray.remote(num_cpus=resources.num_cpus, num_gpus=resources.num_gpus, max_retries=1)(
             run_cell
         )
-        window = self.workers if (self.address and self.workers) else len(cells)
+        window = self.workers or len(cells)
         queue, in_flight = list(cells), {}
         try:
             while queue or in_flight:
@@ -248,12 +269,41 @@ class RayBackend:
                 ray.shutdown()
 
 
+NEEDS_ADDRESS = (
+    "--backend ray needs --address HOST:PORT of a running Ray cluster (a private Ray instance "
+    "would listen on every network interface); use --backend local on this machine"
+)
+CONNECT_TIMEOUT = 5.0
+"""Seconds to wait for a Ray head's port before giving up (``ray.init`` alone retries > 90 s)."""
+
+
+def check_reachable(address: str, timeout: float = CONNECT_TIMEOUT) -> None:
+    """Raise `IrltpError` unless ``HOST:PORT`` (optionally ``ray://``) accepts a TCP connection
+    within ``timeout`` seconds; ``"auto"`` (found by Ray itself) is not checked."""
+    if address == "auto":
+        return
+    host, sep, port = address.removeprefix("ray://").rpartition(":")
+    if not sep or not host or not port.isdigit() or not 0 < int(port) < 65536:
+        raise InvalidInputError(f"--address must be HOST:PORT or 'auto', got {address!r}")
+    try:
+        with socket.create_connection((host.strip("[]"), int(port)), timeout=timeout):
+            pass
+    except OSError as err:
+        reason = err.strerror or type(err).__name__
+        raise IrltpError(
+            f"cannot reach the Ray cluster at {address!r} within {timeout:g} s ({reason})"
+        ) from None
+
+
 def make_backend(name: str, workers: int | None = None, address: str | None = None) -> Backend:
-    """``"local"`` -> `LocalBackend`, ``"ray"`` -> `RayBackend`; ``address`` only for Ray."""
+    """``"local"`` -> `LocalBackend`, ``"ray"`` -> `RayBackend` (needs ``address``)."""
     if name == "local":
         if address:
             raise InvalidInputError("--address is only for --backend ray")
         return LocalBackend(workers)
     if name == "ray":
+        ray = sys.modules.get("ray")  # a Ray the caller initialised (notebook, tests) is fine
+        if not address and not (ray is not None and ray.is_initialized()):
+            raise InvalidInputError(NEEDS_ADDRESS)
         return RayBackend(workers, address)
     raise InvalidInputError(f"unknown backend {name!r}; use 'local' or 'ray'")

@@ -9,8 +9,9 @@ harness registers its own cells the same way::
     @register_cell("reproduce")
     def reproduce_cell(method: str, density: str, seed: int, episodes: int = 200) -> dict: ...
 
-A spec names a cell by its registered name, or as ``"package.module:name"`` to import the module
-that registers it first.
+A spec names a cell by its registered name, or, when its reader allows imports
+(``irltp sweep --allow-import``), as ``"package.module:name"`` to import the module that
+registers it first.
 """
 
 from __future__ import annotations
@@ -81,8 +82,9 @@ def get_cell(name: str, module: str | None = None) -> Callable[..., Any]:
 
 
 def cell_module(name: str) -> str:
-    """The module a worker must import to find cell ``name`` (or ``"module:name"``)."""
-    return get_cell(name).__module__
+    """The module a worker must import to find cell ``name`` (or ``"module:name"``, whose module
+    the driver has imported already)."""
+    return get_cell(name.rpartition(":")[2]).__module__
 
 
 def registered_cells() -> list[str]:

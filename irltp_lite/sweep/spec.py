@@ -10,6 +10,12 @@ seeds, plus ablation knobs) over the cartesian product of a grid. A spec reads::
      "resources": {"num_cpus": 1, "num_gpus": 0}}   # per cell, read by the Ray backend
 
 Every mistake raises `InvalidInputError` naming the file and the spec key (``grid.seed``).
+
+A spec is data, never code: ``"cell": "package.module:name"`` (which imports that module) is
+refused unless the caller passes ``allow_import=True`` (``irltp sweep --allow-import``). Work is
+bounded before anything expands: a spec file holds at most `MAX_SPEC_BYTES`, a YAML document at
+most `MAX_SPEC_NODES` nodes with its aliases expanded (a nested-alias "billion laughs" is refused
+while still a few hundred bytes), and a grid at most `MAX_CELLS` cells.
 """
 
 from __future__ import annotations
@@ -18,6 +24,7 @@ import hashlib
 import inspect
 import itertools
 import json
+import math
 import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -41,6 +48,12 @@ TOP_KEYS = ("cell", "grid", "fixed", "group_by", "resources")
 _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 _UNSAFE = re.compile(r"[^A-Za-z0-9._=+-]")
 _MAX_ID = 120  # characters; longer ids are cut and suffixed with a hash
+MAX_SPEC_BYTES = 1_000_000
+"""Largest spec file read."""
+MAX_SPEC_NODES = 100_000
+"""Most YAML nodes (scalars, lists, mappings) in a spec once its aliases are expanded."""
+MAX_CELLS = 100_000
+"""Most cells a grid may expand to (the product of its list lengths)."""
 
 
 @dataclass(frozen=True)
@@ -95,17 +108,29 @@ class SweepSpec:
         }
 
 
-def load_spec(path: str | Path) -> SweepSpec:
+def load_spec(path: str | Path, *, allow_import: bool = False) -> SweepSpec:
     """Read a spec from a ``.yaml``/``.yml`` or ``.json`` file (other suffixes: JSON, then YAML).
 
+    Args:
+        path: the spec file.
+        allow_import: accept ``"cell": "module:name"`` (imports that module: runs its code).
+
     Raises:
-        InvalidInputError: unreadable file, bad syntax, or any validation failure (naming the key).
+        InvalidInputError: unreadable or oversized file, bad syntax, too many nodes or cells, or
+            any validation failure (naming the key).
     """
     path = Path(path)
     try:
+        size = path.stat().st_size
+        if size > MAX_SPEC_BYTES:
+            raise InvalidInputError(
+                f"sweep spec {path}: {size} bytes, more than the {MAX_SPEC_BYTES} a spec may hold"
+            )
         text = path.read_text()
     except OSError as err:
         raise InvalidInputError(f"cannot read sweep spec {path}: {err.strerror}") from err
+    except UnicodeDecodeError as err:
+        raise InvalidInputError(f"sweep spec {path} is not UTF-8 text ({err.reason})") from None
     if path.suffix.lower() in (".yaml", ".yml"):
         data = _load_yaml(text, path)
     else:
@@ -115,7 +140,23 @@ def load_spec(path: str | Path) -> SweepSpec:
             if path.suffix.lower() == ".json":
                 raise InvalidInputError(f"{path}: invalid JSON: {err}") from err
             data = _load_yaml(text, path)
-    return parse_spec(data, source=str(path))
+    return parse_spec(data, source=str(path), allow_import=allow_import)
+
+
+def _expanded_nodes(node: Any, seen: dict[int, int]) -> int:
+    """Nodes of a composed YAML tree with every alias expanded (memoised: linear time)."""
+    key = id(node)
+    if key not in seen:
+        seen[key] = 1  # a recursive alias counts once here; safe_load refuses it anyway
+        children = node.value if isinstance(node.value, list) else []
+        total = 1
+        for child in children:
+            for sub in child if isinstance(child, tuple) else (child,):
+                total += _expanded_nodes(sub, seen)
+                if total > MAX_SPEC_NODES:
+                    break
+        seen[key] = total
+    return seen[key]
 
 
 def _load_yaml(text: str, path: Path) -> Any:
@@ -126,13 +167,20 @@ def _load_yaml(text: str, path: Path) -> Any:
             f"{path}: reading YAML specs needs PyYAML (pip install PyYAML)"
         ) from err
     try:
+        root = yaml.compose(text, Loader=yaml.SafeLoader)  # nodes, aliases still shared
+        if root is not None and _expanded_nodes(root, {}) > MAX_SPEC_NODES:
+            raise InvalidInputError(
+                f"{path}: more than {MAX_SPEC_NODES} YAML nodes once its aliases are expanded"
+            )
         return yaml.safe_load(text)
     except yaml.YAMLError as err:
         raise InvalidInputError(f"{path}: invalid YAML: {' '.join(str(err).split())}") from err
 
 
-def parse_spec(data: Any, *, source: str = "spec") -> SweepSpec:
+def parse_spec(data: Any, *, source: str = "spec", allow_import: bool = False) -> SweepSpec:
     """Validate a spec mapping (already parsed from YAML/JSON) against the cell registry.
+
+    ``allow_import`` accepts ``"cell": "module:name"``, importing that module.
 
     Raises:
         InvalidInputError: the message starts with ``source`` and names the bad key.
@@ -155,12 +203,21 @@ def parse_spec(data: Any, *, source: str = "spec") -> SweepSpec:
     name = data["cell"]
     if not isinstance(name, str):
         raise bad("cell", f"must be a registered cell name, got {name!r}")
+    if ":" in name and not allow_import:
+        raise bad(
+            "cell",
+            f"{name!r} would import a module (code); name a registered cell, or allow it "
+            "explicitly (irltp sweep --allow-import)",
+        )
     try:
         func = get_cell(name)
     except InvalidInputError as err:
         raise bad("cell", str(err)) from None
 
     grid = _parse_grid(data["grid"], bad)
+    n_cells = math.prod(len(v) for v in grid.values())
+    if n_cells > MAX_CELLS:
+        raise bad("grid", f"expands to {n_cells} cells, more than the limit of {MAX_CELLS}")
     fixed = _parse_mapping(data.get("fixed", {}), "fixed", bad)
     for key in fixed:
         if key in grid:

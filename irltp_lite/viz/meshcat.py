@@ -422,20 +422,36 @@ class _Window:
 # --- the scene ------------------------------------------------------------------------------
 
 
+MAX_SAMPLES = 200_000
+"""Most points `resample_polyline` makes (animation frames): a trajectory that would need more
+(e.g. a smooth point at x = 10^9 m) is refused before anything is allocated."""
+
+
 def _points(trajectory: Any) -> np.ndarray:
     points = np.asarray(getattr(trajectory, "points", trajectory), dtype=np.float64)
     if points.ndim != 2 or points.shape[1] != 3 or len(points) == 0:
         raise InvalidInputError(f"a trajectory must be (T, 3) points in metres, got {points.shape}")
+    if not np.isfinite(points).all():
+        raise InvalidInputError("a trajectory has NaN or inf coordinates")
     return points
 
 
 def resample_polyline(points: np.ndarray, spacing: float) -> np.ndarray:
-    """Points ``(M, 3)`` every ``spacing`` metres of arc length along ``points`` ``(T, 3)`` (ends kept)."""
+    """Points ``(M, 3)`` every ``spacing`` metres of arc length along ``points`` ``(T, 3)`` (ends kept).
+
+    Raises:
+        InvalidInputError: ``spacing`` <= 0, or more than `MAX_SAMPLES` points would be needed.
+    """
     if not spacing > 0:
         raise InvalidInputError(f"resampling spacing must be > 0, got {spacing}")
     arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))])
     if arc[-1] == 0.0:
         return points[:1].copy()
+    if arc[-1] / spacing > MAX_SAMPLES:
+        raise InvalidInputError(
+            f"a trajectory {arc[-1]:.3g} m long needs more than {MAX_SAMPLES} animation frames "
+            f"of {spacing:g} m (a point far outside the world?)"
+        )
     ticks = np.append(np.arange(0.0, arc[-1], spacing), arc[-1])
     return np.stack([np.interp(ticks, arc, points[:, k]) for k in range(3)], axis=1)
 
