@@ -114,12 +114,19 @@ def save_checkpoint(
     return atomic_write(path, lambda f: torch.save(payload, f))
 
 
-def load_checkpoint(path: str | os.PathLike, *, kind: str) -> Checkpoint:
+def load_checkpoint(
+    path: str | os.PathLike, *, kind: str, required: tuple[str, ...] = ()
+) -> Checkpoint:
     """Read a checkpoint written by `save_checkpoint` by a producer of ``kind``.
 
+    Args:
+        path: the file.
+        kind: the producer's tag it must carry.
+        required: keys its state must hold (the producer checks their values).
+
     Raises:
-        InvalidInputError: the file is missing, truncated, corrupt, not a checkpoint, or of
-            another kind (one line naming the file).
+        InvalidInputError: the file is missing, truncated, corrupt, not a checkpoint, of
+            another kind, or its state lacks a required key (one line naming the file).
         SchemaVersionError: written with another `SCHEMA_VERSION`.
     """
     import torch
@@ -159,6 +166,9 @@ def load_checkpoint(path: str | os.PathLike, *, kind: str) -> Checkpoint:
     state, rng = payload.get("state"), payload.get("rng")
     if not isinstance(state, dict) or not isinstance(rng, dict):
         raise InvalidInputError(f"checkpoint {path}: missing state or rng section")
+    for key in required:
+        if key not in state:
+            raise InvalidInputError(f"checkpoint {path}: field {key!r} is missing")
     return Checkpoint(path, kind, int(version), state, rng)
 
 

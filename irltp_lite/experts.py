@@ -548,6 +548,15 @@ def _demos_from_arrays(data: dict[str, np.ndarray]) -> list[Demonstration]:
             raise ValueError(f"offsets of {name!r} do not match its {len(data[name])} rows")
     if grid_off[-1] != len(data["occupancy"]) or len(data["padding"]) != grid_off[-1]:
         raise ValueError("occupancy sizes do not match grid_shape")
+    if n and (data["grid_shape"] < 1).any():
+        raise ValueError("'grid_shape' has a size below 1")
+    for name in ("dt", "cruise_speed", "layout_size", "layout_h_step"):
+        values = np.asarray(data[name], dtype=np.float64)
+        if values.shape != (n,) or not (np.isfinite(values) & (values > 0)).all():
+            raise ValueError(f"{name!r} must hold {n} finite numbers > 0")
+    for name in _RAGGED:
+        if data[name].dtype.kind == "f" and not np.isfinite(data[name]).all():
+            raise ValueError(f"{name!r} has NaN or inf entries")
     demos = []
     for i in range(n):
         shape = tuple(int(v) for v in data["grid_shape"][i])

@@ -13,7 +13,14 @@ def _fit(args: argparse.Namespace) -> int:
         import torch
 
         torch.set_num_threads(1)  # the budget is one core (DESIGN.md §8)
-    out = run_fit(args.data, args.eval, method=args.method, seed=args.seed, progress=not args.json)
+    out = run_fit(
+        args.data,
+        args.eval,
+        method=args.method,
+        seed=args.seed,
+        progress=not args.json,
+        strict=args.strict,
+    )
     if args.json:
         print(json.dumps(out))
         return 0
@@ -29,16 +36,34 @@ def _fit(args: argparse.Namespace) -> int:
         f"{100 * ev['action_agreement']:.1f} %, greedy success {100 * ev['success_rate']:.1f} %"
         f", length ratio {ev['length_ratio']:.3f}"
     )
+    if out["invalid_cases"]:
+        first = out["invalid_cases"][0]
+        print(
+            f"skipped {len(out['invalid_cases'])} invalid case file(s), first {first['file']}: "
+            f"{first['reason']} (--strict fails instead)"
+        )
     return 0
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
+    from irltp_lite import cliargs
+
     p = subparsers.add_parser("irl", help="inverse reinforcement learning on expert cases")
     sub = p.add_subparsers(dest="irl_command", metavar="ACTION", required=True)
     f = sub.add_parser("fit", help="learn one reward from TRAIN cases, score it on EVAL cases")
     f.add_argument("--data", required=True, help="training cases: zip or folder[:LO-HI]")
     f.add_argument("--eval", required=True, help="evaluation cases: zip or folder[:LO-HI]")
-    f.add_argument("--method", choices=("tabular", "deep"), default="tabular")
-    f.add_argument("--seed", type=int, default=0, help="split and initialisation seed")
+    f.add_argument(
+        "--method",
+        choices=("tabular", "deep"),
+        default="tabular",
+        help="tabular (linear features) or deep (a reward network) MaxEnt IRL",
+    )
+    f.add_argument("--seed", type=cliargs.seed, default=0, help="split and initialisation seed")
+    f.add_argument(
+        "--strict",
+        action="store_true",
+        help="fail (exit 2) on the first invalid case file instead of skipping it",
+    )
     f.add_argument("--json", action="store_true", help="print one JSON object")
     f.set_defaults(func=_fit)

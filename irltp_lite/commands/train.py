@@ -100,19 +100,9 @@ def _config(args: argparse.Namespace):
 
 
 def _agent_from_state(state: dict, env, path: Path):
-    import io
-
-    import torch
-
     from irltp_lite.rl import SAC
 
-    buf = io.BytesIO()
-    torch.save(state, buf)
-    buf.seek(0)
-    try:
-        return SAC.load(buf, env)
-    except InvalidInputError as err:
-        raise type(err)(f"checkpoint {path}: {err}") from None
+    return SAC.from_state(state, env, where=f"checkpoint {path}")
 
 
 def _save(agent, out: Path, run: dict) -> Path:
@@ -202,12 +192,17 @@ def _train_sac(args: argparse.Namespace) -> int:
         config, env.observation_space.shape[0], env.action_space.shape[0]
     )
     if args.resume and ckpt_path.exists():
-        ckpt = load_checkpoint(ckpt_path, kind=KIND)
+        ckpt = load_checkpoint(ckpt_path, kind=KIND, required=("run", "sac", "step"))
         if ckpt.state["run"] != run:
             raise InvalidInputError(
                 f"checkpoint {ckpt_path} was written by another run: {ckpt.state['run']}"
             )
         agent = _agent_from_state(ckpt.state["sac"], env, ckpt_path)
+        if ckpt.state["step"] != agent.num_timesteps:
+            raise InvalidInputError(
+                f"checkpoint {ckpt_path}: step {ckpt.state['step']!r} differs from the agent's "
+                f"{agent.num_timesteps} env steps"
+            )
         if agent.config != config:
             raise InvalidInputError(
                 f"checkpoint {ckpt_path}: hyper-parameters differ from the command line"
@@ -407,7 +402,14 @@ def _train_irltp(args: argparse.Namespace) -> int:
     env = CorridorObservation(train_env(setup, log, goal_radius=GOAL_RADIUS))
     validate = training_validation(setup, config.validation_scenarios)
     if ckpt is not None:
-        trainer = IRLTP.from_state(ckpt.state, env, expert, where=f"checkpoint {ckpt_path}")
+        try:
+            trainer = IRLTP.from_state(ckpt.state, env, expert, where=f"checkpoint {ckpt_path}")
+        except (KeyError, TypeError, ValueError, RuntimeError, AttributeError) as exc:
+            if isinstance(exc, InvalidInputError):
+                raise
+            raise InvalidInputError(
+                f"checkpoint {ckpt_path}: malformed state ({type(exc).__name__}: {exc})"
+            ) from None
         if dataclasses.replace(trainer.config, outer_iterations=config.outer_iterations) != config:
             raise InvalidInputError(
                 f"checkpoint {ckpt_path}: hyper-parameters differ from the command line"

@@ -37,7 +37,10 @@ from irltp_lite.world import HexWorld
 REQUIRED_KEYS = ("case_id", "grid", "start", "goal", "obstacles", "path", "smooth_path")
 HEX_SIZE = 5.0  # circumradius of the dataset's hexagons (m), DATASET.md
 MAX_FILE_BYTES = 64 * 2**20  # a case file is ~12 kB; anything this big is not one
-MAX_GRID_CELLS = 10**7
+MAX_GRID_CELLS = 100_000
+"""Most cells a case's grid may declare (published cases have a few hundred): validating a grid
+costs time and memory in its size, not in the file's, so a tiny file declaring 3000x3000x1 is
+refused at once rather than validated for a minute."""
 _RANGE = re.compile(r"^(?P<path>.+):(?P<lo>\d+)-(?P<hi>\d+)$")
 _FILE_ID = re.compile(r"(\d+)\.json$", re.IGNORECASE)
 

@@ -169,14 +169,18 @@ def run_fit(
     seed: int = 0,
     progress: bool = False,
     config: FitConfig | None = None,
+    strict: bool = False,
 ) -> dict:
-    """``irltp irl fit``: load the cases, fit on TRAIN, score on EVAL (DESIGN.md §6 keys)."""
+    """``irltp irl fit``: load the cases, fit on TRAIN, score on EVAL (DESIGN.md §6 keys).
+
+    Invalid case files inside the requested ranges are skipped and listed under
+    ``invalid_cases`` (``{set, case, file, reason}``); ``strict`` fails on the first instead."""
     from irltp_lite.datasets import load_cases
 
     t0 = time.perf_counter()
     config = config or FitConfig(method=method, seed=seed)
-    train_set = load_cases(train_spec, layout="axial")
-    eval_set = load_cases(eval_spec, layout="axial")
+    train_set = load_cases(train_spec, layout="axial", strict=strict)
+    eval_set = load_cases(eval_spec, layout="axial", strict=strict)
     train, evaluation = train_set.cases, eval_set.cases
     if not train or not evaluation:
         spec, bad = (train_spec, train_set) if not train else (eval_spec, eval_set)
@@ -204,4 +208,9 @@ def run_fit(
         "train_nll_per_step": float(hist["nll_per_step"][-1]),
         "holdout_nll_per_step": float(min(hist["val_nll_per_step"])),
         "layout": "axial",
+        "invalid_cases": [
+            {"set": name, **bad}
+            for name, cases in (("train", train_set), ("eval", eval_set))
+            for bad in cases.invalid
+        ],
     }

@@ -644,13 +644,24 @@ class SAC:
             raise InvalidInputError(
                 f"SAC.load: cannot read checkpoint {path} (truncated or corrupt: {reason})"
             ) from None
-        where = f"SAC.load: {path}"
-        if not isinstance(state, dict):
+        return cls.from_state(state, env, reward_fn, restore_episode, where=f"SAC.load: {path}")
+
+    @classmethod
+    def from_state(
+        cls,
+        state: Mapping[str, Any],
+        env=None,
+        reward_fn: RewardFn | None = None,
+        restore_episode: bool = True,
+        where: str = "SAC state",
+    ) -> SAC:
+        """Build the agent a `state_dict` describes (its config and spaces) and load it."""
+        if not isinstance(state, Mapping):
             raise InvalidInputError(f"{where} is not a SAC checkpoint")
         _check_schema(state, where)
         config, spec = _checked_config(state, where)
         if env is not None and _space_spec(env) != spec:
-            raise InvalidInputError(f"SAC.load: env spaces {_space_spec(env)} differ from {path}'s")
+            raise InvalidInputError(f"{where}: env spaces {_space_spec(env)} differ from the saved")
         agent = cls.__new__(cls)
         agent.env, agent.reward_fn = env, reward_fn
         agent._build(config, spec)
