@@ -88,7 +88,81 @@ def G(tmp_path_factory) -> Path:  # noqa: N802 (the table's placeholder)
     (root / "badkey.json").write_text('{"cell": "nope", "grid": {}}')
     (root / "badgrid.json").write_text('{"cell": "scenario_stats", "grid": {"seed": 3}}')
     _other_schema_files(root)
+    _size_and_spec_files(root, good)
     return root
+
+
+def _size_and_spec_files(root: Path, good: dict) -> None:
+    """Tiny files asking for huge work, specs that are code, folders that are files."""
+    huge = {**good, "grid": {"cols": 3000, "rows": 3000, "levels": 1, "h_step": 10}}
+    _case_dir(root, "hugegrid", huge)  # ~290 bytes declaring 9 million cells
+    far = copy.deepcopy(good)
+    far["smooth_path"][-1] = [1e9, 0.0, 5.0]
+    _case_dir(root, "farpoint", far)
+    _case_dir(
+        root,
+        "nansmooth",
+        None,
+        json.dumps(good).replace('"smooth_path": [[0.0', '"smooth_path": [[NaN'),
+    )
+    mixed = root / "mixed"
+    mixed.mkdir()
+    (mixed / "case_0000.json").write_text(json.dumps(good))
+    (mixed / "case_0001.json").write_text('{"case_id": 1,')
+    (root / "afile").write_text("a file where a folder should be")
+    ok = {"cell": "scenario_stats", "fixed": {"shape": [4, 4, 2], "density": "simple"}}
+    specs = {
+        "ok.json": {**ok, "grid": {"seed": [0]}},
+        "modspec.json": {
+            **ok,
+            "cell": "irltp_lite.sweep.cells:scenario_stats",
+            "grid": {"seed": [0]},
+        },
+        "cellbomb.json": {**ok, "grid": {"seed": list(range(1000)), "n": list(range(1000))}},
+        "emptylist.json": {**ok, "grid": {"seed": []}},
+        "negres.json": {**ok, "grid": {"seed": [0]}, "resources": {"num_cpus": -1}},
+        "zerores.json": {**ok, "grid": {"seed": [0]}, "resources": {"num_cpus": 0}},
+        "badgroup.json": {**ok, "grid": {"seed": [0]}, "group_by": ["nope"]},
+        "topkey.json": {**ok, "grid": {"seed": [0]}, "budget": 3},
+        "cellnotstr.json": {**ok, "cell": 5, "grid": {"seed": [0]}},
+        "clash.json": {**ok, "grid": {"seed": [0], "density": ["simple"]}},
+        "dupvalues.json": {**ok, "grid": {"seed": [1, 1]}},
+        "nogrid.json": ok,
+        "notamapping.json": [1, 2, 3],
+        "badparam.json": {**ok, "grid": {"seed": [0], "speed": [1]}},
+        "nanfixed.json": {
+            **ok,
+            "grid": {"seed": [0]},
+            "fixed": {"shape": [4, 4, 2], "density": 1e999},
+        },
+    }
+    for name, spec in specs.items():
+        (root / name).write_text(json.dumps(spec).replace("Infinity", "NaN"))
+    laughs = ["a: &a [x, x, x, x, x, x, x, x, x, x]"]
+    for k in "bcdefghi":  # 10^9 strings in ~400 bytes
+        prev = chr(ord(k) - 1)
+        laughs.append(f"{k}: &{k} [*{prev}, *{prev}, *{prev}, *{prev}, *{prev}, *{prev}, *{prev}, "
+                      f"*{prev}, *{prev}, *{prev}]")  # fmt: skip
+    (root / "bomb.yaml").write_text(
+        "\n".join([*laughs, "cell: scenario_stats", "grid: {seed: *i}"])
+    )
+    (root / "bigspec.json").write_text(" " * 1_100_000 + "{}")
+    (root / "notutf8.json").write_bytes(b"\xff\xfe{\x00")
+    with np.load(root / "demos.npz") as npz:
+        arrays = {k: npz[k] for k in npz.files}
+    for name, key, value in (
+        ("nan_dt", "dt", np.nan),
+        ("neg_dt", "dt", -0.1),
+        ("zero_speed", "cruise_speed", 0.0),
+        ("nan_positions", "positions", np.nan),
+        ("inf_velocities", "velocities", np.inf),
+        ("neg_size", "layout_size", -1.0),
+    ):
+        bad = {**arrays, key: arrays[key].copy()}
+        bad[key].reshape(-1)[0] = value
+        np.savez(root / f"{name}.npz", **bad)
+    zero = {**arrays, "grid_shape": arrays["grid_shape"] * 0}
+    np.savez(root / "zero_grid.npz", **zero)
 
 
 def _other_schema_files(root: Path) -> None:
@@ -270,6 +344,289 @@ CLI_CASES = [
         ("nope",),
     ),
 ]
+
+
+# --- round two: every numeric flag, sizes, outputs, specs, checkpoints (issue 14) -----------
+
+
+def _flag_rows(name: str, base: str, flag: str, values: tuple[str, ...]) -> list[Cli]:
+    """A row per bad value of ``flag``: argparse names the flag (and the value)."""
+    return [Cli(f"{name}{flag}={v}", f"{base} {flag} {v}", (f"argument {flag}",)) for v in values]
+
+
+NUMBERS = ("nan", "inf", "-inf", "abc")
+SEEDS = ("-1", "1e23", "4294967296", "nan", "1.5")
+EXPERTS = "experts generate --n 2 --shape 4 4 2 --no-progress --out {OUT}/x.npz"
+VIEW = "view --shape 4 4 2 --html {OUT}/x.html"
+SWEEP = "sweep {G}/ok.json --no-progress --out {OUT}/sw"
+ABLATE = "ablate entropy --quick --out {OUT}/ab"
+REPRO = "reproduce --quick --no-progress --out {OUT}/rep"
+FIT = "irl fit --data {G}/good --eval {G}/good"
+RESUME = "train sac --steps 40 --shape 4 4 2 --hidden 8 --no-progress --resume --out {G}/t_"
+FLAG_FAMILIES = [
+    ("train", TRAIN, "--seed", SEEDS),
+    ("train", TRAIN, "--steps", ("0", "-5", "nan", "2.5")),
+    ("train", TRAIN, "--checkpoint-every", ("-1", "nan", "x")),
+    ("train", TRAIN, "--max-steps", ("-1", "nan")),
+    ("train", TRAIN, "--lr", (*NUMBERS, "0")),
+    ("train", TRAIN, "--gamma", ("nan", "1.5", "-0.1", "inf")),
+    ("train", TRAIN, "--batch-size", ("-1", "1e9", "nan")),
+    ("train", TRAIN, "--buffer-size", ("0", "-1", "1e12")),
+    ("train", TRAIN, "--learning-starts", ("-1", "nan")),
+    ("train", TRAIN, "--density", ("nan", "inf", "-0.1", "1.5")),
+    ("irltp", IRLTP, "--seed", ("-1", "1e23", "nan")),
+    ("irltp", IRLTP, "--outer-iterations", ("-1", "nan")),
+    ("irltp", IRLTP, "--steps-per-iteration", ("-1", "nan")),
+    ("irltp", IRLTP, "--checkpoint-every", ("-1",)),
+    ("irltp", IRLTP, "--experts", ("-1", "nan")),
+    ("irltp", IRLTP, "--validation", ("-1",)),
+    ("irltp", IRLTP, "--lr", ("nan", "inf")),
+    ("irltp", IRLTP, "--reward-lr", ("nan", "-1")),
+    ("irltp", IRLTP, "--epsilon", ("nan", "-1")),
+    ("irltp", IRLTP, "--batch-size", ("0",)),
+    ("irltp", IRLTP, "--buffer-size", ("0",)),
+    ("irltp", IRLTP, "--bc-epochs", ("-1", "nan")),
+    ("irltp", IRLTP, "--actor-warmup", ("-1",)),
+    ("irltp", IRLTP, "--density", ("nan", "2")),
+    ("irltp", IRLTP, "--max-steps", ("-1",)),
+    ("experts", EXPERTS, "--n", ("nan", "1e12")),
+    ("experts", EXPERTS, "--seed", ("-1", "1e23", "nan")),
+    ("experts", EXPERTS, "--density", ("nan", "-1", "2")),
+    ("demo", "demo", "--seed", ("-1", "1e23", "nan")),
+    ("demo", "demo", "--density", ("nan", "inf")),
+    ("view", VIEW, "--seed", ("-1", "1e23")),
+    ("view", VIEW, "--d-safe", ("nan", "inf", "abc")),
+    ("view", VIEW, "--density", ("nan", "7")),
+    ("sweep", SWEEP, "--workers", ("0", "-1", "nan")),
+    ("sweep", SWEEP, "--backend", ("slurm",)),
+    ("reproduce", REPRO, "--workers", ("0",)),
+    ("reproduce", REPRO, "--seed", ("-1",)),
+    ("ablate", ABLATE, "--workers", ("0",)),
+    ("ablate", ABLATE, "--seed", ("1e23",)),
+    ("irl", FIT, "--seed", ("-1",)),
+    ("irl", FIT, "--method", ("bogus",)),
+    ("dataset", "dataset validate {G}/good", "--layout", ("bogus",)),
+]
+for _family in FLAG_FAMILIES:
+    CLI_CASES += _flag_rows(*_family)
+
+NO_ADDRESS = ("--backend ray needs --address",)
+SIZE_CASES = [
+    Cli("train-huge-hidden", TRAIN.replace("--hidden 8", "--hidden 100000,100000"),
+        ("SAC networks", "hidden_sizes")),
+    Cli("train-huge-batch", TRAIN + " --batch-size 1000000000", ("mini-batch of 1000000000",)),
+    Cli("train-huge-shape", TRAIN.replace("4 4 2", "3000 3000 3"), ("--shape", "limit of")),
+    Cli("irltp-huge-hidden", IRLTP.replace("--hidden 8", "--hidden 100000,100000"),
+        ("SAC networks",)),
+    Cli("irltp-huge-batch", IRLTP + " --batch-size 1000000000", ("mini-batch",)),
+    Cli("irltp-huge-shape", IRLTP.replace("4 4 2", "3000 3000 3"), ("--shape", "limit of")),
+    Cli("experts-huge-n", EXPERTS.replace("--n 2", "--n 1000000000000"), ("--n", "limit of")),
+    Cli("experts-huge-shape", EXPERTS.replace("4 4 2", "3000 3000 3"), ("--shape", "limit of")),
+    Cli("demo-huge-shape", "demo --shape 3000 3000 3", ("grid shape", "limit of")),
+    Cli("view-far-smooth-point", "view --case {G}/farpoint:0 --html {OUT}/x.html",
+        ("animation frames",)),
+    Cli("view-huge-case", "view --case {G}/hugegrid:0 --html {OUT}/x.html",
+        ("more than 100000 cells",)),
+    Cli("dataset-huge-grid", "dataset validate {G}/hugegrid --strict", ("more than 100000 cells",)),
+    Cli("dataset-nan-smooth", "dataset validate {G}/nansmooth --strict", ("smooth_path", "NaN")),
+    Cli("irl-huge-grid", "irl fit --data {G}/hugegrid --eval {G}/good", ("100000 cells",)),
+    Cli("irl-strict-invalid-in-range", "irl fit --data {G}/mixed:0-1 --eval {G}/good --strict",
+        ("case_0001.json", "malformed JSON")),
+    # sweep specs and backends
+    Cli("sweep-module-name", "sweep {G}/modspec.json --out {OUT}/sw", ("--allow-import",)),
+    Cli("sweep-alias-bomb", "sweep {G}/bomb.yaml --out {OUT}/sw", ("bomb.yaml", "YAML nodes")),
+    Cli("sweep-cell-bomb", "sweep {G}/cellbomb.json --out {OUT}/sw", ("1000000 cells",)),
+    Cli("sweep-big-file", "sweep {G}/bigspec.json --out {OUT}/sw", ("bytes",)),
+    Cli("sweep-not-utf8", "sweep {G}/notutf8.json --out {OUT}/sw", ("not UTF-8",)),
+    Cli("sweep-empty-list", "sweep {G}/emptylist.json --out {OUT}/sw", ("grid.seed",)),
+    Cli("sweep-negative-cpus", "sweep {G}/negres.json --out {OUT}/sw", ("num_cpus",)),
+    Cli("sweep-zero-resources", "sweep {G}/zerores.json --out {OUT}/sw", ("some CPU or GPU",)),
+    Cli("sweep-bad-group-by", "sweep {G}/badgroup.json --out {OUT}/sw", ("group_by",)),
+    Cli("sweep-unknown-top-key", "sweep {G}/topkey.json --out {OUT}/sw", ("'budget'",)),
+    Cli("sweep-cell-not-string", "sweep {G}/cellnotstr.json --out {OUT}/sw", ("'cell'",)),
+    Cli("sweep-grid-fixed-clash", "sweep {G}/clash.json --out {OUT}/sw", ("fixed.density",)),
+    Cli("sweep-duplicate-values", "sweep {G}/dupvalues.json --out {OUT}/sw", ("duplicate",)),
+    Cli("sweep-no-grid", "sweep {G}/nogrid.json --out {OUT}/sw", ("'grid'", "missing")),
+    Cli("sweep-not-a-mapping", "sweep {G}/notamapping.json --out {OUT}/sw", ("mapping",)),
+    Cli("sweep-unknown-parameter", "sweep {G}/badparam.json --out {OUT}/sw", ("grid.speed",)),
+    Cli("sweep-nan-in-spec", "sweep {G}/nanfixed.json --out {OUT}/sw", ("fixed.density",)),
+    Cli("sweep-ray-no-address", SWEEP + " --backend ray", NO_ADDRESS),
+    Cli("sweep-ray-unreachable", SWEEP + " --backend ray --address 127.0.0.1:1",
+        ("cannot reach", "127.0.0.1:1")),
+    Cli("sweep-ray-bad-address", SWEEP + " --backend ray --address nocolon", ("HOST:PORT",)),
+    Cli("sweep-address-local", SWEEP + " --address 127.0.0.1:1", ("only for --backend ray",)),
+    Cli("reproduce-ray-no-address", REPRO + " --backend ray", NO_ADDRESS),
+    Cli("reproduce-address-local", REPRO + " --address a:1", ("only for --backend ray",)),
+    Cli("ablate-ray-no-address", ABLATE + " --backend ray", NO_ADDRESS),
+    Cli("ablate-kind", "ablate nope --out {OUT}/ab", ("argument kind",)),
+    # outputs: a file where a folder goes, a folder another writer holds
+    *[
+        Cli(f"{name}-out-is-a-file", argv.replace("{OUT}/" + sub, "{G}/afile"), ("is a file",))
+        for name, argv, sub in (
+            ("train", TRAIN, "run"),
+            ("irltp", IRLTP, "run"),
+            ("sweep", SWEEP, "sw"),
+            ("reproduce", REPRO, "rep"),
+            ("ablate", ABLATE, "ab"),
+        )
+    ],
+    *[
+        Cli(f"{name}-out-held", argv.replace("{OUT}/" + sub, "{G}/held"), ("in use", "PID"))
+        for name, argv, sub in (
+            ("train", TRAIN, "run"),
+            ("irltp", IRLTP, "run"),
+            ("sweep", SWEEP, "sw"),
+            ("reproduce", REPRO, "rep"),
+            ("ablate", ABLATE, "ab"),
+        )
+    ],
+    Cli("experts-out-held", EXPERTS.replace("{OUT}/x.npz", "{G}/held.npz"), ("in use", "PID")),
+    Cli("view-out-held", VIEW.replace("{OUT}/x.html", "{G}/held.html"), ("in use", "PID")),
+    # resuming
+    Cli("train-resume-nothing", TRAIN + " --resume", ("no checkpoint", "--fresh-if-missing")),
+    Cli("train-fresh-without-resume", TRAIN + " --fresh-if-missing", ("only goes with --resume",)),
+    Cli("irltp-resume-nothing", IRLTP + " --resume", ("no checkpoint", "--fresh-if-missing")),
+    # demonstrations files with bad numbers
+    *[
+        Cli(f"experts-info-{name}", f"experts info {{G}}/{name}.npz", (f"{name}.npz", key))
+        for name, key in (
+            ("nan_dt", "'dt'"),
+            ("neg_dt", "'dt'"),
+            ("zero_speed", "'cruise_speed'"),
+            ("nan_positions", "'positions'"),
+            ("inf_velocities", "'velocities'"),
+            ("neg_size", "'layout_size'"),
+            ("zero_grid", "grid_shape"),
+        )
+    ],
+]  # fmt: skip
+CLI_CASES += SIZE_CASES
+
+
+def _sac_state(s: dict) -> dict:
+    return s["sac"]
+
+
+def _del(d: dict, key: str) -> None:
+    del d[key]
+
+
+TAMPER: dict[str, tuple[Callable[[dict], None], tuple[str, ...]]] = {
+    "steps-negative": (
+        lambda s: _sac_state(s)["counters"].update(num_timesteps=-100),
+        ("num_timesteps", "-100"),
+    ),
+    "steps-1e30": (lambda s: _sac_state(s)["counters"].update(num_timesteps=1e30), ("1e+30",)),
+    "steps-int-huge": (
+        lambda s: _sac_state(s)["counters"].update(num_timesteps=10**30),
+        ("num_timesteps",),
+    ),
+    "steps-text": (lambda s: _sac_state(s)["counters"].update(num_timesteps="20"), ("'20'",)),
+    "updates-too-many": (
+        lambda s: _sac_state(s)["counters"].update(n_updates=10**6),
+        ("n_updates",),
+    ),
+    "no-actor": (lambda s: _del(_sac_state(s), "actor"), ("'actor' is missing",)),
+    "no-counters": (lambda s: _del(_sac_state(s), "counters"), ("'counters' is missing",)),
+    "no-sac": (lambda s: _del(s, "sac"), ("'sac' is missing",)),
+    "no-run": (lambda s: _del(s, "run"), ("'run' is missing",)),
+    "actor-shape": (
+        lambda s: _sac_state(s)["actor"].update(
+            {k: v[:1] for k, v in list(_sac_state(s)["actor"].items())[:1]}
+        ),
+        ("actor.", "shape"),
+    ),
+    "critic-extra-tensor": (
+        lambda s: _sac_state(s)["critic"].update(extra=torch.zeros(1)),
+        ("'critic'", "other tensors"),
+    ),
+    "critic-not-tensor": (
+        lambda s: _sac_state(s)["critic_target"].update(
+            {next(iter(_sac_state(s)["critic_target"])): [1.0]}
+        ),
+        ("critic_target.",),
+    ),
+    "log-alpha-nan": (lambda s: _sac_state(s).update(log_alpha=float("nan")), ("log_alpha",)),
+    "alpha-opt-broken": (
+        lambda s: _sac_state(s).update(alpha_optimizer={"m": 0.0}),
+        ("alpha_optimizer",),
+    ),
+    "history-mismatch": (
+        lambda s: _sac_state(s)["history"]["episode_returns"].append(1.0),
+        ("history",),
+    ),
+    "history-negative-length": (
+        lambda s: _sac_state(s)["history"].update(episode_returns=[0.0], episode_lengths=[-3]),
+        ("episode_lengths",),
+    ),
+    "episode-obs-shape": (
+        lambda s: _sac_state(s)["episode"].update(obs=torch.zeros(2)),
+        ("episode.obs",),
+    ),
+    "episode-length-huge": (
+        lambda s: _sac_state(s)["episode"].update(length=10**9),
+        ("episode.length",),
+    ),
+    "episode-return-nan": (
+        lambda s: _sac_state(s)["episode"].update(**{"return": float("nan")}),
+        ("episode.return",),
+    ),
+    "episode-reset-empty": (
+        lambda s: _sac_state(s)["episode"].update(reset={}),
+        ("episode.reset",),
+    ),
+    "buffer-pos": (lambda s: _sac_state(s)["buffer"].update(pos=-1), ("pos -1",)),
+    "buffer-width": (
+        lambda s: _sac_state(s)["buffer"].update(data=torch.zeros(20, 3)),
+        ("replay buffer",),
+    ),
+    "config-gamma": (lambda s: _sac_state(s)["config"].update(gamma=5.0), ("gamma",)),
+    "config-extra": (
+        lambda s: _sac_state(s)["config"].update(secret=1),
+        ("does not fit SACConfig",),
+    ),
+    "config-other-lr": (
+        lambda s: _sac_state(s)["config"].update(lr=0.1),
+        ("hyper-parameters differ",),
+    ),
+    "spec-obs-dim": (lambda s: _sac_state(s)["spec"].update(obs_dim=7), ("env spaces",)),
+    "sac-schema": (lambda s: _sac_state(s).update(schema_version=99), ("schema 99",)),
+    "rng-garbage": (
+        lambda s: _sac_state(s)["rng"].update(numpy={"bit_generator": "nope"}),
+        ("RNG",),
+    ),
+    "optimizer-garbage": (
+        lambda s: _sac_state(s).update(actor_optimizer={"state": {}, "param_groups": []}),
+        ("optimiser",),
+    ),
+    "step-mismatch": (lambda s: s.update(step=5), ("step 5",)),
+}
+CLI_CASES += [
+    Cli(f"train-resume-tampered-{name}", RESUME + name, (f"t_{name}", *words))
+    for name, (_, words) in TAMPER.items()
+]
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _tampered_runs(G):  # noqa: N803
+    """A real ``train sac`` checkpoint, then one copy per `TAMPER` edit."""
+    import contextlib
+    import io
+
+    from irltp_lite.outlock import output_lock
+
+    run = G / "run0"
+    argv = "train sac --steps 20 --checkpoint-every 10 --shape 4 4 2 --hidden 8 --no-progress"
+    with contextlib.redirect_stdout(io.StringIO()):
+        assert main([*argv.split(), "--out", str(run)]) == 0
+    for name, (edit, _) in TAMPER.items():
+        payload = torch.load(run / "checkpoint.pt", weights_only=True)
+        edit(payload["state"])
+        (G / f"t_{name}").mkdir()
+        torch.save(payload, G / f"t_{name}" / "checkpoint.pt")
+    with output_lock(G / "held"), output_lock(G / "held.npz", is_folder=False):
+        with output_lock(G / "held.html", is_folder=False):
+            yield
 
 
 def run_cli(argv: list[str], capsys) -> tuple[int, str]:

@@ -557,8 +557,8 @@ class SAC:
     def load_state_dict(
         self, state: Mapping[str, Any], restore_episode: bool = True, where: str = "SAC state"
     ) -> None:
-        """Restore what `state_dict` returned, every field checked first (nothing changes on a
-        bad one). With an env and ``restore_episode``, the episode in progress is replayed on it
+        """Restore what `state_dict` returned, every field checked first (on a bad one this
+        agent is left half-loaded: build a fresh one, as `load` does). With an env and ``restore_episode``, the episode in progress is replayed on it
         (the same reset, then the saved actions) and must reach the saved observation, so the
         next `learn` continues it; otherwise the next `learn` starts a new episode.
 
@@ -568,6 +568,11 @@ class SAC:
                 config or spaces than this agent's, counters out of range, a failed replay.
         """
         checked = _checked_state(state, self, where, restore_episode)
+        if state["buffer"] is not None:
+            try:
+                self.buffer.load_state_dict(state["buffer"])
+            except (InvalidInputError, KeyError, TypeError, AttributeError) as exc:
+                raise InvalidInputError(f"{where}: {exc}") from None
         self.actor.load_state_dict(state["actor"])  # in place: the numpy views stay valid
         self.critic.load_state_dict(state["critic"])
         self.critic_target.load_state_dict(state["critic_target"])
@@ -586,8 +591,6 @@ class SAC:
             self.alpha_optimizer.state = checked["alpha_optimizer"]
         self.num_timesteps, self.n_updates = checked["num_timesteps"], checked["n_updates"]
         self.episode_returns, self.episode_lengths = checked["returns"], checked["lengths"]
-        if state["buffer"] is not None:
-            self.buffer.load_state_dict(state["buffer"])
         if self.device.type != "cpu":
             self._np_actor = [(w.copy(), b.copy()) for w, b in self.actor.numpy_weights()]
         self.last_obs, self.episode_return, self.episode_length = None, 0.0, 0
@@ -692,6 +695,8 @@ def _checked_config(state: Mapping[str, Any], where: str) -> tuple[SACConfig, di
         config = SACConfig(**raw)
     except TypeError as exc:
         raise InvalidInputError(f"{where}: field 'config' does not fit SACConfig ({exc})") from None
+    except InvalidInputError as exc:
+        raise InvalidInputError(f"{where}: {exc}") from None
     keys = {"obs_dim", "act_dim", "low", "high"}
     if not isinstance(spec, dict) or set(spec) != keys:
         raise InvalidInputError(f"{where}: field 'spec' must hold {sorted(keys)}")

@@ -305,5 +305,7 @@ def make_backend(name: str, workers: int | None = None, address: str | None = No
         ray = sys.modules.get("ray")  # a Ray the caller initialised (notebook, tests) is fine
         if not address and not (ray is not None and ray.is_initialized()):
             raise InvalidInputError(NEEDS_ADDRESS)
+        if address:
+            check_reachable(address)  # before the caller writes anything
         return RayBackend(workers, address)
     raise InvalidInputError(f"unknown backend {name!r}; use 'local' or 'ray'")
