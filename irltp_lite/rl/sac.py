@@ -129,6 +129,9 @@ class SAC:
         # Log-Jacobian of the affine map (−1, 1)^A → Box(low, high): log π is an env-space density.
         self.log_scale_sum = float(np.log(self.action_scale.astype(np.float64)).sum())
         self.target_entropy = float(-a if cfg.target_entropy is None else cfg.target_entropy)
+        from irltp_lite.resources import check_sac_memory
+
+        check_sac_memory(cfg, o, a)  # refuse what the machine cannot hold, before allocating
         with torch.random.fork_rng(devices=[]):  # seeded init without touching the global RNG
             torch.manual_seed(cfg.seed)
             self.actor = SquashedGaussianActor(o, a, cfg.hidden_sizes).to(self.device)
@@ -147,9 +150,6 @@ class SAC:
         self._np_rng = np.random.default_rng(cfg.seed)  # exploration noise, batch indices, resets
         self._predict_rng = np.random.default_rng([cfg.seed, 1])  # stochastic predict only
         self._torch_gen = torch.Generator(self.device).manual_seed(cfg.seed)  # update noise
-        from irltp_lite.resources import check_sac_memory
-
-        check_sac_memory(cfg, o, a)  # refuse a buffer the machine cannot hold, before allocating
         self.buffer = ReplayBuffer(o, a, cfg.buffer_size, cfg.batch_size)
         self._np_actor = self.actor.numpy_weights()
         self.num_timesteps = 0
