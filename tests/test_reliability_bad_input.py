@@ -1029,3 +1029,44 @@ def test_dataset_zip_with_one_bad_member_is_reported_not_fatal(tmp_path):
     assert [c.case_id for c in cs.cases] == [0]
     assert cs.invalid[0]["file"].endswith("case_0001.json")
     assert "malformed JSON" in cs.invalid[0]["reason"]
+
+
+# --- the catalogue by class (docs/reliability.md shows this table) -------------------------
+
+CLASSES = (
+    ("Ray: no private instance, reachable address", r"ray|address"),
+    (
+        "sizes: grids, networks, batches, experts, specs, extents",
+        r"huge|bomb|big-file|far-|too-big",
+    ),
+    ("outputs: a file for a folder, a held folder, no folder", r"out-is-a-file|out-held|no-folder"),
+    (
+        "checkpoints: tampered, corrupt, wrong schema, none to resume",
+        r"resume|SAC\.load|checkpoint",
+    ),
+    ("numbers and seeds in flags (NaN, inf, <0, 0, 1e23)", r"--"),
+    ("sweep specs (data, never code)", r"sweep|spec"),
+    (
+        "files: cases, demonstrations (NaN/negative dt, positions)",
+        r"dataset|experts-info|load_|irl-",
+    ),
+)
+
+
+def catalogue_class(row_id: str) -> str:
+    """The class of a catalogue row (first matching pattern), else "other arguments"."""
+    import re
+
+    for name, pattern in CLASSES:
+        if re.search(pattern, row_id):
+            return name
+    return "other arguments and API values"
+
+
+def test_catalogue_has_200_rows_covering_every_class():
+    from collections import Counter
+
+    counts = Counter(catalogue_class(c.id) for c in [*CLI_CASES, *API_CASES])
+    assert len(CLI_CASES) + len(API_CASES) >= 200
+    assert {name for name, _ in CLASSES} <= set(counts), counts
+    assert len({c.id for c in CLI_CASES}) == len(CLI_CASES)  # ids are unique
