@@ -8,7 +8,8 @@ release the lock file is removed, and so is a folder this lock created and nothi
 so a command that fails leaves nothing behind.
 
 A single-file output (``experts generate --out x.npz``) is locked through ``.x.npz.lock`` next
-to it, removed the same way.
+to it, removed the same way. The lock is re-entrant within one process (the CLI holds a sweep's
+``--out``, and `irltp_lite.sweep.run_sweep` takes the same lock for Python callers).
 """
 
 from __future__ import annotations
@@ -27,6 +28,9 @@ try:
     import fcntl
 except ImportError:  # not POSIX: no advisory locks, one writer is the user's business
     fcntl = None
+
+
+_HELD: dict[Path, int] = {}  # lock files this process holds -> nesting depth
 
 
 class OutputLockedError(InvalidInputError):
@@ -100,6 +104,14 @@ def output_lock(
         target.mkdir(parents=True, exist_ok=True)
         created = missing  # deepest first: removed in this order when left empty
     path = lock_path(target, is_folder)
+    key = path.resolve()
+    if key in _HELD:  # this process holds it already (an outer caller)
+        _HELD[key] += 1
+        try:
+            yield path
+        finally:
+            _HELD[key] -= 1
+        return
     try:
         fd = _acquire(path, f"{flag} {target}") if fcntl is not None else None
     except BaseException:
@@ -109,8 +121,10 @@ def output_lock(
         if fd is not None:
             os.ftruncate(fd, 0)
             os.write(fd, f"{os.getpid()}\n".encode())
+        _HELD[key] = 1
         yield path
     finally:
+        _HELD.pop(key, None)
         with contextlib.suppress(FileNotFoundError):
             path.unlink()  # before unlocking: a waiting writer then retries on a fresh file
         if fd is not None:

@@ -12,6 +12,9 @@ from __future__ import annotations
 
 import copy
 import json
+import os
+import subprocess
+import sys
 import zipfile
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -613,8 +616,6 @@ def _tampered_runs(G):  # noqa: N803
     import contextlib
     import io
 
-    from irltp_lite.outlock import output_lock
-
     run = G / "run0"
     argv = "train sac --steps 20 --checkpoint-every 10 --shape 4 4 2 --hidden 8 --no-progress"
     with contextlib.redirect_stdout(io.StringIO()):
@@ -624,9 +625,25 @@ def _tampered_runs(G):  # noqa: N803
         edit(payload["state"])
         (G / f"t_{name}").mkdir()
         torch.save(payload, G / f"t_{name}" / "checkpoint.pt")
-    with output_lock(G / "held"), output_lock(G / "held.npz", is_folder=False):
-        with output_lock(G / "held.html", is_folder=False):
-            yield
+    code = (  # another process holds three outputs (the lock is re-entrant within one)
+        "import time; from irltp_lite.outlock import output_lock as lock; "
+        f"held = [lock(p, d) for p, d in (({str(G / 'held')!r}, True), "
+        f"({str(G / 'held.npz')!r}, False), ({str(G / 'held.html')!r}, False))]; "
+        "[h.__enter__() for h in held]; "
+        "print('held', flush=True); time.sleep(600)"
+    )
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[1])}
+    holder = subprocess.Popen(
+        [sys.executable, "-c", code], env=env, stdout=subprocess.PIPE, text=True
+    )
+    assert holder.stdout.readline().strip() == "held"
+    from irltp_lite.outlock import OutputLockedError, output_lock
+
+    with pytest.raises(OutputLockedError):  # really held, or the rows would run real work
+        output_lock(G / "held").__enter__()
+    yield
+    holder.kill()
+    holder.wait()
 
 
 def run_cli(argv: list[str], capsys) -> tuple[int, str]:

@@ -33,14 +33,33 @@ def _err_lines(err: str) -> list[str]:
 # --- the lock -------------------------------------------------------------------------------
 
 
-def test_second_lock_on_a_folder_names_the_holder_and_the_first_keeps_it(tmp_path):
+def _hold(target: Path) -> subprocess.Popen:
+    """Another process holding the lock of ``target`` until killed."""
+    code = (
+        "import sys, time; from irltp_lite.outlock import output_lock; "
+        f"l = output_lock({str(target)!r}); l.__enter__(); print('held', flush=True); "
+        "time.sleep(60)"
+    )
+    holder = subprocess.Popen(
+        [sys.executable, "-c", code], env=ENV, stdout=subprocess.PIPE, text=True
+    )
+    assert holder.stdout.readline().strip() == "held"
+    return holder
+
+
+def test_second_writer_is_refused_naming_the_holder_and_removes_nothing(tmp_path):
     out = tmp_path / "run"
-    with output_lock(out) as path:
-        assert path == out / LOCK_NAME and path.read_text() == f"{os.getpid()}\n"
-        with pytest.raises(OutputLockedError, match=rf"--out {out} is in use .*PID {os.getpid()}"):
+    holder = _hold(out)
+    try:
+        with pytest.raises(OutputLockedError, match=rf"--out {out} is in use .*PID {holder.pid}"):
             with output_lock(out):
                 pass
-        assert path.exists()  # the refused writer removed nothing
+        assert (out / LOCK_NAME).read_text() == f"{holder.pid}\n"  # untouched
+    finally:
+        holder.kill()
+        holder.wait()
+    with output_lock(out) as path:  # the dead holder's lock is taken over
+        assert path.read_text() == f"{os.getpid()}\n"
         (out / "result.json").write_text("{}")
     assert sorted(p.name for p in out.iterdir()) == ["result.json"]  # lock file gone
 
@@ -229,3 +248,22 @@ def test_read_only_output_is_one_line_exit_2(tmp_path, capsys):
             subprocess.run(["umount", str(ro)], check=True)
         else:
             ro.chmod(0o755)
+
+
+def test_lock_is_reentrant_in_one_process_and_run_sweep_takes_it(tmp_path):
+    from irltp_lite.sweep import parse_spec, run_sweep
+
+    out = tmp_path / "sw"
+    spec = parse_spec({"cell": "thread_probe", "grid": {"seed": [0]}})
+    with output_lock(out):
+        with output_lock(out):  # the CLI holds it, run_sweep takes it again
+            pass
+        assert (out / LOCK_NAME).exists()
+    holder = _hold(out)
+    try:
+        with pytest.raises(OutputLockedError, match=f"PID {holder.pid}"):
+            run_sweep(spec, out, merge=False)
+    finally:
+        holder.kill()
+        holder.wait()
+    assert run_sweep(spec, out, merge=False).ran == 1

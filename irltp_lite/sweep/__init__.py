@@ -124,7 +124,7 @@ def run_sweep(
     Args:
         spec: a validated spec (`load_spec` / `parse_spec`).
         out_dir: output folder; ``cells/`` and ``summary.*`` are written inside. One driver per
-            folder at a time.
+            folder at a time: a second gets `outlock.OutputLockedError` naming the first's PID.
         backend: ``"local"``, ``"ray"`` or an object with the `backends.Backend` ``run`` method.
         workers: worker processes (local) or CPUs of a local Ray instance; default: all cores.
         address: Ray cluster address (``"auto"`` joins the cluster this node belongs to).
@@ -135,12 +135,28 @@ def run_sweep(
     Returns:
         A `SweepSummary`; failed cells do not raise, they are counted there.
     """
+    from irltp_lite.outlock import output_lock
     from irltp_lite.sweep.backends import make_backend
-    from irltp_lite.sweep.cells import cell_module
 
     start = time.perf_counter()
     runner = make_backend(backend, workers, address) if isinstance(backend, str) else backend
     out_dir = Path(out_dir)
+    with output_lock(out_dir):
+        return _run_locked(spec, out_dir, runner, on_start, on_result, merge, start)
+
+
+def _run_locked(
+    spec: SweepSpec,
+    out_dir: Path,
+    runner: Any,
+    on_start: Callable[[int, int], None] | None,
+    on_result: Callable[[Cell, dict[str, Any]], None] | None,
+    merge: bool,
+    start: float,
+) -> SweepSummary:
+    """`run_sweep` once its folder's lock is held."""
+    from irltp_lite.sweep.cells import cell_module
+
     (out_dir / "cells").mkdir(parents=True, exist_ok=True)
     for stale in (out_dir / "cells").glob(".*.tmp"):  # left by a killed driver mid-write
         stale.unlink(missing_ok=True)
