@@ -33,7 +33,8 @@ class OneLineParser(argparse.ArgumentParser):
         super().__init__(*args, **kwargs)
 
     def error(self, message: str):
-        self.exit(2, f"irltp: error: {self.prog.removeprefix('irltp ')}: {message}\n")
+        command = self.prog.removeprefix("irltp").strip()
+        self.exit(2, f"irltp: error: {command + ': ' if command else ''}{message}\n")
 
 
 def build_parser() -> argparse.ArgumentParser:
