@@ -673,3 +673,31 @@ def test_irltp_cli_divergence_exits_3_keeping_the_last_good_checkpoint(
     state = ck.load_checkpoint(out / "checkpoint.pt", kind=CHECKPOINT_KIND).state
     assert state["iteration"] == 1
     assert all(torch.isfinite(v).all() for v in state["reward_net"].values())
+
+
+@pytest.mark.parametrize(
+    ("edit", "words"),
+    [
+        (lambda s: s["sac"]["counters"].update(num_timesteps=-100), "num_timesteps"),
+        (lambda s: s["sac"]["counters"].update(num_timesteps=1e30), "1e+30"),
+        (lambda s: s.update(iteration=-5), "iteration -5"),
+        (lambda s: s.update(iteration=10**30), "does not fit"),
+        (lambda s: s.update(history="junk"), "malformed state"),
+        (lambda s: s.pop("reward_net"), "reward_net"),
+    ],
+    ids=["sac-steps-negative", "sac-steps-1e30", "iteration-negative", "iteration-huge",
+         "history-junk", "no-reward-net"],
+)  # fmt: skip
+def test_irltp_cli_tampered_checkpoint_is_one_line_naming_the_field(
+    tmp_path, irltp_uninterrupted, capsys, edit, words
+):
+    out = tmp_path / "t"
+    out.mkdir()
+    payload = torch.load(irltp_uninterrupted[0] / "checkpoint.pt", weights_only=True)
+    edit(payload["state"])
+    torch.save(payload, out / "checkpoint.pt")
+    capsys.readouterr()
+    assert main(_train_irltp(out, 1, "--resume", "--outer-iterations", "6")) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and words in err and str(out / "checkpoint.pt") in err, err
+    assert sorted(p.name for p in out.iterdir()) == ["checkpoint.pt"]

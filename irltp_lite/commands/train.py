@@ -414,6 +414,12 @@ def _train_irltp(args: argparse.Namespace) -> int:
             raise InvalidInputError(
                 f"checkpoint {ckpt_path}: hyper-parameters differ from the command line"
             )
+        saved = trainer.config.outer_iterations
+        if not 0 <= trainer.iteration <= saved or len(trainer.history) != trainer.iteration:
+            raise InvalidInputError(
+                f"checkpoint {ckpt_path}: iteration {trainer.iteration} does not fit its "
+                f"{len(trainer.history)} history entries and {saved} outer iterations"
+            )
         restore_rng_states(ckpt.rng)
         saved_log = trainer.checkpoint_extra["train_log"]  # the replay re-counted env steps
         log.success[:] = [bool(v) for v in saved_log["success"]]

@@ -41,7 +41,6 @@ from __future__ import annotations
 
 import dataclasses
 import hashlib
-import io
 import math
 import os
 import tempfile
@@ -566,15 +565,9 @@ class IRLTP:
         if sac_state is None:
             self.agent = SAC(self.recorder, cfg.sac_config(), reward_fn=self.sac_reward)
         else:
-            buf = io.BytesIO()
-            torch.save(sac_state, buf)
-            buf.seek(0)
-            try:
-                self.agent = SAC.load(
-                    buf, env=self.recorder, reward_fn=self.sac_reward, restore_episode=False
-                )
-            except InvalidInputError as err:
-                raise type(err)(f"{where}: {err}") from None
+            self.agent = SAC.from_state(
+                sac_state, self.recorder, self.sac_reward, restore_episode=False, where=where
+            )
             if cfg.expert_init:  # not saved with the agent
                 self.agent.set_bc_data(expert.obs, expert.actions)
         self.reward_net = make_reward_net(feats.n_features, cfg.reward_hidden, cfg.seed)
