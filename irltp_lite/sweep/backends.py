@@ -306,6 +306,10 @@ def make_backend(name: str, workers: int | None = None, address: str | None = No
         if not address and not (ray is not None and ray.is_initialized()):
             raise InvalidInputError(NEEDS_ADDRESS)
         if address:
-            check_reachable(address)  # before the caller writes anything
+            import importlib.util
+
+            if importlib.util.find_spec("ray") is None:  # say so before anything is written
+                raise IrltpError("the ray backend needs Ray: pip install 'irltp_lite[ray]'")
+            check_reachable(address)
         return RayBackend(workers, address)
     raise InvalidInputError(f"unknown backend {name!r}; use 'local' or 'ray'")
