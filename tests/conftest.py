@@ -8,8 +8,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-REPO = Path(__file__).resolve().parents[1]
-DATASET_ZIP = REPO.parent / "shared" / "data" / "uav_expert_cases_train.zip"
+from irltp_lite.datasets import find_dataset
+from irltp_lite.errors import DatasetError
+
+
+def under_ci() -> bool:
+    """Whether the tests run under CI (``CI=true``), where a missing fixture is a failure."""
+    return os.environ.get("CI", "").lower() in ("1", "true", "yes")
 
 
 @pytest.fixture
@@ -25,14 +30,19 @@ def torch_seed() -> int:
 
 
 def require_dataset() -> Path:
-    """The published dataset's zip; skip when absent on a user's machine, fail under CI=true."""
-    path = Path(os.environ.get("IRLTP_DATASET", DATASET_ZIP))
-    if not path.exists():
-        message = f"published dataset not found at {path} (set IRLTP_DATASET)"
-        if os.environ.get("CI", "").lower() in ("1", "true", "yes"):
+    """The published dataset, found by the package's resolution order (never downloaded here).
+
+    Skips when it is absent on a user's machine and fails under ``CI=true``. Its cases 0-799
+    are the course's 800 training cases, whichever source (``IRLTP_DATASET``, the cache, the
+    sibling folder) holds it.
+    """
+    try:
+        return find_dataset(download_missing=False)
+    except DatasetError as err:
+        message = f"{err} (set IRLTP_DATASET)"
+        if under_ci():
             pytest.fail(message)
         pytest.skip(message)
-    return path
 
 
 @pytest.fixture(scope="session")

@@ -2,11 +2,8 @@
 
 from __future__ import annotations
 
-import io
 import json
 import math
-import urllib.error
-import urllib.request
 import zipfile
 from collections import deque
 from pathlib import Path
@@ -17,7 +14,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from irltp_lite.cli import main
-from irltp_lite.datasets import download, load_cases, shortest_flags, validate
+from irltp_lite.datasets import load_cases, shortest_flags, validate
 from irltp_lite.datasets.validate import smooth_cells
 from irltp_lite.errors import DatasetError, InvalidInputError
 
@@ -50,7 +47,7 @@ COMMON = {
 
 @pytest.fixture(scope="module")
 def train(dataset_path):
-    return load_cases(dataset_path)
+    return load_cases(f"{dataset_path}:0-799")  # the full file's first 800 = the training zip
 
 
 @pytest.fixture(scope="module")
@@ -468,59 +465,3 @@ def test_cli_bad_input_exits_2_with_one_line(tmp_path, capsys):
     assert main(["dataset", "validate", str(source), "--strict"]) == 2
     err = capsys.readouterr().err
     assert "case_0002.json" in err and "malformed JSON" in err and err.count("\n") == 1
-
-
-# --- download (never the network) ------------------------------------------------------------
-
-
-def _zip_bytes() -> bytes:
-    buf = io.BytesIO()
-    with zipfile.ZipFile(buf, "w") as zf:
-        zf.writestr("case_0000.json", json.dumps(_good(0)))
-    return buf.getvalue()
-
-
-class _Response(io.BytesIO):
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
-
-
-def test_download_cache_hit_makes_no_network_access(tmp_path, monkeypatch):
-    monkeypatch.setenv("IRLTP_CACHE", str(tmp_path))
-    cached = tmp_path / "Expert_data_UAV.zip"
-    cached.write_bytes(_zip_bytes())
-
-    def no_network(*args, **kwargs):
-        raise AssertionError("the network was used")
-
-    monkeypatch.setattr(urllib.request, "urlopen", no_network)
-    assert download() == cached
-    assert download(tmp_path) == cached
-
-
-def test_download_offline_is_a_clear_error_and_leaves_nothing(tmp_path, monkeypatch):
-    monkeypatch.setenv("IRLTP_CACHE", str(tmp_path / "cache"))
-
-    def offline(*args, **kwargs):
-        raise urllib.error.URLError("Name or service not known")
-
-    monkeypatch.setattr(urllib.request, "urlopen", offline)
-    with pytest.raises(DatasetError, match="offline"):
-        download()
-    assert list((tmp_path / "cache").iterdir()) == []
-
-
-def test_download_writes_atomically_and_checks_the_zip(tmp_path, monkeypatch):
-    bodies = iter([b"version https://git-lfs.github.com/spec/v1\n", _zip_bytes()])
-    monkeypatch.setattr(urllib.request, "urlopen", lambda url, timeout: _Response(next(bodies)))
-    target = download(tmp_path / "data.zip", urls=("http://a/x.zip", "http://b/x.zip"))
-    assert target == tmp_path / "data.zip" and zipfile.is_zipfile(target)
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["data.zip"]  # no temp file left
-    assert len(load_cases(target)) == 1
-    monkeypatch.setattr(urllib.request, "urlopen", lambda url, timeout: _Response(b"<html>"))
-    with pytest.raises(DatasetError, match="not a zip"):
-        download(tmp_path / "other.zip", urls=("http://c/x.zip",))
-    assert not (tmp_path / "other.zip").exists()

@@ -31,7 +31,6 @@ from irltp_lite.errors import (
 )
 
 torch.set_num_threads(1)
-ZIP = Path(__file__).resolve().parents[2] / "shared" / "data" / "uav_expert_cases_train.zip"
 
 
 # --- fixtures: one folder of bad files ------------------------------------------------------

@@ -1,4 +1,4 @@
-"""`irltp dataset validate|info|download`: the published IRL-TP expert cases (DESIGN.md §6)."""
+"""`irltp dataset validate|info|locate|download`: the published IRL-TP expert cases (docs/dataset.md)."""
 
 from __future__ import annotations
 
@@ -37,6 +37,14 @@ def _info(args: argparse.Namespace) -> int:
     return 0
 
 
+def _locate(args: argparse.Namespace) -> int:
+    from irltp_lite.datasets import locate_dataset
+
+    path, source = locate_dataset()
+    print(f"{path} ({source})")
+    return 0
+
+
 def _download(args: argparse.Namespace) -> int:
     from irltp_lite.datasets import download
 
@@ -51,7 +59,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     sub = p.add_subparsers(dest="dataset_command", metavar="ACTION", required=True)
     spec_help = "a zip or folder of case files, optionally PATH:LO-HI to keep case ids LO..HI"
     for name, handler, text in (
-        ("validate", _validate, "check the case files and count what DATASET.md reports"),
+        ("validate", _validate, "check the case files and count what docs/dataset.md reports"),
         ("info", _info, "cases, grid sizes, mean path length"),
     ):
         q = sub.add_parser(name, help=text, description=text)
@@ -68,7 +76,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                 "--strict", action="store_true", help="fail (exit 2) on the first bad file"
             )
         q.set_defaults(func=handler)
-    d = sub.add_parser("download", help="fetch the full public dataset into the cache (once)")
+    loc = sub.add_parser(
+        "locate",
+        help="print where the dataset is found: IRLTP_DATASET, the cache, a sibling shared/data",
+    )
+    loc.set_defaults(func=_locate)
+    d = sub.add_parser(
+        "download", help="fetch the full public dataset (pinned commit, SHA-256 checked) once"
+    )
     d.add_argument(
         "--dest", default=None, help="target file or folder (default: ~/.cache/irltp_lite)"
     )
