@@ -46,7 +46,12 @@ def make_env(env_id: str, shape: tuple[int, ...], density: str | float, max_step
         raise InvalidInputError(f"--env {env_id!r}: SAC needs one of {', '.join(CONTINUOUS_ENVS)}")
     shape = tuple(shape[:2]) if env_id.endswith("2D-v0") else tuple(shape)
     return gymnasium.make(
-        env_id, shape=shape, density=density, max_steps=max_steps, disable_env_checker=True
+        env_id,
+        shape=shape,
+        density=density,
+        max_steps=max_steps,
+        max_episode_steps=max_steps,
+        disable_env_checker=True,
     )
 
 
