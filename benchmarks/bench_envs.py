@@ -21,6 +21,7 @@ import gymnasium as gym
 import numpy as np
 
 import irltp_lite.envs  # noqa: F401  (registers the ids)
+from irltp_lite.provenance import run_provenance
 
 
 def measure(env: gym.Env, n_steps: int, seed: int = 0) -> dict[str, float]:
@@ -92,7 +93,7 @@ def main() -> None:
             "load_average": os.getloadavg() if hasattr(os, "getloadavg") else None,
         },
     }
-    print(json.dumps(out, indent=2))
+    print(json.dumps({**out, **run_provenance()}, indent=2))
 
 
 if __name__ == "__main__":

@@ -24,6 +24,7 @@ import time  # noqa: E402
 import numpy as np  # noqa: E402
 
 from irltp_lite.experts import expert_demonstration, scenario_seeds  # noqa: E402
+from irltp_lite.provenance import run_provenance  # noqa: E402
 from irltp_lite.world import make_scenario  # noqa: E402
 
 TARGET_S = 60.0
@@ -59,6 +60,7 @@ def main() -> None:
         json.dumps(
             {
                 "benchmark": "experts",
+                **run_provenance(),
                 "scenarios": n,
                 "shape": [10, 10, 5],
                 "density": "dense",

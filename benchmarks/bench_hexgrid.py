@@ -23,6 +23,7 @@ import numpy as np  # noqa: E402
 from timing import best_of  # noqa: E402
 
 from irltp_lite.hexgrid import HexLayout  # noqa: E402
+from irltp_lite.provenance import run_provenance  # noqa: E402
 
 TARGET_S = 0.5
 
@@ -48,6 +49,7 @@ def main() -> None:
         json.dumps(
             {
                 "benchmark": "hexgrid",
+                **run_provenance(),
                 "points": n,
                 "point_to_cell_seconds": round(p2c, 4),
                 "point_to_cell_cpu_seconds": round(p2c_cpu, 4),

@@ -33,6 +33,7 @@ from timing import best_of  # noqa: E402
 
 from irltp_lite.irl.maxent import expected_svf, soft_value_iteration  # noqa: E402
 from irltp_lite.mdp import TabularMDP  # noqa: E402
+from irltp_lite.provenance import run_provenance  # noqa: E402
 from irltp_lite.world import HexWorld, generate_obstacles  # noqa: E402
 
 TARGET_S = 2.0
@@ -146,6 +147,7 @@ def main() -> None:
         json.dumps(
             {
                 "benchmark": "irl",
+                **run_provenance(),
                 "quick": quick,
                 "one_iteration": {
                     **main_run,

@@ -38,6 +38,7 @@ from irltp_lite.baselines.irltp_method import IRLTPConfig, corridor_policy_env, 
 from irltp_lite.evaluate import EvalConfig, eval_scenarios, evaluate, inference_ms
 from irltp_lite.experts import generate_experts
 from irltp_lite.metrics import convergence_episode
+from irltp_lite.provenance import run_provenance
 
 TARGETS = {
     "success_rate": 0.976,
@@ -184,7 +185,7 @@ def main() -> None:
             "note": "2 shared cores; timings are noisy",
         },
     }
-    print(json.dumps(out, default=float))
+    print(json.dumps({**out, **run_provenance()}, default=float))
 
 
 if __name__ == "__main__":

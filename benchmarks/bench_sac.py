@@ -34,6 +34,7 @@ import gymnasium as gym
 import numpy as np
 import torch
 
+from irltp_lite.provenance import run_provenance
 from irltp_lite.rl import SAC, SACConfig
 
 ENV_ID = "Pendulum-v1"
@@ -318,7 +319,7 @@ def main(argv: list[str] | None = None) -> dict:
         "seconds": time.perf_counter() - t_start,
     }
     assert all(math.isfinite(r) for r in returns)
-    print(json.dumps(result, indent=2))
+    print(json.dumps({**result, **run_provenance()}, indent=2))
     return result
 
 

@@ -23,6 +23,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from irltp_lite.provenance import run_provenance
+
 
 def _spec(n_cells: int, n_sources: int):
     from irltp_lite.sweep import parse_spec
@@ -134,4 +136,4 @@ def main(argv: list[str] | None = None) -> dict:
 
 if __name__ == "__main__":
     sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-    print(json.dumps(main()))
+    print(json.dumps({**main(), **run_provenance()}))

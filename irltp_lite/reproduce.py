@@ -20,7 +20,6 @@ from __future__ import annotations
 import csv
 import io
 import json
-import platform
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field, replace
@@ -35,6 +34,7 @@ from irltp_lite.errors import InvalidInputError
 from irltp_lite.evaluate import EvalConfig, eval_scenarios, eval_seeds, evaluate, inference_ms
 from irltp_lite.fileio import atomic_write, atomic_write_json, atomic_write_text
 from irltp_lite.metrics import convergence_episode
+from irltp_lite.provenance import run_provenance
 from irltp_lite.sweep.cells import register_cell
 from irltp_lite.sweep.spec import expand as expand_cells
 
@@ -281,19 +281,6 @@ def _plot_fig5(out: Path, results: dict[str, MethodResult]) -> None:
     atomic_write(out / "fig5.png", lambda f: fig.savefig(f, format="png", dpi=100))
 
 
-def _versions() -> dict[str, str]:
-    import importlib.metadata as md
-
-    names = ("irltp_lite", "numpy", "scipy", "torch", "gymnasium", "stable-baselines3", "pymunk")
-    out = {"python": platform.python_version()}
-    for n in names:
-        try:
-            out[n] = md.version(n)
-        except md.PackageNotFoundError:
-            out[n] = "not installed"
-    return out
-
-
 def config_from_json(text: str) -> ReproduceConfig:
     """Rebuild a `ReproduceConfig` from ``json.dumps(asdict(cfg))`` (how sweep cells get it)."""
     data = json.loads(text)
@@ -433,7 +420,7 @@ def reproduce(
         "config": asdict(cfg),
         "train_seeds": cfg.setup.train_seeds().tolist(),
         "eval_seeds": eval_seeds(cfg.eval_config()).tolist(),  # the seeds, not the worlds
-        "versions": _versions(),
+        **run_provenance(),
         "failed_methods": [c.split("=", 1)[-1] for c in summary.failed_ids],
         "seconds": time.perf_counter() - t0,
     }

@@ -34,6 +34,8 @@ class TrainSetup:
         hidden_sizes: hidden layers of the policy/value/reward networks.
         batch_size: mini-batch size of the learners.
         max_steps: step limit of a training episode.
+        log_dir: where learners write their scalar training logs (`training_log`), one
+            sub-folder per method; None: no logs.
     """
 
     shape: tuple[int, int, int] = (10, 10, 5)
@@ -44,6 +46,7 @@ class TrainSetup:
     hidden_sizes: tuple[int, ...] = (128, 128)
     batch_size: int = 128
     max_steps: int = 400
+    log_dir: str | None = None
 
     def __post_init__(self) -> None:
         resolve_density(self.density)
@@ -56,6 +59,12 @@ class TrainSetup:
             raise InvalidInputError(
                 f"TrainSetup.hidden_sizes must be positive, got {self.hidden_sizes}"
             )
+
+    def logger(self, method: str):
+        """A `training_log.ScalarLogger` in ``log_dir/method``, or None without ``log_dir``."""
+        from irltp_lite.training_log import open_logger
+
+        return open_logger(None if self.log_dir is None else f"{self.log_dir}/{method}")
 
     def train_seeds(self) -> np.ndarray:
         """Scenario seeds of training (`experts.scenario_seeds`, as the expert demonstrations)."""

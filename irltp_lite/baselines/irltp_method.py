@@ -93,9 +93,16 @@ def train_irltp(
     config = setup_config(setup, config)
     expert = irltp_expert(demos)
     env = CorridorObservation(train_env(setup, log, goal_radius=GOAL_RADIUS))
-    trainer = IRLTP(env, expert, config, goal_radius=GOAL_RADIUS).train(
-        progress=progress, validate=training_validation(setup, config.validation_scenarios)
-    )
+    logger = setup.logger("irltp")
+    try:
+        trainer = IRLTP(env, expert, config, goal_radius=GOAL_RADIUS).train(
+            progress=progress,
+            validate=training_validation(setup, config.validation_scenarios),
+            logger=logger,
+        )
+    finally:
+        if logger is not None:
+            logger.close()
     log.seconds = time.perf_counter() - t0
     if trainer.selected_iteration is not None:  # the episodes of the iterations before the kept
         log.kept_episodes = sum(

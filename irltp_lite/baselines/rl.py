@@ -194,7 +194,12 @@ def train_sac(
 
     t0, log = time.perf_counter(), TrainLog()
     agent = SAC(training_env(setup, log), sac_config(setup))
-    agent.learn(setup.env_steps, progress=progress)
+    logger = setup.logger("sac")
+    try:
+        agent.learn(setup.env_steps, progress=progress, logger=logger)
+    finally:
+        if logger is not None:
+            logger.close()
     method = PolicyMethod("sac", agent.predict, family="rl", make_env=policy_env)
     return TrainedMethod(method, _finish(log, t0), agent.predict)
 

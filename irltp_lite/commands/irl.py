@@ -12,8 +12,22 @@ def _fit(args: argparse.Namespace) -> int:
     if args.method == "deep":
         import torch
 
-        torch.set_num_threads(1)  # the budget is one core (DESIGN.md §8)
-    out = run_fit(args.data, args.eval, method=args.method, seed=args.seed, progress=not args.json)
+        torch.set_num_threads(1)  # the budget is one core
+    from irltp_lite.training_log import open_logger
+
+    logger = open_logger(args.log_dir)
+    try:
+        out = run_fit(
+            args.data,
+            args.eval,
+            method=args.method,
+            seed=args.seed,
+            progress=not args.json,
+            logger=logger,
+        )
+    finally:
+        if logger is not None:
+            logger.close()
     if args.json:
         print(json.dumps(out))
         return 0
@@ -41,4 +55,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     f.add_argument("--method", choices=("tabular", "deep"), default="tabular")
     f.add_argument("--seed", type=int, default=0, help="split and initialisation seed")
     f.add_argument("--json", action="store_true", help="print one JSON object")
+    f.add_argument(
+        "--log-dir",
+        default=None,
+        help="write per-iteration NLL, gradient norm and gaps as CSV (and TensorBoard) here",
+    )
     f.set_defaults(func=_fit)

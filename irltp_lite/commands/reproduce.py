@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from dataclasses import replace
 
 from irltp_lite.errors import InvalidInputError
 
@@ -17,6 +18,8 @@ def _run(args: argparse.Namespace) -> int:
         if not names:
             raise InvalidInputError("--methods names no method")
         cfg = with_methods(cfg, names)
+    if args.log_dir is not None:
+        cfg = replace(cfg, setup=replace(cfg.setup, log_dir=str(args.log_dir)))
     results = reproduce(
         cfg,
         args.out,
@@ -58,4 +61,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--address", default=None, help="Ray cluster address (e.g. auto)")
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
+    p.add_argument(
+        "--log-dir",
+        default=None,
+        help="write training scalars (CSV, TensorBoard if installed) of SAC and IRL-TP into "
+        "LOG_DIR/<method>/ (default: none)",
+    )
     p.set_defaults(func=_run)

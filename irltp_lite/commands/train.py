@@ -28,11 +28,17 @@ import sys
 from pathlib import Path
 
 from irltp_lite.errors import DivergenceError, InvalidInputError
+from irltp_lite.provenance import run_provenance
+from irltp_lite.training_log import open_logger
 
 CHECKPOINT = "checkpoint.pt"
 RESULT = "result.json"
 KIND = "train-sac"
 EXIT_DIVERGED = 3
+LOG_DIR_HELP = (
+    "write training scalars here: scalars.csv (losses, alpha, entropy, returns, success, "
+    "feature gap, reward range) and TensorBoard event files if installed (default: none)"
+)
 CONTINUOUS_ENVS = ("irltp_lite/HexNav3D-v0", "irltp_lite/HexNav2D-v0")
 
 
@@ -239,16 +245,20 @@ def _train_sac(args: argparse.Namespace) -> int:
         if info.step % 50 == 0:
             bar.update(info.step - bar.n)
 
+    logger = open_logger(args.log_dir)
     try:
         while agent.num_timesteps < args.steps:
             n = min(every - agent.num_timesteps % every, args.steps - agent.num_timesteps)
-            agent.learn(n, callback=tick, progress=False, reset_env=True)
+            agent.learn(n, callback=tick, progress=False, reset_env=True, logger=logger)
             _save(agent, out, run)
             last_good = agent.num_timesteps
             bar.set_postfix(checkpoint=last_good, refresh=False)
     except DivergenceError as err:
         bar.close()
         return _diverged(err, ckpt_path, None if last_good is None else f"step {last_good}")
+    finally:
+        if logger is not None:
+            logger.close()
     bar.update(agent.num_timesteps - bar.n)
     bar.close()
     returns = [float(r) for r in agent.episode_returns]
@@ -264,6 +274,7 @@ def _train_sac(args: argparse.Namespace) -> int:
         "mean_return_last10": sum(last) / len(last) if last else None,
         "buffer_bytes": buffer_bytes,
         "weights_sha256": weights_sha256(agent),
+        **run_provenance(),
     }
     atomic_write_json(out / RESULT, result)
     if args.json:
@@ -440,11 +451,15 @@ def _train_irltp(args: argparse.Namespace) -> int:
             tr.save_checkpoint(ckpt_path, extra={"run": run, "train_log": train_log})
             last_good = tr.iteration
 
+    logger = open_logger(args.log_dir)
     try:
-        trainer.train(progress=args.progress, validate=validate, callback=checkpoint)
+        trainer.train(progress=args.progress, validate=validate, callback=checkpoint, logger=logger)
     except DivergenceError as err:
         where = None if last_good is None else f"outer iteration {last_good}"
         return _diverged(err, ckpt_path, where)
+    finally:
+        if logger is not None:
+            logger.close()
     agent = trainer.agent
     returns = [float(r) for r in agent.episode_returns]
     result = {
@@ -465,6 +480,7 @@ def _train_irltp(args: argparse.Namespace) -> int:
         "actor_sha256": modules_sha256((("actor", agent.actor),)),
         "weights_sha256": weights_sha256(agent),
         "reward_sha256": modules_sha256((("reward_net", trainer.reward_net),)),
+        **run_provenance(),
     }
     atomic_write_json(out / RESULT, result)
     if args.json:
@@ -510,6 +526,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     s.add_argument("--learning-starts", type=int, default=100)
     s.add_argument("--no-progress", dest="progress", action="store_false")
     s.add_argument("--json", action="store_true", help="print result.json on stdout")
+    s.add_argument("--log-dir", default=None, help=LOG_DIR_HELP)
     s.set_defaults(func=_train_sac)
 
     i = sub.add_parser(
@@ -545,4 +562,5 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     i.add_argument("--no-progress", dest="progress", action="store_false")
     i.add_argument("--json", action="store_true", help="print result.json on stdout")
+    i.add_argument("--log-dir", default=None, help=LOG_DIR_HELP)
     i.set_defaults(func=_train_irltp)

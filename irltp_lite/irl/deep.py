@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import copy
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 import torch
@@ -25,6 +26,9 @@ from irltp_lite.irl.maxent import (
     precision_dtype,
     row_gradient,
 )
+
+if TYPE_CHECKING:
+    from irltp_lite.training_log import ScalarLogger
 
 
 class RewardNet(nn.Module):
@@ -147,6 +151,7 @@ def deep_maxent_irl(
     config: DeepMaxEntConfig = DeepMaxEntConfig(),
     validation: IrlProblem | None = None,
     progress: bool = False,
+    logger: ScalarLogger | None = None,
 ) -> DeepMaxEntResult:
     """Train ``r_θ`` on the demonstrations of ``problem`` (from `build_problem`).
 
@@ -154,7 +159,8 @@ def deep_maxent_irl(
     (`evaluate_reward`), then one Adam step with ``∂NLL/∂r = (D_π − D_E) / N`` back-propagated
     through the network. With ``validation`` the held-out NLL is checked every ``eval_every``
     iterations; training stops after ``patience`` checks without improvement and the best
-    network is returned.
+    network is returned. ``logger`` (a `training_log.ScalarLogger`) gets each iteration's
+    ``nll_per_step``, ``grad_norm``, ``visit_gap`` and, when checked, ``val_nll_per_step``.
 
     Raises:
         DivergenceError: a non-finite reward or likelihood.
@@ -200,12 +206,16 @@ def deep_maxent_irl(
             val = evaluate_reward(validation, validation.reward(predict(net, x_val)), **kw)
             score = val.nll * validation.n_trajectories / validation.n_steps
             history["val_nll_per_step"].append(score)
+            if logger is not None:
+                logger.log(it, val_nll_per_step=score)
             if score < best[0]:
                 best, stale = (score, copy.deepcopy(net.state_dict()), it), 0
             else:
                 stale += 1
         elif validation is None:
             best = (ev.nll, copy.deepcopy(net.state_dict()), it)
+        if logger is not None:
+            logger.log(it, {k: history[k][-1] for k in ("nll_per_step", "grad_norm", "visit_gap")})
         bar.update(1)
         bar.set_postfix(nll=f"{history['nll_per_step'][-1]:.4f}")
         if history["visit_gap"][-1] <= config.tol:

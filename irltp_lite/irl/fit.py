@@ -10,6 +10,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -23,6 +24,11 @@ from irltp_lite.irl.maxent import (
     soft_value_iteration,
 )
 from irltp_lite.mdp import TabularMDP, hex_goal_features, trajectory_from_cells
+from irltp_lite.provenance import run_provenance
+
+if TYPE_CHECKING:
+    from irltp_lite.training_log import ScalarLogger
+
 
 METHODS = ("tabular", "deep")
 
@@ -130,9 +136,16 @@ def _episode_of(problem: IrlProblem) -> np.ndarray:
 
 
 def fit_reward(
-    cases: Sequence[object], config: FitConfig, *, progress: bool = False
+    cases: Sequence[object],
+    config: FitConfig,
+    *,
+    progress: bool = False,
+    logger: ScalarLogger | None = None,
 ) -> tuple[Callable[[np.ndarray], np.ndarray], dict]:
-    """Learn one reward from ``cases``; returns ``row_reward(table) -> (U,)`` and a summary."""
+    """Learn one reward from ``cases``; returns ``row_reward(table) -> (U,)`` and a summary.
+
+    ``logger`` (a `training_log.ScalarLogger`) receives each iteration's scalars.
+    """
     if config.method not in METHODS:
         raise InvalidInputError(f"unknown method {config.method!r}; use one of {METHODS}")
     if len(cases) < 2:
@@ -144,14 +157,18 @@ def fit_reward(
     val_part = cases_problem([cases[i] for i in order[:n_val]], config.method)
     if config.method == "tabular":
         cfg = replace(config.maxent, horizon=horizon)
-        res = maxent_irl(fit_part, config=cfg, validation=val_part, progress=progress)
+        res = maxent_irl(
+            fit_part, config=cfg, validation=val_part, progress=progress, logger=logger
+        )
         theta = res.theta
         summary = dict(iterations=res.iterations, converged=res.converged, history=res.history)
         return (lambda table: np.asarray(table) @ theta), {**summary, "horizon": horizon}
     from irltp_lite.irl.deep import DeepMaxEntConfig, deep_maxent_irl
 
     dcfg = DeepMaxEntConfig(**{**config.deep, "horizon": horizon, "seed": config.seed})
-    res = deep_maxent_irl(fit_part, config=dcfg, validation=val_part, progress=progress)
+    res = deep_maxent_irl(
+        fit_part, config=dcfg, validation=val_part, progress=progress, logger=logger
+    )
     summary = dict(
         iterations=res.iterations,
         converged=res.converged,
@@ -169,6 +186,7 @@ def run_fit(
     seed: int = 0,
     progress: bool = False,
     config: FitConfig | None = None,
+    logger: ScalarLogger | None = None,
 ) -> dict:
     """``irltp irl fit``: load the cases, fit on TRAIN, score on EVAL (DESIGN.md §6 keys)."""
     from irltp_lite.datasets import load_cases
@@ -184,7 +202,7 @@ def run_fit(
             f" (first: {bad.invalid[0]['file']}: {bad.invalid[0]['reason']})" if bad.invalid else ""
         )
         raise InvalidInputError(f"no valid cases in {spec}{why}")
-    row_reward, summary = fit_reward(train, config, progress=progress)
+    row_reward, summary = fit_reward(train, config, progress=progress, logger=logger)
     horizon = max(summary["horizon"], 2 * max(len(c.path) for c in evaluation))
     eval_problem = cases_problem(evaluation, config.method)
     metrics = policy_metrics(
@@ -204,4 +222,5 @@ def run_fit(
         "train_nll_per_step": float(hist["nll_per_step"][-1]),
         "holdout_nll_per_step": float(min(hist["val_nll_per_step"])),
         "layout": "axial",
+        **run_provenance(),
     }

@@ -49,7 +49,7 @@ import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import gymnasium as gym
 import numpy as np
@@ -65,6 +65,9 @@ from irltp_lite.irl.reward_net import (
 )
 from irltp_lite.rl import SAC, SACConfig
 from irltp_lite.transitions import Transitions
+
+if TYPE_CHECKING:
+    from irltp_lite.training_log import ScalarLogger
 
 
 @dataclass(frozen=True)
@@ -724,6 +727,7 @@ class IRLTP:
         progress: bool = False,
         validate: Callable[[Callable[[np.ndarray], np.ndarray]], float] | None = None,
         callback: Callable[[IRLTP, dict[str, float]], bool | None] | None = None,
+        logger: ScalarLogger | None = None,
     ) -> IRLTP:
         """Alg. 1 lines 5–29: outer iterations until ‖μ_E − μ_π‖₂ ≤ ε or the budget.
 
@@ -740,6 +744,8 @@ class IRLTP:
                 its validation), e.g. to `save_checkpoint`; returning ``False`` pauses: the loop
                 stops *without* selecting the best policy, so calling `train` again (or
                 resuming a checkpoint) continues the same run.
+            logger: a `training_log.ScalarLogger`: each outer iteration's log (feature gap,
+                reward loss, r_goal/r_crash, α, validation, ...) at its env step.
         """
         from tqdm.auto import tqdm
 
@@ -760,6 +766,8 @@ class IRLTP:
                     log["validation"] = score = validate(self.agent.predict)
                     if score >= self._best[0]:
                         self._best = (score, self._actor_state(), self.iteration)
+                if logger is not None:
+                    logger.log(log["env_steps"], log)
                 bar.update(1)
                 bar.set_postfix(gap=f"{log['feature_gap']:.3f}", alpha=f"{log['alpha']:.3f}")
                 if callback is not None and callback(self, log) is False:

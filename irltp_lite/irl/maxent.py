@@ -13,13 +13,16 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 from scipy import sparse
 
 from irltp_lite.errors import DivergenceError, InvalidInputError
 from irltp_lite.mdp import TabularMDP
+
+if TYPE_CHECKING:
+    from irltp_lite.training_log import ScalarLogger
 
 Trajectory = tuple[np.ndarray, np.ndarray]  # (states (L+1,), actions (L,))
 
@@ -678,6 +681,7 @@ def maxent_irl(
     theta0: np.ndarray | None = None,
     validation: IrlProblem | None = None,
     progress: bool = False,
+    logger: ScalarLogger | None = None,
 ) -> MaxEntResult:
     """Tabular MaxEnt IRL with a linear reward ``r(s[, a]) = φ(s[, a]) · θ`` (Eq. 6–10).
 
@@ -692,6 +696,8 @@ def maxent_irl(
         theta0: initial θ ``(G,)`` (default zeros, ones for exponentiated gradient).
         validation: optional held-out problem whose per-step NLL is logged each iteration.
         progress: show a tqdm bar.
+        logger: a `training_log.ScalarLogger`: each iteration's ``nll_per_step``,
+            ``grad_norm``, ``mu_gap`` (and ``val_nll_per_step``).
     """
     from irltp_lite.irl.optim import make_optimizer
 
@@ -727,6 +733,8 @@ def maxent_irl(
                 best, stale = (score, theta.copy()), 0
             else:
                 stale += 1
+        if logger is not None:
+            logger.log(it, {k: v[-1] for k, v in history.items() if k != "nll"})
         bar.update(1)
         bar.set_postfix(
             nll=f"{history['nll_per_step'][-1]:.4f}", gap=f"{history['mu_gap'][-1]:.2e}"

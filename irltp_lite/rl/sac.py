@@ -14,7 +14,7 @@ import os
 import pickle
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import asdict, dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import torch
@@ -29,6 +29,9 @@ from irltp_lite.rl.networks import (
     TwinCritic,
     squashed_gaussian_log_prob,
 )
+
+if TYPE_CHECKING:
+    from irltp_lite.training_log import ScalarLogger
 
 SCHEMA_VERSION = 1
 RewardFn = Callable[[np.ndarray, np.ndarray, np.ndarray], Any]
@@ -200,6 +203,7 @@ class SAC:
         callback: Callable[[TrainingInfo], Any] | None = None,
         progress: bool = True,
         reset_env: bool = False,
+        logger: ScalarLogger | None = None,
     ) -> SAC:
         """Collect ``total_steps`` env steps, updating every `train_freq` steps after `learning_starts`.
 
@@ -213,6 +217,8 @@ class SAC:
             callback: ``callback(info)`` after every step; returning ``False`` stops training.
             progress: show a tqdm bar.
             reset_env: drop the current episode (its return is not recorded) and reset.
+            logger: a `training_log.ScalarLogger`: each episode's return, length and success,
+                and `training_scalars` every 100 env steps.
 
         Raises:
             DivergenceError: a non-finite action, reward, loss or Q-value (named, with the step).
@@ -241,7 +247,7 @@ class SAC:
                     a = self._actor_numpy(obs, False, self._np_rng)  # Alg. 1 line 9
                     if not np.isfinite(a).all():
                         self._diverged("action")
-                next_obs, reward, terminated, truncated, _ = env.step(center + scale * a)
+                next_obs, reward, terminated, truncated, step_info = env.step(center + scale * a)
                 if not math.isfinite(reward):
                     self._diverged("env reward")
                 buf.add(obs, a, next_obs, reward, terminated)  # Alg. 1 line 11
@@ -252,6 +258,10 @@ class SAC:
                     self.episode_returns.append(ep_return)
                     self.episode_lengths.append(ep_len)
                     bar.set_postfix(ret=f"{ep_return:.1f}", refresh=False)
+                    if logger is not None:
+                        success = float(bool(step_info.get("success", False)))
+                        logger.log(self.num_timesteps, episode_return=ep_return, success=success)
+                        logger.log(self.num_timesteps, episode_length=ep_len)
                     ep_return, ep_len = 0.0, 0
                     obs, _ = env.reset()
                 else:
@@ -265,6 +275,8 @@ class SAC:
                 done_steps += 1
                 if done_steps % 100 == 0:
                     bar.update(100)
+                    if logger is not None and self.last_losses:
+                        logger.log(self.num_timesteps, self.training_scalars())
                 if callback is not None and callback(self._info()) is False:
                     break
         finally:
@@ -274,6 +286,18 @@ class SAC:
             bar.update(done_steps - bar.n)
             bar.close()
         return self
+
+    def training_scalars(self) -> dict[str, float]:
+        """The last update's ``critic_loss``, ``actor_loss`` (NaN in the warm-up), ``alpha`` and
+        the policy's ``entropy`` estimate ``−E[log π(a|s)]`` on that mini-batch."""
+        losses = self.last_losses
+        nan = float("nan")
+        return {
+            "critic_loss": float(losses.get("critic", nan)),
+            "actor_loss": float(losses.get("actor", nan)),
+            "alpha": self.alpha,
+            "entropy": float(losses.get("entropy", nan)),
+        }
 
     def _info(self) -> TrainingInfo:
         return TrainingInfo(
@@ -363,7 +387,11 @@ class SAC:
             if not math.isfinite(self.log_alpha):
                 self._diverged("log_alpha")
 
-        self.last_losses = {"critic": critic_loss.detach(), "actor": actor_loss.detach()}
+        self.last_losses = {
+            "critic": critic_loss.detach(),
+            "actor": actor_loss.detach(),
+            "entropy": -logp_pi.detach().mean(),
+        }
         if self.device.type != "cpu":
             self._np_actor = [(w.copy(), b.copy()) for w, b in self.actor.numpy_weights()]
 

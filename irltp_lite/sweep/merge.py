@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 
 from irltp_lite.fileio import atomic_write, atomic_write_text
+from irltp_lite.provenance import run_provenance
 from irltp_lite.sweep import is_done, read_result, result_path, write_result
 from irltp_lite.sweep.spec import SweepSpec, expand, value_token
 
@@ -125,6 +126,7 @@ def write_summary(out_dir: str | Path, spec: SweepSpec) -> list[dict[str, Any]]:
             "group_by": list(spec.group_by),
             "rows": rows,
             "interval": "mean ± t(0.975, n-1)·s/sqrt(n) over the ok cells of each group",
+            **run_provenance(),
         },
     )
     fh = io.StringIO(newline="")  # built in memory, then written atomically (no half files)

@@ -1,0 +1,133 @@
+"""Scalar training logs: a CSV file always, TensorBoard event files when ``tensorboard`` is installed.
+
+Every trainer takes ``logger=`` (`ScalarLogger` or None) and every training command
+``--log-dir DIR``. The CSV, ``DIR/scalars.csv``, has one row per value, ``step,name,value``
+(long format: new names can appear mid-run), flushed at each `ScalarLogger.log`, so a run can be
+plotted while it trains; `read_scalars` turns it back into series. What each trainer writes:
+
+* SAC (`rl.SAC.learn`): ``episode_return``, ``episode_length``, ``success`` at each episode's end;
+  ``critic_loss``, ``actor_loss``, ``alpha``, ``entropy`` every 100 env steps once it updates;
+* IRL-TP (`irl.irltp.IRLTP.train`): each outer iteration's log (``feature_gap``,
+  ``reward_loss``, ``reward_gap``, ``r_goal``/``r_crash`` (the learned reward's range from crash to
+  goal), ``alpha``, ``critic_loss``, ``terminal_success``, ``validation``, ...) at its env step;
+* MaxEnt IRL (`irl.maxent.maxent_irl`, `irl.deep.deep_maxent_irl`): ``nll_per_step``,
+  ``grad_norm``, the feature or visitation gap and the held-out NLL, by iteration.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import os
+from collections.abc import Mapping
+from pathlib import Path
+from types import TracebackType
+
+from irltp_lite.errors import InvalidInputError
+
+CSV_NAME = "scalars.csv"
+HEADER = ("step", "name", "value")
+
+
+def tensorboard_available() -> bool:
+    """Whether ``torch.utils.tensorboard`` can write event files (``tensorboard`` installed)."""
+    try:
+        import tensorboard  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+class ScalarLogger:
+    """Append named scalars at an integer step to ``log_dir/scalars.csv`` (and TensorBoard).
+
+    Args:
+        log_dir: folder to write into (created).
+        tensorboard: write event files too; ``None`` (default) when tensorboard is installed.
+        prefix: prepended to every name (``"sac/"``), e.g. to share one folder.
+
+    Use as a context manager, or call `close`. Non-numeric values are skipped; NaN is written
+    as ``nan`` (a loss before the first update).
+    """
+
+    def __init__(
+        self, log_dir: str | os.PathLike, *, tensorboard: bool | None = None, prefix: str = ""
+    ):
+        self.log_dir = Path(log_dir)
+        try:
+            self.log_dir.mkdir(parents=True, exist_ok=True)
+        except OSError as err:
+            raise InvalidInputError(
+                f"--log-dir {log_dir}: cannot create it ({err.strerror or err})"
+            ) from None
+        self.prefix = prefix
+        self.csv_path = self.log_dir / CSV_NAME
+        new = not self.csv_path.exists() or self.csv_path.stat().st_size == 0
+        self._file = open(self.csv_path, "a", newline="", encoding="utf-8")  # noqa: SIM115
+        self._csv = csv.writer(self._file)
+        if new:
+            self._csv.writerow(HEADER)
+        use_tb = tensorboard_available() if tensorboard is None else tensorboard
+        self._tb = None
+        if use_tb:
+            from torch.utils.tensorboard import SummaryWriter
+
+            self._tb = SummaryWriter(log_dir=str(self.log_dir))
+
+    @property
+    def writes_tensorboard(self) -> bool:
+        """Whether event files are written beside the CSV."""
+        return self._tb is not None
+
+    def log(self, step: int, scalars: Mapping[str, object] | None = None, **kw: object) -> None:
+        """Record ``scalars`` (a mapping and/or keywords) at ``step``; non-numbers are skipped."""
+        items = {**(scalars or {}), **kw}
+        for name, value in items.items():
+            if isinstance(value, bool):
+                value = float(value)
+            if not isinstance(value, int | float):
+                continue
+            tag = f"{self.prefix}{name}"
+            self._csv.writerow((int(step), tag, repr(float(value))))
+            if self._tb is not None and math.isfinite(value):
+                self._tb.add_scalar(tag, float(value), int(step))
+        self._file.flush()
+
+    def close(self) -> None:
+        """Flush and close the files (idempotent)."""
+        if not self._file.closed:
+            self._file.close()
+        if self._tb is not None:
+            self._tb.close()
+
+    def __enter__(self) -> ScalarLogger:
+        return self
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        self.close()
+
+
+def open_logger(log_dir: str | os.PathLike | None, prefix: str = "") -> ScalarLogger | None:
+    """A `ScalarLogger` for a command's ``--log-dir`` (None when not given)."""
+    return None if log_dir is None else ScalarLogger(log_dir, prefix=prefix)
+
+
+def read_scalars(path: str | os.PathLike) -> dict[str, tuple[list[int], list[float]]]:
+    """Series ``{name: (steps, values)}`` from a ``scalars.csv`` (or the folder holding it)."""
+    path = Path(path)
+    if path.is_dir():
+        path = path / CSV_NAME
+    if not path.is_file():
+        raise InvalidInputError(f"{path}: no such training log")
+    series: dict[str, tuple[list[int], list[float]]] = {}
+    with open(path, newline="", encoding="utf-8") as f:
+        for row in csv.DictReader(f):
+            steps, values = series.setdefault(row["name"], ([], []))
+            steps.append(int(row["step"]))
+            values.append(float(row["value"]))
+    return series

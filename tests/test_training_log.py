@@ -1,0 +1,89 @@
+"""Training logs: ScalarLogger's CSV/TensorBoard files and --log-dir on the training commands."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import pytest
+import torch
+
+from irltp_lite.cli import main
+from irltp_lite.training_log import ScalarLogger, read_scalars, tensorboard_available
+
+torch.set_num_threads(1)
+
+
+def test_scalar_logger_writes_a_readable_csv_and_event_files(tmp_path):
+    with ScalarLogger(tmp_path / "log", prefix="sac/") as log:
+        log.log(10, {"loss": 0.5, "note": "skipped"}, alpha=0.2, success=True)
+        log.log(20, loss=float("nan"))
+    series = read_scalars(tmp_path / "log")
+    assert series["sac/loss"][0] == [10, 20] and series["sac/loss"][1][0] == 0.5
+    assert math.isnan(series["sac/loss"][1][1]) and "sac/note" not in series
+    assert series["sac/alpha"] == ([10], [0.2]) and series["sac/success"] == ([10], [1.0])
+    events = list((tmp_path / "log").glob("events.out.tfevents.*"))
+    assert bool(events) == tensorboard_available() == log.writes_tensorboard
+    with ScalarLogger(tmp_path / "log", tensorboard=False) as again:  # appends, one header
+        again.log(30, loss=1.0)
+    assert read_scalars(tmp_path / "log" / "scalars.csv")["loss"] == ([30], [1.0])
+
+
+def _train(kind: str, out, log_dir) -> dict:
+    small = ["--shape", "4", "4", "3", "--max-steps", "60", "--batch-size", "32"]
+    small += ["--buffer-size", "5000", "--no-progress", "--log-dir", str(log_dir)]
+    if kind == "sac":
+        args = ["train", "sac", "--steps", "400", "--out", str(out), "--hidden", "16,16"]
+        args += ["--learning-starts", "100", "--checkpoint-every", "400", *small]
+    else:
+        args = ["train", "irltp", "--out", str(out), "--outer-iterations", "2"]
+        args += ["--steps-per-iteration", "120", "--experts", "3", "--validation", "1"]
+        args += ["--hidden", "16,16", "--reward-hidden", "8,8", "--bc-epochs", "2"]
+        args += ["--actor-warmup", "40", *small]
+    assert main(args) == 0
+    return json.loads((out / "result.json").read_text())
+
+
+def test_train_sac_log_dir_writes_losses_alpha_entropy_returns_success(tmp_path):
+    result = _train("sac", tmp_path / "run", tmp_path / "logs")
+    series = read_scalars(tmp_path / "logs")
+    for name in ("critic_loss", "actor_loss", "alpha", "entropy"):
+        steps, values = series[name]
+        assert steps == list(range(200, 401, 100)) and all(math.isfinite(v) for v in values)
+    assert series["episode_return"][1] == pytest.approx(result["episode_returns"])
+    assert len(series["success"][1]) == result["episodes"] == len(series["episode_length"][1])
+    assert set(series["success"][1]) <= {0.0, 1.0}
+    assert result["git"] is None or len(result["git"]["commit"]) == 40
+    assert result["versions"]["irltp_lite"] and result["versions"]["torch"]
+
+
+def test_train_irltp_log_dir_writes_feature_gap_and_reward_range(tmp_path):
+    result = _train("irltp", tmp_path / "run", tmp_path / "logs")
+    series = read_scalars(tmp_path / "logs")
+    steps = [h["env_steps"] for h in result["history"]]
+    for name in ("feature_gap", "reward_loss", "r_goal", "r_crash", "alpha", "validation"):
+        assert series[name][0] == steps, name
+    assert series["feature_gap"][1] == pytest.approx([h["feature_gap"] for h in result["history"]])
+
+
+def test_irl_fit_log_dir_writes_nll_and_gradient_norm(tmp_path, dataset_path, capsys):
+    train, evaluation = f"{dataset_path}:0-11", f"{dataset_path}:600-605"
+    args = ["irl", "fit", "--data", train, "--eval", evaluation, "--json"]
+    assert main([*args, "--log-dir", str(tmp_path)]) == 0
+    out = json.loads(capsys.readouterr().out)
+    series = read_scalars(tmp_path)
+    its = list(range(1, out["iterations"] + 1))
+    for name in ("nll_per_step", "grad_norm", "mu_gap", "val_nll_per_step"):
+        assert series[name][0] == its, name
+    assert series["nll_per_step"][1][-1] == pytest.approx(out["train_nll_per_step"])
+    assert min(series["val_nll_per_step"][1]) == pytest.approx(out["holdout_nll_per_step"])
+    assert "versions" in out and "git" in out
+
+
+@pytest.mark.parametrize(
+    "command", [["train", "sac"], ["train", "irltp"], ["reproduce"], ["irl", "fit"]]
+)
+def test_every_training_command_has_log_dir(command, capsys):
+    with pytest.raises(SystemExit) as done:
+        main([*command, "--help"])
+    assert done.value.code == 0 and "--log-dir" in capsys.readouterr().out
