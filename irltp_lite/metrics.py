@@ -1,4 +1,4 @@
-"""The metrics of the IRL-TP paper's Tables 1–2 and Fig. 5, defined once (DESIGN.md §5).
+"""The metrics of the IRL-TP paper's Tables 1–2 and Fig. 5, defined once (formulas: docs/metrics.md).
 
 Every function is pure numpy on arrays of one episode or of many; the evaluation harness
 (`irltp_lite.evaluate`) fills an `Episode` per run and aggregates with `summarize`.
@@ -162,7 +162,7 @@ METRIC_NAMES = (
 
 
 def summarize(episodes: Sequence[Episode], *, seed: int = 0) -> dict[str, float]:
-    """Aggregate episodes into the table metrics (DESIGN.md §5).
+    """Aggregate episodes into the table metrics (docs/metrics.md).
 
     Length, energy, flight time and instability average over successful episodes (NaN when none
     succeeded); min distance, smoothness and the corridor figures over all episodes.

@@ -1,7 +1,7 @@
 """The IRL-TP paper's published figures (Tables 1–2, Fig. 5, abstract), for side-by-side display.
 
 Source: Dang et al., "IRL-TP: Deep Inverse Reinforcement Learning-Based Trajectory Planning for
-UAVs in Complex and Interference-Constrained Environments" (`../shared/paper/irl-tp-paper.md`).
+UAVs in Complex and Interference-Constrained Environments" (citation and summary: `docs/paper.md`).
 These numbers come from the authors' simulator, which is not public: they are shown only under a
 "paper" label, next to ours, never mixed with them. Table 1 gives trajectory length in "cm" in
 its header, but the text reads the same figures as metres; we keep the numbers as printed.

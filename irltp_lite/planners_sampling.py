@@ -2,7 +2,7 @@
 
 RRT* follows Karaman & Frazzoli (2011) (the sampling-based planners of the IRL-TP paper's related
 work [19]); smoothing is shortcutting plus a centripetal Catmull-Rom curve, the "smooth path" of
-the published expert cases (DATASET.md). Free space is the set of points whose cell Hex(p)
+the published expert cases (docs/dataset.md). Free space is the set of points whose cell Hex(p)
 (Eq. 1) is inside the grid and not an obstacle (`HexWorld.points_free`).
 """
 

@@ -82,7 +82,7 @@ print(
 # ## Its metrics
 #
 # `metrics.Episode` holds what every metric needs; `metrics.summarize` aggregates a list of
-# them into the table columns (DESIGN.md §5 gives the formulas). The clearance is the distance
+# them into the table columns (`docs/metrics.md` gives the formulas). The clearance is the distance
 # from each position to the nearest obstacle surface.
 
 # %%

@@ -22,7 +22,7 @@
 # real data nobody on this project wrote, so we treat it as the outside world and *check* it
 # before learning from it (`irltp dataset validate`, `irltp_lite.datasets.validate`).
 #
-# What validation finds (see `shared/DATASET.md`):
+# What validation finds (the project's `docs/dataset.md` has the details):
 #
 # 1. **Layout choice.** The smooth paths fit flat-top hexes in the *odd-q* offset layout, but
 #    the expert's cell moves are the 6 *axial* moves: read `(col, row)` as axial coordinates and
@@ -37,27 +37,25 @@
 
 # %%
 import os
-from pathlib import Path
+import tempfile
 
 import matplotlib.pyplot as plt
 import numpy as np
 
-from irltp_lite.datasets import describe, format_summary, load_cases, validate
-from irltp_lite.datasets.download import download
+from irltp_lite.datasets import describe, format_summary, load_cases, locate_dataset, validate
 from irltp_lite.irl.fit import run_fit
+from irltp_lite.training_log import ScalarLogger, read_scalars
 from irltp_lite.viz import plot_level, plot_metric_bars
 from irltp_lite.world import HexWorld
 
 QUICK = os.environ.get("IRLTP_QUICK") == "1"
-# The training zip of the course (800 cases); on a user's machine without it, the full public
-# set is downloaded once into the cache (`irltp dataset download`).
-LOCAL = Path.cwd().resolve().parents[1] / "shared" / "data" / "uav_expert_cases_train.zip"
-DATA = Path(os.environ.get("IRLTP_DATASET", LOCAL))
-if not DATA.exists():
-    DATA = download()
+# Found in the package's order: $IRLTP_DATASET, the user cache, a shared/data folder beside the
+# repository; else downloaded once into the cache (`irltp dataset download`, SHA-256 checked).
+# The full public set has 1,000 cases; its cases 0-799 are the course's 800 training cases.
+DATA, SOURCE = locate_dataset(download_missing=True)
 TRAIN = f"{DATA}:0-99" if QUICK else f"{DATA}:0-599"
 EVAL = f"{DATA}:600-699" if QUICK else f"{DATA}:600-799"
-print("dataset:", DATA)
+print("dataset:", DATA, f"({SOURCE})")
 
 # %% [markdown]
 # ## Loading: the layout is chosen from the evidence
@@ -66,7 +64,7 @@ print("dataset:", DATA)
 # that makes the expert's moves valid — and says so (`layout_note`).
 
 # %%
-cases = load_cases(DATA)
+cases = load_cases(f"{DATA}:0-799")
 info = describe(cases)
 print(
     {
@@ -84,7 +82,7 @@ print("non-adjacent steps per reading:", cases.non_adjacent)
 report = validate(cases)
 print(format_summary(report))
 assert report["non_adjacent_steps"] == 0  # the chosen layout makes every expert move valid
-if report["cases"] == 800:  # the course's training zip: the counts of shared/DATASET.md
+if report["cases"] == 800:  # the course's 800 training cases: the counts of docs/dataset.md
     assert cases.non_adjacent["odd-q"] == 255 and report["path_steps"] == 4244
     assert report["smooth_points_in_obstacles"] == 977
     assert report["smooth_paths_entering_obstacles"] == 80
@@ -173,7 +171,7 @@ plt.show()
 #
 # One reward shared by all training cases, each case its own hex MDP (axial topology, absorbing
 # goal), scored on held-out cases by the per-step negative log-likelihood of the expert's
-# moves, top-1 agreement, and greedy-rollout success. The DATASET.md reference — a
+# moves, top-1 agreement, and greedy-rollout success. The reference of docs/dataset.md — a
 # one-parameter MaxEnt policy (constant step cost) — reaches 0.42 nats per step; uniform over
 # the valid moves is ~1.70. The tabular reward has state-action features that can express the
 # expert's systematic tie-break between equally short moves. Quick mode trains on 100 cases
@@ -181,7 +179,11 @@ plt.show()
 
 # %%
 methods = ("tabular",) if QUICK else ("tabular", "deep")
-fits = {m: run_fit(TRAIN, EVAL, method=m, seed=0) for m in methods}
+LOGS = tempfile.mkdtemp(prefix="irl-fit-logs-")  # `irltp irl fit --log-dir` writes the same
+fits = {}
+for m in methods:
+    with ScalarLogger(f"{LOGS}/{m}") as logger:
+        fits[m] = run_fit(TRAIN, EVAL, method=m, seed=0, logger=logger)
 for m, out in fits.items():
     ev = out["eval"]
     print(
@@ -196,7 +198,7 @@ assert fits["tabular"]["eval"]["nll_per_step"] < 0.42  # better than the one-par
 # %%
 table = {
     "uniform": {"nll_per_step": fits["tabular"]["eval"]["uniform_nll_per_step"]},
-    "step cost only\n(DATASET.md)": {"nll_per_step": 0.42},
+    "step cost only\n(docs/dataset.md)": {"nll_per_step": 0.42},
 }
 table.update(
     {f"{m} MaxEnt": {"nll_per_step": out["eval"]["nll_per_step"]} for m, out in fits.items()}
@@ -205,6 +207,26 @@ ax = plot_metric_bars(
     table, "nll_per_step", highlight="tabular MaxEnt", ylabel="held-out NLL per expert move (nats)"
 )
 ax.set_title("how well each reward predicts the expert's held-out moves (lower is better)")
+plt.show()
+
+# %% [markdown]
+# ## Watching the fit: the training log
+#
+# Each fit above wrote its per-iteration scalars to `scalars.csv` (one row per value:
+# `step,name,value`; TensorBoard event files beside it when `tensorboard` is installed).
+# `read_scalars` turns the CSV back into series: the training and held-out NLL per step fall
+# together, and the feature gap ‖μ_E − μ_π‖₂ (the gradient of Eq. 10) shrinks as the counts match.
+
+# %%
+log = read_scalars(f"{LOGS}/tabular")
+fig, (ax_nll, ax_grad) = plt.subplots(1, 2, figsize=(10, 3.5))
+for name, label in (("nll_per_step", "training"), ("val_nll_per_step", "held out")):
+    ax_nll.plot(*log[name], label=label)
+ax_nll.set(xlabel="iteration", ylabel="NLL per expert move (nats)", title="likelihood")
+ax_nll.legend()
+ax_grad.semilogy(*log["mu_gap"])
+ax_grad.set(xlabel="iteration", ylabel="‖μ_E − μ_π‖₂", title="feature gap (Eq. 10)")
+fig.tight_layout()
 plt.show()
 
 # %% [markdown]

@@ -1,4 +1,4 @@
-"""The published dataset: DATASET.md's counts reproduced, layout choice, bad files, CLI, download."""
+"""The published dataset: the counts of docs/dataset.md reproduced, layout choice, bad files, CLI, download."""
 
 from __future__ import annotations
 
@@ -34,7 +34,7 @@ EXTRA_KEYS = {
     "smooth_points_outside_grid",
     "smooth_points_on_obstacle_boundary",
 }
-# DATASET.md's figures for the 800 training cases (smooth-path counts do not depend on the layout).
+# docs/dataset.md's figures for the 800 training cases (smooth-path counts do not depend on the layout).
 COMMON = {
     "cases": 800,
     "path_steps": 4244,
@@ -55,7 +55,7 @@ def report_axial(train):
     return validate(train)
 
 
-# --- DATASET.md reproduced -------------------------------------------------------------------
+# --- docs/dataset.md reproduced---------------------------------------------------------------
 
 
 def test_auto_layout_is_axial_and_says_why(train):
@@ -78,7 +78,7 @@ def test_validator_reproduces_dataset_md_under_axial(report_axial):
     assert report_axial["expert_paths_shortest"] == 800
     assert report_axial["layout"] == "axial"
     assert 140 <= report_axial["smooth_points_outside_grid"] <= 160  # "a further ~150"
-    # DATASET.md's 977 is exact only up to the tie-break of points lying on an obstacle's face.
+    # docs/dataset.md's 977 is exact only up to the tie-break of points lying on an obstacle's face.
     assert 0 < report_axial["smooth_points_on_obstacle_boundary"] < 50
 
 
@@ -133,7 +133,7 @@ def test_shortest_flags_match_a_brute_force_bfs(train, offset):
 
 
 def test_smooth_cells_equal_the_nearest_centre_by_brute_force(train):
-    # Odd-q centres written out from DATASET.md; every point not on a face must agree.
+    # Odd-q centres written out from docs/dataset.md; every point not on a face must agree.
     cases = train.cases[:100]
     pts = np.concatenate([c.smooth_path for c in cases])
     cols, rows, levels = np.meshgrid(

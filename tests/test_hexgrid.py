@@ -95,7 +95,7 @@ def test_cell_point_round_trip(offset):
 
 
 def test_dataset_geometry_of_centres():
-    # DATASET.md: x = 1.5*5*col, y = sqrt(3)*5*(row + 0.5*(col & 1)), z = 10*level.
+    # docs/dataset.md: x = 1.5*5*col, y = sqrt(3)*5*(row + 0.5*(col & 1)), z = 10*level.
     layout = HexLayout(size=5.0, h_step=10.0, offset="odd-q")
     cells = np.array([[3, 2, 1], [0, 5, 0], [4, 1, 3]])
     expected = np.stack(

@@ -31,7 +31,7 @@ def cases(dataset_path):
 
 def test_metrics_known_answers(cases):
     problem = cases_problem(cases["eval"], "tabular")
-    # uniform over valid moves: DATASET.md measured 1.70 nats on cases 600-799
+    # uniform over valid moves: docs/dataset.md: 1.70 nats on cases 600-799
     m = policy_metrics(problem, problem.reward(np.zeros(len(problem.table))), horizon=26)
     assert m["uniform_nll_per_step"] == pytest.approx(1.70, abs=0.005)
     # a reward that only punishes moves the expert does not make reproduces the expert

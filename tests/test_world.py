@@ -52,7 +52,7 @@ def test_columns_are_contiguous_and_denser_above_the_ground():
     # Eq. 15-16: P(a column covers level z) grows from the ground up (it dips at the very top)
     per_level = occ.mean(axis=(0, 1, 2))
     assert per_level[0] < per_level[1] < per_level[2]
-    assert per_level[-1] > 1.5 * per_level[0]  # more obstacles at upper levels (DATASET.md)
+    assert per_level[-1] > 1.5 * per_level[0]  # more obstacles at upper levels (docs/dataset.md)
     single = generate_obstacles((1, 1, 6), 1 / 6, 3)  # one column: a contiguous run of levels
     levels = np.flatnonzero(single[0, 0])
     assert len(levels) >= 1 and np.all(np.diff(levels) == 1)

@@ -11,7 +11,7 @@ from irltp_lite.commands.experts import parse_density
 def demo_metrics(
     seed: int = 0, density: str | float = "dense", shape: tuple[int, int, int] = (10, 10, 5)
 ) -> dict:
-    """Generate a scenario, plan and fly the expert, and measure the flight (DESIGN.md §5)."""
+    """Generate a scenario, plan and fly the expert, and measure the flight (docs/metrics.md)."""
     import time
 
     from irltp_lite import metrics

@@ -1,7 +1,7 @@
 """Load the IRL-TP paper's published UAV expert cases (a zip or a folder of JSON files).
 
 The dataset accompanies the IRL-TP article (repository ``buinghia3101/UAV_Dataset``, file
-``Expert_data_UAV.zip``; see ``shared/DATASET.md``). Each file holds one scenario: a grid, start
+``Expert_data_UAV.zip``; see ``docs/dataset.md``). Each file holds one scenario: a grid, start
 and goal cells, obstacle cells, the expert's cell ``path`` and a continuous ``smooth_path``.
 
 The files never say how ``(col, row)`` are to be read. The expert's moves are adjacent only when
@@ -35,7 +35,7 @@ from irltp_lite.hexgrid import OFFSETS, HexLayout
 from irltp_lite.world import HexWorld
 
 REQUIRED_KEYS = ("case_id", "grid", "start", "goal", "obstacles", "path", "smooth_path")
-HEX_SIZE = 5.0  # circumradius of the dataset's hexagons (m), DATASET.md
+HEX_SIZE = 5.0  # circumradius of the dataset's hexagons (m), docs/dataset.md
 MAX_FILE_BYTES = 64 * 2**20  # a case file is ~12 kB; anything this big is not one
 MAX_GRID_CELLS = 10**7
 _RANGE = re.compile(r"^(?P<path>.+):(?P<lo>\d+)-(?P<hi>\d+)$")

@@ -1,4 +1,4 @@
-"""Validate the published IRL-TP expert cases: the counts of DATASET.md, reproduced from the files.
+"""Validate the published IRL-TP expert cases: the counts of docs/dataset.md, reproduced from the files.
 
 The IRL-TP article's dataset (``buinghia3101/UAV_Dataset``) stores cells as ``(col, row,
 level)`` without saying how to read ``(col, row)``. The counts below make the consequences
@@ -56,7 +56,7 @@ def smooth_cells(
 
     Several dozen published points lie exactly on a hex edge, so the last bits of the arithmetic
     decide their cell; `HexLayout.point_to_cell` follows the Red Blob guide's operation order,
-    which reproduces DATASET.md's figures. ``smooth_points_on_obstacle_boundary`` counts the
+    which reproduces the figures of docs/dataset.md. ``smooth_points_on_obstacle_boundary`` counts the
     points whose answer depends on it.
     """
     cells = np.empty(points.shape, dtype=np.int64)
@@ -181,7 +181,7 @@ def smooth_point_counts(cases: list[Case]) -> dict[str, int]:
 
 
 def validate(data: str | Path | CaseSet, layout: str | None = None) -> dict:
-    """Check a set of cases and count what DATASET.md reports.
+    """Check a set of cases and count what docs/dataset.md reports.
 
     Args:
         data: a spec ``PATH[:LO-HI]`` (loaded non-strictly) or an already loaded `CaseSet`.
@@ -189,7 +189,7 @@ def validate(data: str | Path | CaseSet, layout: str | None = None) -> dict:
             picks automatically when loading.
 
     Returns:
-        A dict with (DESIGN.md §6) ``cases`` (valid cases), ``path_steps`` (Σ ``len(path) - 1``),
+        A dict with (docs/architecture.md, the CLI contract) ``cases`` (valid cases), ``path_steps`` (Σ ``len(path) - 1``),
         ``vertical_steps`` (steps with the same ``(col, row)`` and ``|Δlevel| = 1``),
         ``non_adjacent_steps`` (steps that are none of the 8 moves under ``layout``: planar hex
         distance + ``|Δlevel|`` ≠ 1), ``expert_paths_shortest`` (see `shortest_flags`),

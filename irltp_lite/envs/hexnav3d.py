@@ -2,7 +2,7 @@
 
 `HexNav3DEnv` flies a point mass with bounded acceleration commands (`irltp_lite.uav`) between
 hexagonal obstacle prisms; `HexNav3DDiscreteEnv` moves cell to cell with the 8 hex moves. The
-paper's simulator is not public; these are our documented stand-ins (DESIGN.md §4).
+paper's simulator is not public; these are our documented stand-ins (docs/architecture.md).
 
 Speed: ``step`` avoids numpy on 3-vectors (pure-Python floats are ~10× cheaper there) and answers
 every geometric query from tables built once per world at ``reset``: a flat occupancy list for

@@ -3,7 +3,7 @@
 
 The reference is `irltp_lite.irl.maxent.soft_value_iteration` (finite horizon, γ = 1,
 deterministic moves, state reward r(s)) on random small hex MDPs, then on rewards large enough to
-overflow an exp-space implementation. Known mistakes (PITFALLS.md: hard max, exp space,
+overflow an exp-space implementation. Known mistakes (hard max, exp space,
 z-scored V, R(s) vs R(s')) are recognised and named.
 """
 
@@ -90,7 +90,7 @@ def _diagnose(
     if np.allclose(Vf.mean(axis=1), 0, atol=1e-6) and np.allclose(Vf.std(axis=1), 1, atol=1e-3):
         raise ExerciseFailed(
             f"{name}: V is z-scored (mean 0, std 1 over states): that changes "
-            "the policy; keep the raw soft values (PITFALLS: no z-scoring)"
+            "the policy; keep the raw soft values (no z-scoring)"
         )
     swapped = soft_value_iteration(mdp, reward[mdp.next_state], horizon=horizon, keep_q=False)
     if np.allclose(V, swapped.V, **TOL):

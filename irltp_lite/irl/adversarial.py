@@ -114,7 +114,7 @@ def policy_log_prob(actor, obs: torch.Tensor, action: torch.Tensor, clip: float 
     """``log π(a|s)`` ``(B,)`` of given actions in (−1, 1)^A under SAC's squashed Gaussian.
 
     Given (not sampled) actions have no stored pre-tanh value, so ``u = atanh(clip(a))``; the
-    clip keeps saturated actions finite (PITFALLS: only for given actions, never our samples).
+    clip keeps saturated actions finite (only for given actions, never our samples).
     """
     u = torch.atanh(action.clamp(-1.0 + clip, 1.0 - clip))
     mu, log_std = actor(obs)

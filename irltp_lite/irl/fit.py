@@ -1,6 +1,6 @@
 """Learn one reward from the published expert cases and score its MaxEnt policy on held-out cases.
 
-The experiment behind ``irltp irl fit`` (DESIGN.md §6): tabular (Ziebart 2008/2010) or deep
+The experiment behind ``irltp irl fit`` (the CLI contract of docs/architecture.md): tabular (Ziebart 2008/2010) or deep
 (Wulfmeier 2015) MaxEnt IRL, as in IRL-TP §3.2, on the hex MDP of every case (its own obstacles,
 start and goal; axial topology, absorbing goal), one reward shared by all training cases.
 """
@@ -188,7 +188,7 @@ def run_fit(
     config: FitConfig | None = None,
     logger: ScalarLogger | None = None,
 ) -> dict:
-    """``irltp irl fit``: load the cases, fit on TRAIN, score on EVAL (DESIGN.md §6 keys)."""
+    """``irltp irl fit``: load the cases, fit on TRAIN, score on EVAL (the keys of docs/architecture.md)."""
     from irltp_lite.datasets import load_cases
 
     t0 = time.perf_counter()

@@ -27,7 +27,7 @@ def squashed_gaussian_log_prob(
 
     Args:
         u: pre-tanh sample, shape (B, A). Keep it: recovering it with atanh(a) is wrong once tanh
-            saturates (PITFALLS, ray#14878).
+            saturates (ray#14878).
         eps: the standard-normal noise that produced ``u``, shape (B, A); ``(u - mu)/std = eps``.
         log_std: log standard deviation, shape (B, A).
         log_scale_sum: Σ log(scale) of the affine map to the env's Box bounds.
