@@ -62,3 +62,18 @@ def test_quick_start_keeps_two_commands_and_ci_runs_the_second_verbatim():
     assert commands[1] in (REPO / ".ci" / "run").read_text().splitlines()
     runtime = (REPO / "requirements.txt").read_text()
     assert "jupyterlab" in runtime and "ipykernel" in runtime and "ray" not in runtime
+
+
+def test_bench_outside_the_source_tree_says_it_needs_it(tmp_path, monkeypatch, capsys):
+    import importlib
+
+    from irltp_lite.cli import main
+
+    bench = importlib.import_module("irltp_lite.commands.bench")
+    monkeypatch.setattr(bench, "BENCH_DIR", tmp_path / "site-packages" / "benchmarks")
+    monkeypatch.chdir(tmp_path)
+    assert main(["bench", "hexgrid"]) == 2
+    err = capsys.readouterr().err
+    assert "need the source tree" in err and err.count("\n") == 1
+    monkeypatch.chdir(REPO)  # from a clone the scripts are found in ./benchmarks
+    assert "hexgrid" in bench.available()

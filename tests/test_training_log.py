@@ -87,3 +87,26 @@ def test_every_training_command_has_log_dir(command, capsys):
     with pytest.raises(SystemExit) as done:
         main([*command, "--help"])
     assert done.value.code == 0 and "--log-dir" in capsys.readouterr().out
+
+
+@pytest.mark.slow
+def test_reproduce_setup_log_dir_reaches_sac_and_the_sb3_baselines(tmp_path):
+    from irltp_lite.baselines.base import TrainSetup
+    from irltp_lite.baselines.registry import METHODS
+
+    setup = TrainSetup(
+        shape=(4, 4, 3),
+        density="simple",
+        n_scenarios=2,
+        env_steps=256,
+        hidden_sizes=(8, 8),
+        batch_size=32,
+        max_steps=40,
+        log_dir=str(tmp_path),
+    )
+    METHODS["sac"].train(setup, [])
+    sac = read_scalars(tmp_path / "sac")
+    assert {"episode_return", "success", "critic_loss", "entropy"} <= set(sac)
+    METHODS["ppo"].train(setup, [])
+    header = (tmp_path / "ppo" / "progress.csv").read_text().splitlines()[0]
+    assert "train/value_loss" in header and "time/total_timesteps" in header

@@ -225,6 +225,20 @@ def sb3_quiet(model):  # noqa: ANN001, ANN201
     return model
 
 
+def sb3_logging(model, setup: TrainSetup, method: str):  # noqa: ANN001, ANN201
+    """``model`` logging SB3's own scalars (``progress.csv``, TensorBoard when installed) into
+    ``setup.log_dir/method``; without a ``log_dir``, `sb3_quiet`."""
+    if setup.log_dir is None:
+        return sb3_quiet(model)
+    from stable_baselines3.common.logger import configure
+
+    from irltp_lite.training_log import tensorboard_available
+
+    formats = ["csv", "tensorboard"] if tensorboard_available() else ["csv"]
+    model.set_logger(configure(f"{setup.log_dir}/{method}", formats))
+    return model
+
+
 def sb3_predict_one(policy) -> Callable[[np.ndarray], np.ndarray]:
     """Single-observation deterministic inference of an SB3 policy: one torch ``no_grad``
     forward of ``policy._predict`` (SB3's ``predict`` minus its numpy/space checks)."""
@@ -249,7 +263,7 @@ def train_ppo(
     t0, log = time.perf_counter(), TrainLog()
     batch = setup.batch_size
     n_steps = max(batch, int(min(1024, max(64, setup.env_steps // 4))) // batch * batch)
-    model = sb3_quiet(
+    model = sb3_logging(
         PPO(
             "MlpPolicy",
             training_env(setup, log),
@@ -257,7 +271,9 @@ def train_ppo(
             batch_size=batch,
             n_epochs=5,
             **_sb3_kwargs(setup),
-        )
+        ),
+        setup,
+        "ppo",
     )
     model.learn(setup.env_steps, callback=TqdmCallback(setup.env_steps, "PPO", progress))
     predict = sb3_predict_one(model.policy)
@@ -283,7 +299,7 @@ def train_dqn(
     torch.set_num_threads(1)
     t0, log = time.perf_counter(), TrainLog()
     steps = setup.env_steps
-    model = sb3_quiet(
+    model = sb3_logging(
         DQN(
             "MlpPolicy",
             train_env(setup, log, discrete=True),
@@ -296,7 +312,9 @@ def train_dqn(
             exploration_fraction=0.3,
             exploration_final_eps=0.05,
             **_sb3_kwargs(setup),
-        )
+        ),
+        setup,
+        "dqn",
     )
     model.learn(steps, callback=TqdmCallback(steps, "DQN", progress))
     predict = sb3_predict_one(model.policy)
