@@ -30,6 +30,7 @@ from irltp_lite.fileio import atomic_write_text
 from irltp_lite.irl.irltp import IRLTPConfig
 from irltp_lite.irl.reward_net import ALL_GROUPS
 from irltp_lite.metrics import convergence_episode
+from irltp_lite.provenance import run_provenance
 
 KINDS = ("entropy", "features", "init")
 COLUMNS = (
@@ -172,7 +173,10 @@ def write_tables(
     atomic_write_text(paths[1], buf.getvalue())
     atomic_write_text(
         paths[2],
-        json.dumps({"kind": kind, "meta": meta, "rows": clean}, indent=2, default=str) + "\n",
+        json.dumps(
+            {"kind": kind, "meta": meta, "rows": clean, **run_provenance()}, indent=2, default=str
+        )
+        + "\n",
     )
     return paths
 
