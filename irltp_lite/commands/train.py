@@ -36,8 +36,9 @@ RESULT = "result.json"
 KIND = "train-sac"
 EXIT_DIVERGED = 3
 LOG_DIR_HELP = (
-    "write training scalars here: scalars.csv (losses, alpha, entropy, returns, success, "
-    "feature gap, reward range) and TensorBoard event files if installed (default: none)"
+    "write training scalars here as scalars.csv, plus TensorBoard event files if tensorboard is "
+    "installed: SAC's losses, alpha, entropy, episode returns and success; IRL-TP's feature gap, "
+    "reward loss and reward range per outer iteration (default: no log)"
 )
 CONTINUOUS_ENVS = ("irltp_lite/HexNav3D-v0", "irltp_lite/HexNav2D-v0")
 
