@@ -89,7 +89,6 @@ def test_every_training_command_has_log_dir(command, capsys):
     assert done.value.code == 0 and "--log-dir" in capsys.readouterr().out
 
 
-@pytest.mark.slow
 def test_reproduce_setup_log_dir_reaches_sac_and_the_sb3_baselines(tmp_path):
     from irltp_lite.baselines.base import TrainSetup
     from irltp_lite.baselines.registry import METHODS
