@@ -12,15 +12,23 @@ def _fit(args: argparse.Namespace) -> int:
     if args.method == "deep":
         import torch
 
-        torch.set_num_threads(1)  # the budget is one core (DESIGN.md §8)
-    out = run_fit(
-        args.data,
-        args.eval,
-        method=args.method,
-        seed=args.seed,
-        progress=not args.json,
-        strict=args.strict,
-    )
+        torch.set_num_threads(1)  # the budget is one core
+    from irltp_lite.training_log import open_logger
+
+    logger = open_logger(args.log_dir)
+    try:
+        out = run_fit(
+            args.data,
+            args.eval,
+            method=args.method,
+            seed=args.seed,
+            progress=not args.json,
+            strict=args.strict,
+            logger=logger,
+        )
+    finally:
+        if logger is not None:
+            logger.close()
     if args.json:
         print(json.dumps(out))
         return 0
@@ -66,4 +74,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="fail (exit 2) on the first invalid case file instead of skipping it",
     )
     f.add_argument("--json", action="store_true", help="print one JSON object")
+    f.add_argument(
+        "--log-dir",
+        default=None,
+        help="write per-iteration NLL, gradient norm and gaps as CSV (and TensorBoard) here",
+    )
     f.set_defaults(func=_fit)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from dataclasses import replace
 
 from irltp_lite.errors import InvalidInputError
 
@@ -19,6 +20,8 @@ def _run(args: argparse.Namespace) -> int:
         if not names:
             raise InvalidInputError("--methods names no method")
         cfg = with_methods(cfg, names)
+    if args.log_dir is not None:
+        cfg = replace(cfg, setup=replace(cfg.setup, log_dir=str(args.log_dir)))
     results = reproduce(
         cfg,
         args.out,
@@ -55,4 +58,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--methods", default="", help="comma-separated subset, e.g. astar,sac,irltp")
     add_backend_flags(p, "methods")
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
+    p.add_argument(
+        "--log-dir",
+        default=None,
+        help="write training scalars (CSV, TensorBoard if installed) of SAC and IRL-TP into "
+        "LOG_DIR/<method>/ (default: none)",
+    )
     p.set_defaults(func=_run, resume_hint=RESUME_HINT, **writes("out"))

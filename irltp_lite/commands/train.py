@@ -29,11 +29,18 @@ import sys
 from pathlib import Path
 
 from irltp_lite.errors import DivergenceError, InvalidInputError
+from irltp_lite.provenance import run_provenance
+from irltp_lite.training_log import open_logger
 
 CHECKPOINT = "checkpoint.pt"
 RESULT = "result.json"
 KIND = "train-sac"
 EXIT_DIVERGED = 3
+LOG_DIR_HELP = (
+    "write training scalars here as scalars.csv, plus TensorBoard event files if tensorboard is "
+    "installed: SAC's losses, alpha, entropy, episode returns and success; IRL-TP's feature gap, "
+    "reward loss and reward range per outer iteration (default: no log)"
+)
 CONTINUOUS_ENVS = ("irltp_lite/HexNav3D-v0", "irltp_lite/HexNav2D-v0")
 
 
@@ -47,7 +54,12 @@ def make_env(env_id: str, shape: tuple[int, ...], density: str | float, max_step
         raise InvalidInputError(f"--env {env_id!r}: SAC needs one of {', '.join(CONTINUOUS_ENVS)}")
     shape = tuple(shape[:2]) if env_id.endswith("2D-v0") else tuple(shape)
     return gymnasium.make(
-        env_id, shape=shape, density=density, max_steps=max_steps, disable_env_checker=True
+        env_id,
+        shape=shape,
+        density=density,
+        max_steps=max_steps,
+        max_episode_steps=max_steps,
+        disable_env_checker=True,
     )
 
 
@@ -230,10 +242,11 @@ def _train_sac(args: argparse.Namespace) -> int:
         if info.step % 50 == 0:
             bar.update(info.step - bar.n)
 
+    logger = open_logger(args.log_dir)
     try:
         while agent.num_timesteps < args.steps:
             n = min(every - agent.num_timesteps % every, args.steps - agent.num_timesteps)
-            agent.learn(n, callback=tick, progress=False)
+            agent.learn(n, callback=tick, progress=False, logger=logger)
             if args.checkpoint_every == 0:
                 continue
             _save(agent, out, run)
@@ -242,6 +255,9 @@ def _train_sac(args: argparse.Namespace) -> int:
     except DivergenceError as err:
         bar.close()
         return _diverged(err, ckpt_path, None if last_good is None else f"step {last_good}")
+    finally:
+        if logger is not None:
+            logger.close()
     bar.update(agent.num_timesteps - bar.n)
     bar.close()
     returns = [float(r) for r in agent.episode_returns]
@@ -257,6 +273,7 @@ def _train_sac(args: argparse.Namespace) -> int:
         "mean_return_last10": sum(last) / len(last) if last else None,
         "buffer_bytes": buffer_bytes,
         "weights_sha256": weights_sha256(agent),
+        **run_provenance(),
     }
     atomic_write_json(out / RESULT, result)
     if args.json:
@@ -447,11 +464,15 @@ def _train_irltp(args: argparse.Namespace) -> int:
             tr.save_checkpoint(ckpt_path, extra={"run": run, "train_log": train_log})
             last_good = tr.iteration
 
+    logger = open_logger(args.log_dir)
     try:
-        trainer.train(progress=args.progress, validate=validate, callback=checkpoint)
+        trainer.train(progress=args.progress, validate=validate, callback=checkpoint, logger=logger)
     except DivergenceError as err:
         where = None if last_good is None else f"outer iteration {last_good}"
         return _diverged(err, ckpt_path, where)
+    finally:
+        if logger is not None:
+            logger.close()
     agent = trainer.agent
     returns = [float(r) for r in agent.episode_returns]
     result = {
@@ -472,6 +493,7 @@ def _train_irltp(args: argparse.Namespace) -> int:
         "actor_sha256": modules_sha256((("actor", agent.actor),)),
         "weights_sha256": weights_sha256(agent),
         "reward_sha256": modules_sha256((("reward_net", trainer.reward_net),)),
+        **run_provenance(),
     }
     atomic_write_json(out / RESULT, result)
     if args.json:
@@ -536,6 +558,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     s.add_argument("--no-progress", dest="progress", action="store_false", help="no progress bar")
     s.add_argument("--json", action="store_true", help="print result.json on stdout")
+    s.add_argument("--log-dir", default=None, help=LOG_DIR_HELP)
     s.set_defaults(func=_train_sac, resume_hint=RESUME_HINT, **writes("out"))
 
     i = sub.add_parser(
@@ -600,6 +623,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     i.add_argument("--no-progress", dest="progress", action="store_false", help="no progress bar")
     i.add_argument("--json", action="store_true", help="print result.json on stdout")
+    i.add_argument("--log-dir", default=None, help=LOG_DIR_HELP)
     i.set_defaults(func=_train_irltp, resume_hint=RESUME_HINT, **writes("out"))
 
 
