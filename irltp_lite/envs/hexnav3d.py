@@ -20,6 +20,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from irltp_lite.envs.disturbances import Disturbance, DisturbanceConfig, resolve_disturbance
 from irltp_lite.envs.rewards import HandMadeReward, RewardFn
 from irltp_lite.errors import InvalidInputError
 from irltp_lite.features import CELL_FEATURE_NAMES, cell_features
@@ -402,6 +403,14 @@ class HexNav3DEnv(_HexNavBase):
     cell's features `irltp_lite.features.cell_features` (11, in [-1, 1]). A ray stops at an
     obstacle or at the grid's edge; planar rays are quantised to the 0.1·size march step.
 
+    ## Disturbances
+    ``disturbance="calm"`` (default: none), ``"gusty"`` or a `DisturbanceConfig`
+    (`irltp_lite.envs.disturbances`): an Ornstein–Uhlenbeck gust added to the acceleration, a
+    first-order lag on the command, white noise on the sensed position (so on the goal vector,
+    clipped to [-1, 1]) and on the ray distances (clipped to [0, 1]). Every draw comes from
+    ``self.np_random``, so ``reset(seed=k)`` fixes the whole flight. Collisions, success and
+    ``info`` use the true state.
+
     ## Rewards
     ``reward(obs, action, next_obs, info)``; default `irltp_lite.envs.rewards.HandMadeReward`.
 
@@ -415,7 +424,8 @@ class HexNav3DEnv(_HexNavBase):
     ``collision``, ``success`` (bools), ``clearance`` (m to the nearest obstacle prism, capped at
     ``size``), ``position``, ``velocity``, ``acceleration`` ((3,) float64, m, m/s, m/s²),
     ``cell`` ((3,) int64), ``distance_to_goal`` and ``progress`` (decrease of that distance this
-    step, m); ``reset`` adds ``scenario_seed``.
+    step, m), ``sensed_position`` (what the observation was read from, m) and ``gust`` (the
+    gust acceleration of the step, m/s²); ``reset`` adds ``scenario_seed``.
     """
 
     def __init__(
@@ -423,9 +433,12 @@ class HexNav3DEnv(_HexNavBase):
         *args: Any,
         params: UAVParams | None = None,
         goal_radius: float | None = None,
+        disturbance: str | DisturbanceConfig = "calm",
         **kwargs: Any,
     ):
         super().__init__(*args, **kwargs)
+        self.disturbance = resolve_disturbance(disturbance)
+        self._disturbance: Disturbance | None = None
         self.params = params or UAVParams()
         self.goal_radius = 0.5 * self.layout.size if goal_radius is None else float(goal_radius)
         self.action_space = spaces.Box(-1.0, 1.0, (3,), dtype=np.float32)
@@ -437,11 +450,13 @@ class HexNav3DEnv(_HexNavBase):
         self._load_scenario(options)
         self.pos = tuple(self.layout.cell_to_point(self.scenario.start).tolist())
         self.vel = (0.0, 0.0, 0.0)
+        if not self.disturbance.is_calm:
+            self._disturbance = Disturbance(self.disturbance, self.params.dt, self.np_random)
         col, row, level, self.index = self.tables.locate(*self.pos)
         self.dist = math.dist(self.pos, self.goal_pos)
         self._trail = [self.pos]
         obs = self._last_obs = self._observe(level)
-        info = self._info((0.0, 0.0, 0.0), (col, row, level), False, False, 0.0)
+        info = self._info((0.0, 0.0, 0.0), (col, row, level), False, False, 0.0, (0.0, 0.0, 0.0))
         info["scenario_seed"] = self.scenario.seed
         return obs, info
 
@@ -449,11 +464,12 @@ class HexNav3DEnv(_HexNavBase):
         (x, y, z), (vx, vy, vz), (gx, gy, gz) = self.pos, self.vel, self.goal_pos
         ex, ey, ez = self._inv_extent
         inv_v = 1.0 / self.params.max_speed
-        tab, inv_r = self.tables, self._inv_range
+        tab, inv_r, noise = self.tables, self._inv_range, self._disturbance
         obs = self._template[self.index].copy()  # the cell's features are already in place
-        obs[0] = (gx - x) * ex
-        obs[1] = (gy - y) * ey
-        obs[2] = (gz - z) * ez
+        self.sensed_pos = sx, sy, sz = self.pos if noise is None else noise.sense_position(x, y, z)
+        obs[0] = (gx - sx) * ex
+        obs[1] = (gy - sy) * ey
+        obs[2] = (gz - sz) * ez
         obs[3] = vx * inv_v
         obs[4] = vy * inv_v
         obs[5] = vz * inv_v
@@ -461,11 +477,14 @@ class HexNav3DEnv(_HexNavBase):
         up, down = tab.vertical_rays(self.index, z)
         obs[18] = up * inv_r
         obs[19] = down * inv_r
+        if noise is not None:
+            np.clip(obs[:3], -1.0, 1.0, out=obs[:3])
+            noise.perturb_rays(obs[6:20], self.ray_range)
         return obs
 
-    def _info(self, acc, cell, collision, success, progress) -> dict[str, Any]:
+    def _info(self, acc, cell, collision, success, progress, gust) -> dict[str, Any]:
         clearance = self.tables.clearance(*self.pos, self.index)
-        kin = np.array((self.pos, self.vel, acc))  # one allocation, three row views
+        kin = np.array((self.pos, self.vel, acc, self.sensed_pos, gust))  # one allocation
         return {
             "collision": collision,
             "success": success,
@@ -476,6 +495,8 @@ class HexNav3DEnv(_HexNavBase):
             "cell": np.array(cell),
             "distance_to_goal": self.dist,
             "progress": progress,
+            "sensed_position": kin[3],
+            "gust": kin[4],
         }
 
     def step(self, action: np.ndarray):
@@ -488,10 +509,15 @@ class HexNav3DEnv(_HexNavBase):
         az = -1.0 if az < -1.0 else (1.0 if az > 1.0 else az)
         p, (x, y, z), (vx, vy, vz) = self.params, self.pos, self.vel
         dt, acc_max, drag = p.dt, p.max_accel, p.drag
-        # uav.step_point_mass inlined: a = max_accel·u − drag·v; v' = clip_speed(v + a dt); p' = p + v' dt
-        nvx = vx + (acc_max * ax - drag * vx) * dt
-        nvy = vy + (acc_max * ay - drag * vy) * dt
-        nvz = vz + (acc_max * az - drag * vz) * dt
+        if self._disturbance is None:
+            gust = wx, wy, wz = (0.0, 0.0, 0.0)
+        else:
+            ax, ay, az = self._disturbance.actuate(ax, ay, az)
+            gust = wx, wy, wz = self._disturbance.step_gust()
+        # uav.step_point_mass inlined: a = max_accel·u − drag·v + w; v' = clip_speed(v + a dt); p' = p + v' dt
+        nvx = vx + (acc_max * ax - drag * vx + wx) * dt
+        nvy = vy + (acc_max * ay - drag * vy + wy) * dt
+        nvz = vz + (acc_max * az - drag * vz + wz) * dt
         scale = min(1.0, p.max_speed / max(math.sqrt(nvx * nvx + nvy * nvy + nvz * nvz), 1e-12))
         nvx, nvy, nvz = nvx * scale, nvy * scale, nvz * scale
         if not math.isfinite(nvx + nvy + nvz):
@@ -516,7 +542,7 @@ class HexNav3DEnv(_HexNavBase):
         self.steps += 1
         self._trail.append(new)
         obs = self._observe(level)
-        info = self._info(acc, (col, row, level), collision, success, progress)
+        info = self._info(acc, (col, row, level), collision, success, progress, gust)
         reward = float(self.reward_fn(self._last_obs, action, obs, info))
         self._last_obs = obs
         terminated = collision or success
