@@ -112,7 +112,12 @@ def main() -> None:
     t0 = time.perf_counter()
     log(f"experts: {setup.n_scenarios} scenarios {setup.shape} {setup.density}")
     demos = generate_experts(
-        setup.n_scenarios, setup.shape, setup.density, setup.seed, progress=False
+        setup.n_scenarios,
+        setup.shape,
+        setup.density,
+        setup.seed,
+        progress=False,
+        disturbance=setup.disturbance,
     )
     expert_s = time.perf_counter() - t0
     log(f"training IRL-TP: {setup.env_steps} env steps, K = {cfg.steps_per_iteration}")

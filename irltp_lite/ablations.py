@@ -201,7 +201,9 @@ def quick_setup(seed: int = 0, *, quick: bool = True) -> tuple[TrainSetup, EvalC
         )
     from irltp_lite.reproduce import ReproduceConfig
 
-    return (ReproduceConfig.full(seed).setup, EvalConfig(episodes=100, seed=seed), IRLTPConfig())
+    setup = ReproduceConfig.full(seed).setup
+    eval_cfg = EvalConfig(episodes=100, seed=seed, disturbance=setup.disturbance)
+    return setup, eval_cfg, IRLTPConfig()
 
 
 def ablation_cell(kind: str, variant: str, seed: int = 0, quick: bool = True) -> dict[str, Any]:

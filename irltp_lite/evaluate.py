@@ -18,6 +18,7 @@ from typing import Protocol
 
 import numpy as np
 
+from irltp_lite.envs.disturbances import DisturbanceConfig, resolve_disturbance
 from irltp_lite.errors import InvalidInputError, NoPathError
 from irltp_lite.experts import fly, scenario_seeds
 from irltp_lite.features import clearance, distance_to_obstacles
@@ -44,6 +45,8 @@ class EvalConfig:
         d_safe: clearance (cells, obstacles only) a corridor cell needs (Fig. 5).
         max_steps_factor: step limit = factor × (start–goal distance / cruise 3 m/s / dt) + 100.
         params: the UAV.
+        disturbance: ``"calm"``, ``"gusty"`` or a `DisturbanceConfig` for every flight
+            (`irltp_lite.envs.disturbances`), drawn from each scenario's seed.
     """
 
     shape: tuple[int, int, int] = (10, 10, 5)
@@ -54,8 +57,10 @@ class EvalConfig:
     d_safe: int = 2
     max_steps_factor: float = 4.0
     params: UAVParams = field(default_factory=UAVParams)
+    disturbance: str | DisturbanceConfig = "calm"
 
     def __post_init__(self) -> None:
+        resolve_disturbance(self.disturbance)
         if self.episodes < 1:
             raise InvalidInputError(f"EvalConfig.episodes must be >= 1, got {self.episodes}")
         if not self.goal_radius > 0:
@@ -157,6 +162,8 @@ def fly_waypoints(
         params=cfg.params,
         goal_radius=cfg.goal_radius,
         max_steps=step_limit(scenario, cfg),
+        disturbance=cfg.disturbance,
+        seed=scenario_seed(scenario),
     )
     return make_episode(
         world,
@@ -198,10 +205,17 @@ class PlannerMethod:
         return fly_waypoints(scenario, waypoints, plan_seconds=time.perf_counter() - t0, cfg=cfg)
 
 
+def scenario_seed(scenario: Scenario) -> int:
+    """The seed of a scenario's disturbances: its own seed (0 when it has none)."""
+    return 0 if scenario.seed is None else int(scenario.seed)
+
+
 def scenario_env(scenario: Scenario, cfg: EvalConfig, **env_kwargs):
-    """A `HexNav3DEnv` fixed to ``scenario`` with the harness's UAV, goal radius and step limit."""
+    """A `HexNav3DEnv` fixed to ``scenario`` with the harness's UAV, goal radius, step limit and
+    disturbance."""
     from irltp_lite.envs.hexnav3d import HexNav3DEnv
 
+    env_kwargs.setdefault("disturbance", cfg.disturbance)
     return HexNav3DEnv(
         world=scenario.world,
         start=scenario.start,
@@ -213,11 +227,14 @@ def scenario_env(scenario: Scenario, cfg: EvalConfig, **env_kwargs):
     )
 
 
-def rollout(env, act: Callable[[np.ndarray], np.ndarray], cfg: EvalConfig) -> Episode:
+def rollout(
+    env, act: Callable[[np.ndarray], np.ndarray], cfg: EvalConfig, *, seed: int = 0
+) -> Episode:
     """Fly one episode of ``env`` (a `HexNav3DEnv`, or a wrapper of one) with the policy ``act``
-    and score it; the whole rollout is timed as the "corridor time" of Fig. 5."""
+    from ``reset(seed=seed)`` and score it; the whole rollout is timed as the "corridor time"
+    of Fig. 5."""
     t0 = time.perf_counter()
-    obs, info = env.reset(seed=0)
+    obs, info = env.reset(seed=seed)
     positions, velocities = [info["position"]], [info["velocity"]]
     actions, accelerations = [], []
     done = False
@@ -255,7 +272,7 @@ class PolicyMethod:
     make_env: Callable[[Scenario, EvalConfig], object] = scenario_env
 
     def episode(self, scenario: Scenario, cfg: EvalConfig) -> Episode:
-        return rollout(self.make_env(scenario, cfg), self.act, cfg)
+        return rollout(self.make_env(scenario, cfg), self.act, cfg, seed=scenario_seed(scenario))
 
 
 def evaluate(

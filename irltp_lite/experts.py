@@ -4,7 +4,11 @@ The paper's expert data come from 500 pre-computed navigation scenarios flown in
 that is not public. Our expert: clearance-weighted A* on the hex grid (`planners.astar` with
 `planners.clearance_cost`), margin-checked shortcut smoothing with a Catmull-Rom curve, and a
 `uav.TrackingController` flying the point-mass UAV (`uav.step_point_mass`) along it, every step
-collision-checked (`uav.trajectory_collision`). Augmentation (§4) lives in `irltp_lite.augment`.
+collision-checked (`uav.trajectory_collision`). As the paper's guidelines ask of experts (§3.2),
+it slows down where the path's clearance is small (`clearance_speed_profile`) and rejects gusts
+with a disturbance observer on its own sensed state (`ExpertConfig.gains`); it can fly under the
+environments' disturbances (`irltp_lite.envs.disturbances`). Augmentation (§4) lives in
+`irltp_lite.augment`.
 """
 
 from __future__ import annotations
@@ -20,6 +24,7 @@ from pathlib import Path as FilePath
 import numpy as np
 
 from irltp_lite import planners
+from irltp_lite.envs.disturbances import Disturbance, DisturbanceConfig, resolve_disturbance
 from irltp_lite.errors import DatasetError, InvalidInputError, SchemaVersionError
 from irltp_lite.features import clearance, local_obstacle_distance
 from irltp_lite.hexgrid import HexLayout
@@ -46,17 +51,41 @@ class ExpertConfig:
         margin: smallest distance (m) the smoothed path keeps from obstacles and the world's
             boundary; shortcuts and curve spans that come closer are rejected.
         goal_radius: the flight succeeds within this distance (m) of the goal cell's centre.
-        gains: the tracking controller's gains (cruise speed, look-ahead, ...).
+        gains: the tracking controller's gains (cruise speed, look-ahead, ...); the expert's
+            default is stiffer than `TrackingGains`' and rejects gusts (disturbance observer,
+            smoothed position estimate).
         speed_jitter: with an ``rng``, the cruise speed is ``gains.cruise_speed × U(1 ± jitter)``.
         time_factor: step limit = ``time_factor × path length / cruise speed / dt + 100``.
+        slow_clearance: clearance (m, to obstacles and the boundary) at or below which the
+            expert flies at ``min_speed_fraction × cruise`` (`clearance_speed_profile`).
+        full_clearance: clearance (m) from which it flies at full cruise speed.
+        min_speed_fraction: the slowest speed as a fraction of the cruise speed.
     """
 
     safety_weight: float = 1.0
     margin: float = 2.0
     goal_radius: float = 1.0
-    gains: TrackingGains = field(default_factory=TrackingGains)
+    gains: TrackingGains = field(
+        default_factory=lambda: TrackingGains(
+            k_v=3.0, k_p=2.0, gust_observer=0.5, position_smoothing=0.8
+        )
+    )
     speed_jitter: float = 0.2
     time_factor: float = 3.0
+    slow_clearance: float = 2.0
+    full_clearance: float = 5.0
+    min_speed_fraction: float = 0.4
+
+    def __post_init__(self) -> None:
+        if not 0.0 < self.min_speed_fraction <= 1.0:
+            raise InvalidInputError(
+                f"ExpertConfig.min_speed_fraction must be in (0, 1], got {self.min_speed_fraction}"
+            )
+        if not self.full_clearance > self.slow_clearance >= 0.0:
+            raise InvalidInputError(
+                "ExpertConfig needs full_clearance > slow_clearance >= 0, got "
+                f"{self.full_clearance} and {self.slow_clearance}"
+            )
 
 
 _RAGGED = ("cells", "waypoints", "positions", "velocities", "actions", "accelerations")
@@ -252,6 +281,44 @@ def plan_expert_path(
     return path, safe_smooth(world, path.points, margin=config.margin)
 
 
+def clearance_speed_profile(
+    world: HexWorld,
+    waypoints: np.ndarray,
+    cruise_speed: float,
+    *,
+    params: UAVParams = UAVParams(),
+    config: ExpertConfig = ExpertConfig(),
+    spacing: float = 0.5,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The expert's speed cap along a path: slow where clearance is small, braking ahead of it.
+
+    At points ``spacing`` metres apart along ``waypoints`` the clearance ``c`` (to obstacles and
+    the world's boundary, `features.local_obstacle_distance`, exact below ``min(size, h_step)``)
+    gives ``v(c) = cruise × (f + (1 - f) × clip((c - c_slow) / (c_full - c_slow), 0, 1))``,
+    ``f = min_speed_fraction``; a backward pass ``v_i <= sqrt(v_{i+1}² + 2 a_b Δs)``
+    (``a_b = brake_margin × max_accel``) makes the UAV slow down before it enters a tight spot.
+
+    Returns:
+        ``(arc_lengths (M,), speeds (M,))`` for `uav.TrackingController`'s ``speed_profile``.
+    """
+    pts = np.asarray(waypoints, dtype=np.float64).reshape(-1, 3)
+    seg = np.linalg.norm(np.diff(pts, axis=0), axis=1)
+    cum = np.concatenate([[0.0], np.cumsum(seg)])
+    s = np.linspace(0.0, cum[-1], max(2, int(np.ceil(cum[-1] / spacing)) + 1))
+    samples = np.stack([np.interp(s, cum, pts[:, k]) for k in range(3)], axis=1)
+    c = local_obstacle_distance(world, samples)
+    f = config.min_speed_fraction
+    ramp = np.clip(
+        (c - config.slow_clearance) / (config.full_clearance - config.slow_clearance), 0.0, 1.0
+    )
+    v = cruise_speed * (f + (1.0 - f) * ramp)
+    a_b = config.gains.brake_margin * params.max_accel
+    ds = np.diff(s)
+    for i in range(len(v) - 2, -1, -1):  # sequential: each cap depends on the next one
+        v[i] = min(v[i], math.sqrt(v[i + 1] ** 2 + 2.0 * a_b * ds[i]))
+    return s, v
+
+
 # --- flying -----------------------------------------------------------------------------------
 
 
@@ -276,24 +343,40 @@ def fly(
     gains: TrackingGains = TrackingGains(),
     goal_radius: float = 1.0,
     max_steps: int | None = None,
+    speed_profile: tuple[np.ndarray, np.ndarray] | None = None,
+    disturbance: str | DisturbanceConfig = "calm",
+    seed: int = 0,
 ) -> Flight:
     """Fly the point mass from rest at ``waypoints[0]`` with a `TrackingController` until it is
     within ``goal_radius`` of ``waypoints[-1]``, collides, or runs out of steps.
 
+    Under a ``disturbance`` the physics is `HexNav3D-v0`'s: the controller sees the sensed
+    position, its command goes through the actuation lag and the gust adds to the acceleration,
+    all drawn from ``np.random.default_rng(seed)``; success and collisions use the true state.
     The collision test (sub-steps <= 0.1·size, `uav.trajectory_collision`) runs once over the
     whole flight; a colliding flight is cut after its first bad step.
     """
     waypoints = np.asarray(waypoints, dtype=np.float64).reshape(-1, 3)
-    ctrl = TrackingController(waypoints, params, gains)
+    ctrl = TrackingController(waypoints, params, gains, speed_profile)
     if max_steps is None:
         max_steps = int(3.0 * ctrl.length / gains.cruise_speed / params.dt) + 100
+    config = resolve_disturbance(disturbance)
+    noise = None
+    if not config.is_calm:
+        noise = Disturbance(config, params.dt, np.random.default_rng(seed))
     goal = waypoints[-1]
     pos, vel = waypoints[0].copy(), np.zeros(3)
     positions, velocities, actions, accs = [pos], [vel], [], []
     success = bool(np.linalg.norm(pos - goal) <= goal_radius)
     for _ in range(0 if success else max_steps):  # sequential by nature: one step a pass
-        action = ctrl(pos, vel)
-        pos, vel, acc = step_point_mass(pos, vel, action, params)
+        if noise is None:
+            action = ctrl(pos, vel)
+            pos, vel, acc = step_point_mass(pos, vel, action, params)
+        else:
+            action = ctrl(noise.sense_position(*pos.tolist()), vel)
+            delivered = noise.actuate(*action.tolist())
+            gust = noise.step_gust()
+            pos, vel, acc = step_point_mass(pos, vel, np.array(delivered), params, gust)
         positions.append(pos), velocities.append(vel), actions.append(action), accs.append(acc)
         if np.linalg.norm(pos - goal) <= goal_radius:
             success = True
@@ -320,9 +403,11 @@ def fly_demonstration(
     cruise_speed: float | None = None,
     padding: np.ndarray | None = None,
     augmentation: str = "",
+    disturbance: str | DisturbanceConfig = "calm",
 ) -> Demonstration:
-    """Fly ``waypoints`` (falling back to the raw cell-centre path at 70 % speed if that flight
-    fails) and package the result as a `Demonstration`."""
+    """Fly ``waypoints`` with the expert's speed profile (`clearance_speed_profile`) under
+    ``disturbance`` (gusts drawn from ``seed``), falling back to the raw cell-centre path at
+    70 % speed if that flight fails, and package the result as a `Demonstration`."""
     speed = config.gains.cruise_speed if cruise_speed is None else float(cruise_speed)
     gains = replace(config.gains, cruise_speed=speed)
     flight = fly(
@@ -332,6 +417,11 @@ def fly_demonstration(
         gains=gains,
         goal_radius=config.goal_radius,
         max_steps=_max_steps(waypoints, speed, params, config),
+        speed_profile=clearance_speed_profile(
+            world, waypoints, speed, params=params, config=config
+        ),
+        disturbance=disturbance,
+        seed=max(seed, 0),
     )
     if not flight.success:
         raw = world.layout.cell_to_point(cells)
@@ -343,6 +433,11 @@ def fly_demonstration(
             gains=slow,
             goal_radius=config.goal_radius,
             max_steps=_max_steps(raw, slow.cruise_speed, params, config),
+            speed_profile=clearance_speed_profile(
+                world, raw, slow.cruise_speed, params=params, config=config
+            ),
+            disturbance=disturbance,
+            seed=max(seed, 0),
         )
         if retry.success:
             flight, waypoints, speed = retry, raw, slow.cruise_speed
@@ -379,6 +474,7 @@ def expert_demonstration(
     d_safe: float = 2.0,
     rng: np.random.Generator | int | None = None,
     config: ExpertConfig = ExpertConfig(),
+    disturbance: str | DisturbanceConfig = "calm",
 ) -> Demonstration:
     """The safety-aware expert in one scenario: weighted A* -> smoothing -> tracked flight.
 
@@ -389,6 +485,8 @@ def expert_demonstration(
         rng: optional generator/seed; when given, the cruise speed is jittered by
             ``config.speed_jitter`` (diverse demonstrations); ``None`` is deterministic.
         config: the remaining expert settings.
+        disturbance: preset or config of the flight's disturbances, drawn from the scenario's
+            seed (0 if it has none).
 
     Raises:
         NoPathError: the goal is unreachable.
@@ -412,6 +510,7 @@ def expert_demonstration(
         params=params,
         config=config,
         cruise_speed=speed,
+        disturbance=disturbance,
     )
 
 
@@ -430,12 +529,13 @@ def generate_experts(
     params: UAVParams = UAVParams(),
     d_safe: float = 2.0,
     config: ExpertConfig = ExpertConfig(),
+    disturbance: str | DisturbanceConfig = "calm",
 ) -> list[Demonstration]:
     """Expert demonstrations in ``n`` random scenarios (default: the paper's 500, §4).
 
     Scenario ``i`` is `world.make_scenario(shape, density, seed=scenario_seeds(n, seed)[i])`;
-    experts are deterministic (no speed jitter), so the same arguments give the same list.
-    Failed flights are kept, flagged ``success=False``.
+    experts are deterministic (no speed jitter; gusts drawn from the scenario's seed), so the
+    same arguments give the same list. Failed flights are kept, flagged ``success=False``.
     """
     if n < 0:
         raise InvalidInputError(f"n must be >= 0, got {n}")
@@ -444,7 +544,11 @@ def generate_experts(
     demos = []
     for s in tqdm(scenario_seeds(n, seed), desc="experts", disable=not progress, unit="demo"):
         scenario = make_scenario(shape, density, seed=int(s))
-        demos.append(expert_demonstration(scenario, params=params, d_safe=d_safe, config=config))
+        demos.append(
+            expert_demonstration(
+                scenario, params=params, d_safe=d_safe, config=config, disturbance=disturbance
+            )
+        )
     return demos
 
 

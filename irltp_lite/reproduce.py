@@ -90,6 +90,7 @@ class ReproduceConfig:
             hidden_sizes=(64, 64),
             batch_size=64,
             max_steps=300,
+            disturbance="gusty",
         )
         return cls(setup=setup, eval_episodes=20, seed=seed, first_episodes=20)
 
@@ -104,6 +105,7 @@ class ReproduceConfig:
             hidden_sizes=(128, 128),
             batch_size=128,
             max_steps=400,
+            disturbance="gusty",
         )
         return cls(setup=setup, eval_episodes=100, seed=seed)
 
@@ -113,6 +115,7 @@ class ReproduceConfig:
             density=self.setup.density if density is None else density,
             episodes=self.eval_episodes,
             seed=self.seed,
+            disturbance=self.setup.disturbance,
         )
 
 
@@ -309,7 +312,9 @@ def _demonstrations(setup: TrainSetup):
     from irltp_lite.experts import generate_experts
 
     s = setup
-    return generate_experts(s.n_scenarios, s.shape, s.density, s.seed, progress=False)
+    return generate_experts(
+        s.n_scenarios, s.shape, s.density, s.seed, progress=False, disturbance=s.disturbance
+    )
 
 
 @register_cell("reproduce_method")

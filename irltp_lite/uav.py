@@ -70,11 +70,15 @@ def _clip_speed(vel: np.ndarray, max_speed: float) -> np.ndarray:
 
 
 def step_point_mass(
-    pos: np.ndarray, vel: np.ndarray, action: np.ndarray, params: UAVParams = UAVParams()
+    pos: np.ndarray,
+    vel: np.ndarray,
+    action: np.ndarray,
+    params: UAVParams = UAVParams(),
+    gust: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Advance the point mass by ``params.dt`` (semi-implicit Euler).
 
-    ``a_cmd = max_accel * clip(action, -1, 1) - drag * v``; ``v' = clip_speed(v + a_cmd dt)``;
+    ``a_cmd = max_accel * clip(action, -1, 1) - drag * v + w``; ``v' = clip_speed(v + a_cmd dt)``;
     ``p' = p + v' dt``. Gravity is assumed compensated by the thrust controller (it appears in
     the power model, not here).
 
@@ -83,6 +87,7 @@ def step_point_mass(
         vel: velocity, same shape, m/s.
         action: normalised acceleration command, same shape, components in [-1, 1] (clipped).
         params: the UAV's parameters.
+        gust: optional disturbance acceleration ``w`` (m/s², `irltp_lite.envs.disturbances`).
 
     Returns:
         ``(pos', vel', acc)`` with the same shapes; ``acc = (v' - v) / dt`` is the acceleration
@@ -92,6 +97,8 @@ def step_point_mass(
     vel = np.asarray(vel, dtype=np.float64)
     action = np.clip(np.asarray(action, dtype=np.float64), -1.0, 1.0)
     acc_cmd = params.max_accel * action - params.drag * vel
+    if gust is not None:
+        acc_cmd = acc_cmd + np.asarray(gust, dtype=np.float64)
     vel_new = _clip_speed(vel + acc_cmd * params.dt, params.max_speed)
     pos_new = pos + vel_new * params.dt
     return pos_new, vel_new, (vel_new - vel) / params.dt
@@ -227,6 +234,12 @@ class TrackingGains:
         k_p: cross-track gain (1/s²), pulls the UAV back onto the path.
         brake_margin: fraction of ``max_accel`` budgeted for braking into the goal (speed profile
             ``v <= sqrt(2 · brake_margin · max_accel · remaining)``).
+        gust_observer: gain β in [0, 1] of the disturbance observer that rejects gusts; 0 turns
+            it off. Each step it measures ``ŵ_meas = (v - v_prev) / dt - (max_accel · u_prev -
+            drag · v_prev)`` (what the last command does not explain), smooths
+            ``ŵ += β (ŵ_meas - ŵ)`` and subtracts ``ŵ`` from the next command.
+        position_smoothing: weight s in [0, 1) of the predicted position in the position
+            estimate ``p̂ = s (p̂_prev + v dt) + (1 - s) p_sensed`` (0: the sensed position).
     """
 
     lookahead: float = 2.0
@@ -234,6 +247,18 @@ class TrackingGains:
     k_v: float = 2.0
     k_p: float = 1.0
     brake_margin: float = 0.5
+    gust_observer: float = 0.0
+    position_smoothing: float = 0.0
+
+    def __post_init__(self) -> None:
+        if not 0.0 <= self.gust_observer <= 1.0:
+            raise InvalidInputError(
+                f"TrackingGains.gust_observer must be in [0, 1], got {self.gust_observer}"
+            )
+        if not 0.0 <= self.position_smoothing < 1.0:
+            raise InvalidInputError(
+                f"TrackingGains.position_smoothing must be in [0, 1), got {self.position_smoothing}"
+            )
 
 
 class TrackingController:
@@ -247,13 +272,18 @@ class TrackingController:
         v_des = min(cruise, max_speed, sqrt(2 · brake_margin · max_accel · remaining)) · unit(target - p)
 
     scaled by ``1 / max_accel`` and clipped per axis. The speed profile can always brake to rest
-    at the goal. One call costs a few microseconds: the per-step arithmetic on 3-vectors is plain
-    Python, which beats numpy's per-call overhead at this size.
+    at the goal; an optional ``speed_profile`` caps ``v_des`` further along the path. With
+    ``gains.gust_observer`` / ``gains.position_smoothing`` the controller estimates the gust and
+    its position from what it senses and commands (see `TrackingGains`). One call costs a few
+    microseconds: the per-step arithmetic on 3-vectors is plain Python, which beats numpy's
+    per-call overhead at this size.
 
     Args:
         waypoints: polyline ``(K, 3)`` in metres, ``K >= 1``.
         params: the UAV (for ``max_accel``, ``max_speed``, ``drag``).
         gains: controller gains.
+        speed_profile: optional ``(arc_lengths (M,), speeds (M,))``, increasing arc lengths (m)
+            and the speed cap (m/s) there, interpolated linearly at the projection's arc length.
     """
 
     def __init__(
@@ -261,6 +291,7 @@ class TrackingController:
         waypoints: np.ndarray,
         params: UAVParams = UAVParams(),
         gains: TrackingGains = TrackingGains(),
+        speed_profile: tuple[np.ndarray, np.ndarray] | None = None,
     ) -> None:
         pts = np.asarray(waypoints, dtype=np.float64).reshape(-1, 3)
         if len(pts) == 0 or not np.isfinite(pts).all():
@@ -277,12 +308,21 @@ class TrackingController:
         self._seg = [tuple(d) for d in seg.tolist()]
         self._len = seg_len.tolist()
         self._cum = cum.tolist()
-        self.progress = 0.0
-        self._i = 0  # segment holding the progress
+        self.speed_profile = None
+        if speed_profile is not None:
+            s_grid, v_grid = (np.asarray(a, dtype=np.float64).reshape(-1) for a in speed_profile)
+            if len(s_grid) == 0 or s_grid.shape != v_grid.shape or np.any(np.diff(s_grid) < 0):
+                raise InvalidInputError(
+                    "speed_profile needs equal-length arc lengths (increasing) and speeds"
+                )
+            self.speed_profile = (s_grid, v_grid)
+        self.reset()
 
     def reset(self) -> None:
-        """Restart from the beginning of the path."""
+        """Restart from the beginning of the path (and forget the gust and position estimates)."""
         self.progress, self._i = 0.0, 0
+        self.gust_estimate = (0.0, 0.0, 0.0)
+        self._estimate: tuple | None = None  # (p̂, v, u) of the last call
 
     def _seg_index(self, s: float) -> int:
         return min(max(bisect.bisect_right(self._cum, s) - 1, 0), max(len(self._seg) - 1, 0))
@@ -325,11 +365,34 @@ class TrackingController:
         s = self.project(pos)
         return float(self.length - s + np.linalg.norm(self.point_at(s) - np.asarray(pos)))
 
-    def __call__(self, pos: np.ndarray, vel: np.ndarray) -> np.ndarray:
-        """Action ``(3,)`` in [-1, 1]³ for the state ``(pos, vel)``; updates the progress."""
+    def _estimate_state(self, pos, vel) -> tuple[tuple, tuple]:
+        """The position estimate for the sensed ``(pos, vel)``; updates the gust estimate."""
         g, p = self.gains, self.params
-        px, py, pz = (float(v) for v in pos)
-        vx, vy, vz = (float(v) for v in vel)
+        pos = tuple(float(v) for v in pos)
+        vel = tuple(float(v) for v in vel)
+        if self._estimate is None:  # first call, or neither estimator is on
+            return pos, vel
+        prev_p, prev_v, prev_u = self._estimate
+        if g.gust_observer > 0.0:
+            b = g.gust_observer
+            self.gust_estimate = tuple(
+                w + b * ((v1 - v0) / p.dt - (p.max_accel * u - p.drag * v0) - w)
+                for w, v1, v0, u in zip(self.gust_estimate, vel, prev_v, prev_u, strict=True)
+            )
+        s = g.position_smoothing
+        if s > 0.0:
+            pos = tuple(
+                s * (q + v * p.dt) + (1.0 - s) * x for q, v, x in zip(prev_p, vel, pos, strict=True)
+            )
+        return pos, vel
+
+    def __call__(self, pos: np.ndarray, vel: np.ndarray) -> np.ndarray:
+        """Action ``(3,)`` in [-1, 1]³ for the sensed state ``(pos, vel)``; updates the progress
+        (and the gust and position estimates)."""
+        g, p = self.gains, self.params
+        pos, vel = self._estimate_state(pos, vel)
+        px, py, pz = pos
+        vx, vy, vz = vel
         self.progress = self.project(pos)
         self._i = self._seg_index(self.progress) if self._seg else 0
         cx, cy, cz = self._point(self.progress)
@@ -340,9 +403,16 @@ class TrackingController:
         remaining = self.length - self.progress + gap
         # speed profile that can still brake to rest at the goal
         brake = math.sqrt(2.0 * g.brake_margin * p.max_accel * remaining)
-        speed = min(g.cruise_speed, p.max_speed, brake) / dist if dist > 1e-9 else 0.0
+        cap = min(g.cruise_speed, p.max_speed, brake)
+        if self.speed_profile is not None:
+            cap = min(cap, float(np.interp(self.progress, *self.speed_profile)))
+        speed = cap / dist if dist > 1e-9 else 0.0
         out = []
-        for e, v, c, q in ((ex, vx, cx, px), (ey, vy, cy, py), (ez, vz, cz, pz)):
-            a = g.k_v * (speed * e - v) + g.k_p * (c - q) + p.drag * v
+        for e, v, c, q, w in zip(
+            (ex, ey, ez), vel, (cx, cy, cz), pos, self.gust_estimate, strict=True
+        ):
+            a = g.k_v * (speed * e - v) + g.k_p * (c - q) + p.drag * v - w
             out.append(min(max(a / p.max_accel, -1.0), 1.0))
+        if g.gust_observer > 0.0 or g.position_smoothing > 0.0:
+            self._estimate = (pos, vel, tuple(out))
         return np.array(out)

@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 import gymnasium as gym
 import numpy as np
 
+from irltp_lite.envs.disturbances import DisturbanceConfig, resolve_disturbance
 from irltp_lite.errors import InvalidInputError
 from irltp_lite.evaluate import Method
 from irltp_lite.experts import scenario_seeds
@@ -34,6 +35,8 @@ class TrainSetup:
         hidden_sizes: hidden layers of the policy/value/reward networks.
         batch_size: mini-batch size of the learners.
         max_steps: step limit of a training episode.
+        disturbance: ``"calm"``, ``"gusty"`` or a `DisturbanceConfig` of the continuous training
+            env (`irltp_lite.envs.disturbances`); the discrete env has no flight to disturb.
     """
 
     shape: tuple[int, int, int] = (10, 10, 5)
@@ -44,8 +47,10 @@ class TrainSetup:
     hidden_sizes: tuple[int, ...] = (128, 128)
     batch_size: int = 128
     max_steps: int = 400
+    disturbance: str | DisturbanceConfig = "calm"
 
     def __post_init__(self) -> None:
+        resolve_disturbance(self.disturbance)
         resolve_density(self.density)
         for name in ("n_scenarios", "env_steps", "batch_size", "max_steps"):
             if getattr(self, name) < 1:
@@ -130,8 +135,13 @@ def train_env(setup: TrainSetup, log: TrainLog, *, discrete: bool = False, **env
     recording episodes into ``log``."""
     from irltp_lite.envs.hexnav3d import HexNav3DDiscreteEnv, HexNav3DEnv
 
-    cls = HexNav3DDiscreteEnv if discrete else HexNav3DEnv
-    env = cls(setup.shape, setup.density, max_steps=setup.max_steps, **env_kwargs)
+    if discrete:
+        env = HexNav3DDiscreteEnv(
+            setup.shape, setup.density, max_steps=setup.max_steps, **env_kwargs
+        )
+    else:
+        env_kwargs.setdefault("disturbance", setup.disturbance)
+        env = HexNav3DEnv(setup.shape, setup.density, max_steps=setup.max_steps, **env_kwargs)
     return EpisodeRecorder(TrainScenarios(env, setup.train_seeds(), setup.seed), log)
 
 

@@ -87,14 +87,20 @@ PRESETS: dict[str, DisturbanceConfig] = {
 }
 
 
-def resolve_disturbance(value: str | DisturbanceConfig) -> DisturbanceConfig:
-    """A `DisturbanceConfig` from a preset name (``"calm"``, ``"gusty"``) or a config.
+def resolve_disturbance(value: str | DisturbanceConfig | dict) -> DisturbanceConfig:
+    """A `DisturbanceConfig` from a preset name (``"calm"``, ``"gusty"``), a config, or a dict
+    of its fields (as `dataclasses.asdict` writes it into a ``config.json``).
 
     Raises:
-        InvalidInputError: an unknown preset name or another type.
+        InvalidInputError: an unknown preset name or field, or another type.
     """
     if isinstance(value, DisturbanceConfig):
         return value
+    if isinstance(value, dict):
+        unknown = set(value) - {f.name for f in fields(DisturbanceConfig)}
+        if unknown:
+            raise InvalidInputError(f"unknown DisturbanceConfig fields {sorted(unknown)}")
+        return DisturbanceConfig(**value)
     if isinstance(value, str) and value in PRESETS:
         return PRESETS[value]
     raise InvalidInputError(
