@@ -29,7 +29,7 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
 import argparse  # noqa: E402
 import json  # noqa: E402
 import time  # noqa: E402
-from dataclasses import replace  # noqa: E402
+from dataclasses import asdict, replace  # noqa: E402
 
 import numpy as np  # noqa: E402
 from scipy.stats import binomtest  # noqa: E402
@@ -59,7 +59,8 @@ from irltp_lite.metrics import Episode  # noqa: E402
 from irltp_lite.world import Scenario  # noqa: E402
 
 TARGET = {"constant_speed_unit_astar_min_collisions": 5, "expert_max_collisions": 2}
-SWEEP_SIGMAS = (1.5, 1.75, 2.0, 2.25, 2.5, 3.0)
+# (gust_sigma m/s², gust_tau s) of the calibration sweep; noise and lag as in ``gusty``
+SWEEP = ((1.5, 1.0), (1.75, 1.0), (2.0, 1.0), (1.5, 2.0), (1.75, 2.0), (2.0, 2.0))
 
 
 def constant_speed(scenario: Scenario, cfg: EvalConfig) -> Episode:
@@ -156,13 +157,14 @@ def main() -> None:
     wall0, cpu0 = time.perf_counter(), time.process_time()
     if args.sweep:
         gusty = resolve_disturbance("gusty")
-        grid: list[DisturbanceConfig] = [replace(gusty, gust_sigma=s) for s in SWEEP_SIGMAS]
-        grid.append(DisturbanceConfig(gust_sigma=gusty.gust_sigma))  # gusts alone
+        grid = [replace(gusty, gust_sigma=s, gust_tau=t) for s, t in SWEEP]
+        grid.append(DisturbanceConfig(gust_sigma=gusty.gust_sigma, gust_tau=gusty.gust_tau))
         grid.append(replace(gusty, gust_sigma=0.0))  # noise and lag alone
         rows = []
         for config in grid:
-            cfg = replace(base, disturbance=config)
-            rows.append({"disturbance": vars(config) | {}, **run(scenarios, cfg)})
+            rows.append(
+                {"disturbance": asdict(config), **run(scenarios, replace(base, disturbance=config))}
+            )
         result: dict = {"sweep": rows}
     else:
         result = {
@@ -177,7 +179,7 @@ def main() -> None:
             and row["expert"]["collisions"] <= TARGET["expert_max_collisions"]
         )
         result["disturbance_config"] = {
-            disturbance_name(args.disturbance): vars(resolve_disturbance(args.disturbance))
+            disturbance_name(args.disturbance): asdict(resolve_disturbance(args.disturbance))
         }
     result.update(
         worlds="dense 10x10x5 (evaluate.eval_scenarios)",

@@ -77,8 +77,8 @@ PRESETS: dict[str, DisturbanceConfig] = {
     "calm": DisturbanceConfig(),
     # Calibrated in docs/disturbances.md (benchmarks/bench_disturbances.py).
     "gusty": DisturbanceConfig(
-        gust_sigma=1.5,
-        gust_tau=1.0,
+        gust_sigma=1.75,
+        gust_tau=2.0,
         gust_vertical=0.3,
         position_noise=0.3,
         ray_noise=0.3,
