@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 
+from irltp_lite.envs.disturbances import PRESETS
 from irltp_lite.errors import InvalidInputError
 
 
@@ -45,7 +46,12 @@ def _generate(args: argparse.Namespace) -> int:
         raise InvalidInputError(f"--out {args.out}: output folder does not exist")
     t0 = time.perf_counter()
     demos = generate_experts(
-        args.n, tuple(args.shape), args.density, args.seed, progress=not args.no_progress
+        args.n,
+        tuple(args.shape),
+        args.density,
+        args.seed,
+        progress=not args.no_progress,
+        disturbance=args.disturbance,
     )
     if args.augment:
         from irltp_lite.augment import random_augmentations
@@ -54,7 +60,11 @@ def _generate(args: argparse.Namespace) -> int:
         demos = demos + [a for d in demos if d.success for a in random_augmentations(d, rng)]
     save_demonstrations(args.out, demos)
     summary = summarize_demonstrations(demos)
-    summary.update(out=str(args.out), seconds=round(time.perf_counter() - t0, 2))
+    summary.update(
+        out=str(args.out),
+        disturbance=args.disturbance,
+        seconds=round(time.perf_counter() - t0, 2),
+    )
     _print_summary(summary, args.json, f" -> {args.out}")
     return 0
 
@@ -88,6 +98,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         default=[10, 10, 5],
         metavar=("COLS", "ROWS", "LEVELS"),
         help="grid shape (default 10 10 5)",
+    )
+    g.add_argument(
+        "--disturbance",
+        choices=sorted(PRESETS),
+        default="calm",
+        help="fly under this disturbance preset (default calm; docs/disturbances.md)",
     )
     g.add_argument("--out", required=True, help="output .npz file")
     g.add_argument(
