@@ -114,8 +114,14 @@ def disturbance_name(value: str | DisturbanceConfig) -> str:
     return next((name for name, c in PRESETS.items() if c == config), repr(config))
 
 
+_BLOCK = 4096  # standard normals drawn per generator call (one call per ~200 steps)
+
+
 class Disturbance:
     """One episode of disturbances: the gust and lag states and the noise draws.
+
+    Standard normals are drawn from ``rng`` in blocks of 4096 and used in order, which keeps the
+    per-step cost low and the flight a function of the seed alone.
 
     Args:
         config: the disturbance strengths.
@@ -133,12 +139,22 @@ class Disturbance:
         self.alpha = 1.0 - math.exp(-dt / c.lag_tau) if c.lag_tau > 0 else 1.0
         self.gust = (0.0, 0.0, 0.0)
         self.command = (0.0, 0.0, 0.0)
+        self._normals = np.empty(0)
+        self._next = 0
         self.reset()
+
+    def _draw(self, k: int) -> np.ndarray:
+        """The next ``k`` standard normals (a view into the current block)."""
+        if self._next + k > len(self._normals):
+            self._normals, self._next = self.rng.standard_normal(_BLOCK), 0
+        out = self._normals[self._next : self._next + k]
+        self._next += k
+        return out
 
     def reset(self) -> None:
         """Start an episode: the gust from its stationary law, the actuators at rest."""
         if self.config.gust_sigma > 0:
-            xi = self.rng.standard_normal(3).tolist()
+            xi = self._draw(3).tolist()
             self.gust = tuple(s * x for s, x in zip(self.sigma, xi, strict=True))
         else:
             self.gust = (0.0, 0.0, 0.0)
@@ -156,7 +172,7 @@ class Disturbance:
         """The gust acceleration (m/s²) acting during this step; advances the OU process."""
         w = self.gust
         if self.config.gust_sigma > 0:
-            xi = self.rng.standard_normal(3).tolist()
+            xi = self._draw(3).tolist()
             rho, k = self.rho, self.innovation
             self.gust = tuple(
                 rho * wi + s * k * x for wi, s, x in zip(w, self.sigma, xi, strict=True)
@@ -168,7 +184,7 @@ class Disturbance:
         s = self.config.position_noise
         if s == 0.0:
             return x, y, z
-        nx, ny, nz = self.rng.standard_normal(3).tolist()
+        nx, ny, nz = self._draw(3).tolist()
         return x + s * nx, y + s * ny, z + s * nz
 
     def perturb_rays(self, rays: np.ndarray, ray_range: float) -> None:
@@ -177,5 +193,6 @@ class Disturbance:
         s = self.config.ray_noise
         if s == 0.0:
             return
-        rays += (s / ray_range) * self.rng.standard_normal(rays.shape).astype(rays.dtype)
-        np.clip(rays, 0.0, 1.0, out=rays)
+        rays += (s / ray_range) * self._draw(rays.size)
+        np.maximum(rays, 0.0, out=rays)  # ufuncs: cheaper per call than np.clip
+        np.minimum(rays, 1.0, out=rays)

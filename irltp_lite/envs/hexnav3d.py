@@ -466,10 +466,16 @@ class HexNav3DEnv(_HexNavBase):
         inv_v = 1.0 / self.params.max_speed
         tab, inv_r, noise = self.tables, self._inv_range, self._disturbance
         obs = self._template[self.index].copy()  # the cell's features are already in place
-        self.sensed_pos = sx, sy, sz = self.pos if noise is None else noise.sense_position(x, y, z)
-        obs[0] = (gx - sx) * ex
-        obs[1] = (gy - sy) * ey
-        obs[2] = (gz - sz) * ez
+        if noise is None:
+            self.sensed_pos = self.pos
+            obs[0] = (gx - x) * ex
+            obs[1] = (gy - y) * ey
+            obs[2] = (gz - z) * ez
+        else:  # the goal vector from the sensed position, kept in [-1, 1]
+            self.sensed_pos = sx, sy, sz = noise.sense_position(x, y, z)
+            obs[0] = min(max((gx - sx) * ex, -1.0), 1.0)
+            obs[1] = min(max((gy - sy) * ey, -1.0), 1.0)
+            obs[2] = min(max((gz - sz) * ez, -1.0), 1.0)
         obs[3] = vx * inv_v
         obs[4] = vy * inv_v
         obs[5] = vz * inv_v
@@ -478,7 +484,6 @@ class HexNav3DEnv(_HexNavBase):
         obs[18] = up * inv_r
         obs[19] = down * inv_r
         if noise is not None:
-            np.clip(obs[:3], -1.0, 1.0, out=obs[:3])
             noise.perturb_rays(obs[6:20], self.ray_range)
         return obs
 
