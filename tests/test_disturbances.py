@@ -18,6 +18,7 @@ from irltp_lite.envs.disturbances import (
     disturbance_name,
     resolve_disturbance,
 )
+from irltp_lite.envs.hexnav2d import HexNav2DEnv
 from irltp_lite.envs.hexnav3d import HexNav3DEnv
 from irltp_lite.errors import InvalidInputError
 from irltp_lite.evaluate import EvalConfig, eval_scenarios, scenario_env
@@ -231,3 +232,33 @@ def test_fly_under_gusts_is_seeded():
     )
     np.testing.assert_array_equal(a, b)
     assert len(a) != len(c) or not np.allclose(a, c)
+
+
+# sha256 of `_rollout_digest_2d` at commit 1df199a, before disturbances existed.
+CALM_DIGEST_2D = "4a32fd493dc567bc9739731cc8f332dcf7edbac58f7faf9aa7c2743c969840f2"
+
+
+def _rollout_digest_2d(**env_kwargs) -> str:
+    env = HexNav2DEnv((8, 8), "dense", **env_kwargs)
+    h = hashlib.sha256()
+    rng = np.random.default_rng(7)
+    for ep in range(3):
+        obs, info = env.reset(seed=11 + ep)
+        h.update(obs.tobytes())
+        for _ in range(60):
+            obs, r, term, trunc, info = env.step(rng.uniform(-1, 1, 2).astype(np.float32))
+            h.update(obs.tobytes())
+            h.update(info["position"].tobytes())
+            h.update(np.float64(r).tobytes())
+            if term or trunc:
+                break
+    return h.hexdigest()
+
+
+def test_2d_env_calm_is_unchanged_and_gusty_is_seeded_and_checked():
+    assert _rollout_digest_2d() == CALM_DIGEST_2D
+    assert _rollout_digest_2d(disturbance="gusty") == _rollout_digest_2d(disturbance="gusty")
+    assert _rollout_digest_2d(disturbance="gusty") != CALM_DIGEST_2D
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        check_env(HexNav2DEnv((6, 6), disturbance="gusty"), skip_render_check=True)

@@ -15,6 +15,7 @@ import numpy as np
 import pymunk
 from gymnasium import spaces
 
+from irltp_lite.envs.disturbances import Disturbance, DisturbanceConfig, resolve_disturbance
 from irltp_lite.envs.hexnav3d import PLANAR_RAY_AZIMUTHS_DEG, CellLocator, ScenarioSource
 from irltp_lite.envs.rewards import HandMadeReward, RewardFn
 from irltp_lite.errors import InvalidInputError
@@ -55,6 +56,12 @@ class HexNav2DEnv(gym.Env):
     (azimuths as in `hexnav3d.PLANAR_RAY_AZIMUTHS_DEG`, from pymunk segment queries against
     obstacles and the grid's edge), and the current cell's `irltp_lite.features.cell_features`.
 
+    ## Disturbances
+    ``disturbance="calm"`` (default), ``"gusty"`` or a `DisturbanceConfig`, as in
+    `hexnav3d.HexNav3DEnv`, in the plane: the horizontal gust components add
+    ``mass · w`` to the thrust, the command goes through the lag, the goal vector is read from
+    the sensed position and the rays get noise; all from ``self.np_random``.
+
     ## Rewards
     ``reward(obs, action, next_obs, info)``; default `irltp_lite.envs.rewards.HandMadeReward`.
 
@@ -66,7 +73,7 @@ class HexNav2DEnv(gym.Env):
     ## Info
     ``collision``, ``success``, ``clearance`` (gap in m between the disc and the nearest
     obstacle, capped at ``size``), ``position``/``velocity``/``acceleration`` ((2,)), ``cell``
-    ((3,), level 0), ``distance_to_goal``, ``progress``.
+    ((3,), level 0), ``distance_to_goal``, ``progress``, ``sensed_position`` ((2,)).
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
@@ -93,6 +100,7 @@ class HexNav2DEnv(gym.Env):
         ray_range: float | None = None,
         goal_radius: float | None = None,
         render_mode: str | None = None,
+        disturbance: str | DisturbanceConfig = "calm",
     ):
         if case is not None:
             if world is not None:
@@ -117,6 +125,8 @@ class HexNav2DEnv(gym.Env):
         if not 0.0 < damping <= 1.0:
             raise InvalidInputError(f"damping must lie in (0, 1], got {damping}")
         self.render_mode = render_mode
+        self.disturbance = resolve_disturbance(disturbance)
+        self._disturbance: Disturbance | None = None
         self.max_steps = int(max_steps)
         self.dt, self.substeps, self.mass, self.max_accel, self.damping = (
             dt,
@@ -191,6 +201,8 @@ class HexNav2DEnv(gym.Env):
         self.body.velocity = (0.0, 0.0)
         self._hit = False
         self.steps = 0
+        if not self.disturbance.is_calm:
+            self._disturbance = Disturbance(self.disturbance, self.dt, self.np_random)
         self.dist = float(np.linalg.norm(start - self.goal_pos))
         self._trail = [tuple(start.tolist())]
         obs = self._last_obs = self._observe()
@@ -214,7 +226,11 @@ class HexNav2DEnv(gym.Env):
             rays[i] = 1.0 if hit is None else hit.alpha
         self._locate()
         features = self._cell_table[self._index] if self._index >= 0 else 0.0
-        goal = np.clip((self.goal_pos - pos) * self._inv_extent, -1.0, 1.0)
+        self.sensed_pos = pos
+        if self._disturbance is not None:
+            self.sensed_pos = np.array(self._disturbance.sense_position(x, y, 0.0)[:2])
+            self._disturbance.perturb_rays(rays, self.ray_range)
+        goal = np.clip((self.goal_pos - self.sensed_pos) * self._inv_extent, -1.0, 1.0)
         return np.concatenate(
             [goal, vel, rays, np.broadcast_to(features, len(CELL_FEATURE_NAMES))]
         ).astype(np.float32)
@@ -240,6 +256,7 @@ class HexNav2DEnv(gym.Env):
             "cell": self._cell,
             "distance_to_goal": self.dist,
             "progress": progress,
+            "sensed_position": self.sensed_pos,
         }
 
     def step(self, action: np.ndarray):
@@ -247,7 +264,15 @@ class HexNav2DEnv(gym.Env):
         if not np.isfinite(a).all():
             raise InvalidInputError(f"non-finite action {action!r}")
         v0 = np.array(self.body.velocity)
-        force = (float(a[0]) * self.mass * self.max_accel, float(a[1]) * self.mass * self.max_accel)
+        if self._disturbance is None:
+            force = (
+                float(a[0]) * self.mass * self.max_accel,
+                float(a[1]) * self.mass * self.max_accel,
+            )
+        else:
+            ux, uy, _ = self._disturbance.actuate(float(a[0]), float(a[1]), 0.0)
+            wx, wy, _ = self._disturbance.step_gust()
+            force = (self.mass * (ux * self.max_accel + wx), self.mass * (uy * self.max_accel + wy))
         h = self.dt / self.substeps
         for _ in range(self.substeps):
             self.body.force = force  # pymunk clears forces after every step
