@@ -38,7 +38,6 @@ from irltp_lite import planners  # noqa: E402
 from irltp_lite.envs.disturbances import (  # noqa: E402
     PRESETS,
     DisturbanceConfig,
-    disturbance_name,
     resolve_disturbance,
 )
 from irltp_lite.evaluate import (  # noqa: E402
@@ -106,6 +105,12 @@ def wilson(k: int, n: int) -> list[float]:
     return [round(float(ci.low), 4), round(float(ci.high), 4)]
 
 
+def mean_speed(episode: Episode) -> float:
+    """Flown length over flight time (m/s)."""
+    length = np.linalg.norm(np.diff(episode.positions, axis=0), axis=1).sum()
+    return float(length / max(len(episode.actions) * episode.dt, 1e-9))
+
+
 def score(episodes: list[Episode]) -> dict:
     """Collisions, successes (counts, rates, Wilson 95 %) and minimum distances of a flyer."""
     n = len(episodes)
@@ -122,18 +127,7 @@ def score(episodes: list[Episode]) -> dict:
         "success_ci95": wilson(wins, n),
         "mean_min_distance_m": round(float(mins.mean()), 3),
         "min_distance_m": round(float(mins.min()), 3),
-        "mean_speed_mps": round(
-            float(
-                np.mean(
-                    [
-                        np.linalg.norm(np.diff(e.positions, axis=0), axis=1).sum()
-                        / max(len(e.actions) * e.dt, 1e-9)
-                        for e in episodes
-                    ]
-                )
-            ),
-            3,
-        ),
+        "mean_speed_mps": round(float(np.mean([mean_speed(e) for e in episodes])), 3),
     }
 
 
@@ -179,7 +173,7 @@ def main() -> None:
             and row["expert"]["collisions"] <= TARGET["expert_max_collisions"]
         )
         result["disturbance_config"] = {
-            disturbance_name(args.disturbance): asdict(resolve_disturbance(args.disturbance))
+            args.disturbance: asdict(resolve_disturbance(args.disturbance))
         }
     result.update(
         worlds="dense 10x10x5 (evaluate.eval_scenarios)",

@@ -15,7 +15,6 @@ from irltp_lite.envs.disturbances import (
     PRESETS,
     Disturbance,
     DisturbanceConfig,
-    disturbance_name,
     resolve_disturbance,
 )
 from irltp_lite.envs.hexnav2d import HexNav2DEnv
@@ -152,7 +151,6 @@ def test_presets_resolve_and_bad_values_name_the_field():
     assert resolve_disturbance("calm").is_calm and not resolve_disturbance("gusty").is_calm
     assert resolve_disturbance(PRESETS["gusty"]) is PRESETS["gusty"]
     assert resolve_disturbance({"gust_sigma": 1.0}) == DisturbanceConfig(gust_sigma=1.0)
-    assert disturbance_name(DisturbanceConfig()) == "calm"
     with pytest.raises(InvalidInputError, match="windy"):
         resolve_disturbance("windy")
     with pytest.raises(InvalidInputError, match="ray_noise"):
@@ -262,3 +260,18 @@ def test_2d_env_calm_is_unchanged_and_gusty_is_seeded_and_checked():
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         check_env(HexNav2DEnv((6, 6), disturbance="gusty"), skip_render_check=True)
+
+
+def test_cli_experts_generate_under_gusty(tmp_path, capsys):
+    from irltp_lite.cli import main
+    from irltp_lite.experts import load_demonstrations
+
+    out = tmp_path / "g.npz"
+    args = ["experts", "generate", "--n", "2", "--out", str(out), "--no-progress", "--json"]
+    assert main([*args, "--disturbance", "gusty"]) == 0
+    assert '"disturbance": "gusty"' in capsys.readouterr().out
+    gusty = load_demonstrations(out)
+    assert main(args) == 0
+    calm = load_demonstrations(out)
+    assert all(d.success for d in gusty)
+    assert not np.array_equal(gusty[0].positions[:50], calm[0].positions[:50])

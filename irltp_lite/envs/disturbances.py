@@ -108,12 +108,6 @@ def resolve_disturbance(value: str | DisturbanceConfig | dict) -> DisturbanceCon
     )
 
 
-def disturbance_name(value: str | DisturbanceConfig) -> str:
-    """The preset name of ``value`` if it is one, else its config's ``repr`` (for reports)."""
-    config = resolve_disturbance(value)
-    return next((name for name, c in PRESETS.items() if c == config), repr(config))
-
-
 _BLOCK = 4096  # standard normals drawn per generator call (one call per ~200 steps)
 
 
