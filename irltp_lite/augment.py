@@ -45,6 +45,7 @@ def reverse(
         cruise_speed=demo.cruise_speed,
         padding=demo.padding,
         augmentation=tag,
+        disturbance=demo.disturbance,
     )
 
 
@@ -158,4 +159,5 @@ def _transform(
         cruise_speed=demo.cruise_speed,
         padding=padding,
         augmentation=tag if not prev else f"{prev}+{tag}",
+        disturbance=demo.disturbance,
     )

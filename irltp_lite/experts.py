@@ -24,7 +24,13 @@ from pathlib import Path as FilePath
 import numpy as np
 
 from irltp_lite import planners
-from irltp_lite.envs.disturbances import Disturbance, DisturbanceConfig, resolve_disturbance
+from irltp_lite.envs.disturbances import (
+    Disturbance,
+    DisturbanceConfig,
+    disturbance_label,
+    resolve_disturbance,
+)
+from irltp_lite.envs.hexnav3d import RAY_NAMES
 from irltp_lite.errors import DatasetError, InvalidInputError, SchemaVersionError
 from irltp_lite.features import clearance, local_obstacle_distance
 from irltp_lite.hexgrid import HexLayout
@@ -114,6 +120,9 @@ class Demonstration:
         padding: ``(cols, rows, levels)`` bool, cells added by a rotation/reflection that are not
             part of the navigation space (also blocked in ``occupancy``); all False otherwise.
         augmentation: how the demo was derived (``""`` original, ``"reverse"``, ``"rot2"``, ...).
+        disturbance: the disturbance it was flown in (`envs.disturbances.disturbance_label`:
+            ``"calm"``, ``"gusty"`` or a config as JSON), drawn from ``max(seed, 0)``; replaying
+            the actions in `HexNav3D-v0` with that disturbance and seed retraces the flight.
     """
 
     cells: np.ndarray
@@ -133,6 +142,7 @@ class Demonstration:
     collided: bool = False
     padding: np.ndarray | None = None
     augmentation: str = ""
+    disturbance: str = "calm"
 
     def __post_init__(self) -> None:
         occ = np.array(self.occupancy, dtype=bool)
@@ -156,6 +166,7 @@ class Demonstration:
             object.__setattr__(self, name, arr)
         for name, kind in (("seed", int), ("dt", float), ("cruise_speed", float)):
             object.__setattr__(self, name, kind(getattr(self, name)))
+        object.__setattr__(self, "disturbance", disturbance_label(self.disturbance))
         object.__setattr__(self, "success", bool(self.success))
         object.__setattr__(self, "collided", bool(self.collided))
 
@@ -352,7 +363,9 @@ def fly(
 
     Under a ``disturbance`` the physics is `HexNav3D-v0`'s: the controller sees the sensed
     position, its command goes through the actuation lag and the gust adds to the acceleration,
-    all drawn from ``np.random.default_rng(seed)``; success and collisions use the true state.
+    all drawn from ``np.random.default_rng(seed)`` in the environment's order (so
+    ``HexNav3DEnv(disturbance=...).reset(seed=seed)`` replaying the actions meets the same
+    gusts); success and collisions use the true state.
     The collision test (sub-steps <= 0.1·size, `uav.trajectory_collision`) runs once over the
     whole flight; a colliding flight is cut after its first bad step.
     """
@@ -361,7 +374,7 @@ def fly(
     if max_steps is None:
         max_steps = int(3.0 * ctrl.length / gains.cruise_speed / params.dt) + 100
     config = resolve_disturbance(disturbance)
-    noise = None
+    noise, rays = None, np.zeros(len(RAY_NAMES))  # rays: the env's ray-noise draws, unused here
     if not config.is_calm:
         noise = Disturbance(config, params.dt, np.random.default_rng(seed))
     goal = waypoints[-1]
@@ -373,7 +386,7 @@ def fly(
             action = ctrl(pos, vel)
             pos, vel, acc = step_point_mass(pos, vel, action, params)
         else:
-            action = ctrl(noise.sense_position(*pos.tolist()), vel)
+            action = ctrl(noise.sense(*pos.tolist(), rays, 1.0), vel)
             delivered = noise.actuate(*action.tolist())
             gust = noise.step_gust()
             pos, vel, acc = step_point_mass(pos, vel, np.array(delivered), params, gust)
@@ -459,6 +472,7 @@ def fly_demonstration(
         collided=flight.collided,
         padding=padding,
         augmentation=augmentation,
+        disturbance=disturbance,
     )
 
 
@@ -609,6 +623,7 @@ def save_demonstrations(path: str | os.PathLike, demos: list[Demonstration]) -> 
     arrays["layout_h_step"] = np.array([d.layout.h_step for d in demos], dtype=np.float64)
     arrays["layout_offset"] = np.array([d.layout.offset for d in demos], dtype=str)
     arrays["augmentation"] = np.array([d.augmentation for d in demos], dtype=str)
+    arrays["disturbance"] = np.array([d.disturbance for d in demos], dtype=str)
     from irltp_lite.fileio import atomic_write  # missing folder -> InvalidInputError, no debris
 
     atomic_write(path, lambda fh: np.savez_compressed(fh, **arrays))
@@ -678,6 +693,7 @@ def _demos_from_arrays(data: dict[str, np.ndarray]) -> list[Demonstration]:
                 success=bool(data["success"][i]),
                 collided=bool(data["collided"][i]),
                 augmentation=str(data["augmentation"][i]),
+                disturbance=str(data["disturbance"][i]) if "disturbance" in data else "calm",
             )
         )
     return demos

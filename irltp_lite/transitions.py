@@ -47,8 +47,9 @@ class Transitions:
 
 def replay(env, demo: Demonstration) -> Transitions:
     """Replay ``demo.actions`` in ``env`` (a `HexNav3DEnv` fixed to the demo's scenario, or a
-    wrapper of one), stopping when the environment ends the episode."""
-    obs, _ = env.reset(seed=0)
+    wrapper of one), reset with the seed the demonstration's disturbances were drawn from,
+    stopping when the environment ends the episode."""
+    obs, _ = env.reset(seed=max(demo.seed, 0))
     rows_obs, rows_next, rows_act, rows_term = [], [], [], []
     for action in np.asarray(demo.actions, dtype=np.float32):
         next_obs, _, terminated, truncated, _ = env.step(action)
@@ -95,8 +96,9 @@ def expert_transitions(
 
 
 def demo_env(demo: Demonstration, **env_kwargs):
-    """A `HexNav3DEnv` fixed to the demonstration's world, start and goal."""
+    """A `HexNav3DEnv` fixed to the demonstration's world, start, goal and disturbance."""
     from irltp_lite.envs.hexnav3d import HexNav3DEnv
 
     env_kwargs.setdefault("max_steps", len(demo.actions) + 1)
+    env_kwargs.setdefault("disturbance", demo.disturbance)
     return HexNav3DEnv(world=demo.world, start=demo.start, goal=demo.goal, **env_kwargs)

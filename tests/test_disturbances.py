@@ -275,3 +275,29 @@ def test_cli_experts_generate_under_gusty(tmp_path, capsys):
     calm = load_demonstrations(out)
     assert all(d.success for d in gusty)
     assert not np.array_equal(gusty[0].positions[:50], calm[0].positions[:50])
+
+
+def test_gusty_demonstration_replays_in_the_env_and_survives_saving(tmp_path):
+    from irltp_lite.experts import load_demonstrations, save_demonstrations
+    from irltp_lite.transitions import demo_env, replay
+
+    scenario = _dense_scenarios(1)[0]
+    demo = expert_demonstration(scenario, disturbance="gusty")
+    assert demo.success and demo.disturbance == "gusty"
+    env = demo_env(demo)
+    assert env.disturbance == PRESETS["gusty"]
+    env.reset(seed=max(demo.seed, 0))
+    positions = [env.pos]
+    for action in demo.actions.astype(np.float32):
+        env.step(action)
+        positions.append(env.pos)
+    # the same gusts, lag and sensing draws: the flight is retraced (float32 actions aside)
+    np.testing.assert_allclose(np.array(positions), demo.positions, atol=1e-3)
+    replayed = replay(demo_env(demo, goal_radius=ExpertConfig().goal_radius), demo)
+    assert len(replayed) == demo.n_steps and replayed.terminated[-1]
+    custom = DisturbanceConfig(gust_sigma=0.5)
+    path = tmp_path / "d.npz"
+    save_demonstrations(path, [demo, expert_demonstration(scenario, disturbance=custom)])
+    back = load_demonstrations(path)
+    assert back[0].disturbance == "gusty"
+    assert resolve_disturbance(back[1].disturbance) == custom

@@ -25,8 +25,9 @@ preset nothing is drawn and nothing changes: the flight is bit-identical to an u
 
 from __future__ import annotations
 
+import json
 import math
-from dataclasses import dataclass, fields
+from dataclasses import asdict, dataclass, fields
 
 import numpy as np
 
@@ -89,7 +90,8 @@ PRESETS: dict[str, DisturbanceConfig] = {
 
 def resolve_disturbance(value: str | DisturbanceConfig | dict) -> DisturbanceConfig:
     """A `DisturbanceConfig` from a preset name (``"calm"``, ``"gusty"``), a config, or a dict
-    of its fields (as `dataclasses.asdict` writes it into a ``config.json``).
+    of its fields (as `dataclasses.asdict` writes it into a ``config.json``) or that dict as a
+    JSON string (`disturbance_label`).
 
     Raises:
         InvalidInputError: an unknown preset name or field, or another type.
@@ -103,9 +105,22 @@ def resolve_disturbance(value: str | DisturbanceConfig | dict) -> DisturbanceCon
         return DisturbanceConfig(**value)
     if isinstance(value, str) and value in PRESETS:
         return PRESETS[value]
+    if isinstance(value, str) and value.startswith("{"):
+        try:
+            return resolve_disturbance(json.loads(value))
+        except json.JSONDecodeError as err:
+            raise InvalidInputError(f"disturbance {value!r} is not valid JSON: {err}") from err
     raise InvalidInputError(
         f"disturbance must be one of {sorted(PRESETS)} or a DisturbanceConfig, got {value!r}"
     )
+
+
+def disturbance_label(value: str | DisturbanceConfig | dict) -> str:
+    """What a saved file records: the preset's name, else the config's fields as JSON (both read
+    back by `resolve_disturbance`)."""
+    config = resolve_disturbance(value)
+    name = next((n for n, c in PRESETS.items() if c == config), None)
+    return name if name is not None else json.dumps(asdict(config), sort_keys=True)
 
 
 _BLOCK = 4096  # standard normals drawn per generator call (one call per ~200 steps)
@@ -173,20 +188,20 @@ class Disturbance:
             )
         return w
 
-    def sense_position(self, x: float, y: float, z: float) -> tuple[float, float, float]:
-        """The sensed position: the true one plus white noise."""
+    def sense(
+        self, x: float, y: float, z: float, rays: np.ndarray, ray_range: float
+    ) -> tuple[float, float, float]:
+        """One observation's noise: returns the sensed position (the true one plus white noise)
+        and adds ray noise in place to the normalised distances ``rays`` (``distance /
+        ray_range``, clipped back to [0, 1]). Position first, then the rays: `experts.fly` draws
+        in the same order, so a demonstration replayed in `HexNav3D-v0` meets the same gusts."""
         s = self.config.position_noise
-        if s == 0.0:
-            return x, y, z
-        nx, ny, nz = self._draw(3).tolist()
-        return x + s * nx, y + s * ny, z + s * nz
-
-    def perturb_rays(self, rays: np.ndarray, ray_range: float) -> None:
-        """Add ray noise in place to normalised distances ``rays`` (``distance / ray_range``),
-        clipped back to [0, 1]."""
+        if s != 0.0:
+            nx, ny, nz = self._draw(3).tolist()
+            x, y, z = x + s * nx, y + s * ny, z + s * nz
         s = self.config.ray_noise
-        if s == 0.0:
-            return
-        rays += (s / ray_range) * self._draw(rays.size)
-        np.maximum(rays, 0.0, out=rays)  # ufuncs: cheaper per call than np.clip
-        np.minimum(rays, 1.0, out=rays)
+        if s != 0.0:
+            rays += (s / ray_range) * self._draw(rays.size)
+            np.maximum(rays, 0.0, out=rays)  # ufuncs: cheaper per call than np.clip
+            np.minimum(rays, 1.0, out=rays)
+        return x, y, z

@@ -228,8 +228,8 @@ class HexNav2DEnv(gym.Env):
         features = self._cell_table[self._index] if self._index >= 0 else 0.0
         self.sensed_pos = pos
         if self._disturbance is not None:
-            self.sensed_pos = np.array(self._disturbance.sense_position(x, y, 0.0)[:2])
-            self._disturbance.perturb_rays(rays, self.ray_range)
+            sensed = self._disturbance.sense(x, y, 0.0, rays, self.ray_range)
+            self.sensed_pos = np.array(sensed[:2])
         goal = np.clip((self.goal_pos - self.sensed_pos) * self._inv_extent, -1.0, 1.0)
         return np.concatenate(
             [goal, vel, rays, np.broadcast_to(features, len(CELL_FEATURE_NAMES))]

@@ -466,16 +466,6 @@ class HexNav3DEnv(_HexNavBase):
         inv_v = 1.0 / self.params.max_speed
         tab, inv_r, noise = self.tables, self._inv_range, self._disturbance
         obs = self._template[self.index].copy()  # the cell's features are already in place
-        if noise is None:
-            self.sensed_pos = self.pos
-            obs[0] = (gx - x) * ex
-            obs[1] = (gy - y) * ey
-            obs[2] = (gz - z) * ez
-        else:  # the goal vector from the sensed position, kept in [-1, 1]
-            self.sensed_pos = sx, sy, sz = noise.sense_position(x, y, z)
-            obs[0] = min(max((gx - sx) * ex, -1.0), 1.0)
-            obs[1] = min(max((gy - sy) * ey, -1.0), 1.0)
-            obs[2] = min(max((gz - sz) * ez, -1.0), 1.0)
         obs[3] = vx * inv_v
         obs[4] = vy * inv_v
         obs[5] = vz * inv_v
@@ -483,8 +473,16 @@ class HexNav3DEnv(_HexNavBase):
         up, down = tab.vertical_rays(self.index, z)
         obs[18] = up * inv_r
         obs[19] = down * inv_r
-        if noise is not None:
-            noise.perturb_rays(obs[6:20], self.ray_range)
+        if noise is None:
+            self.sensed_pos = self.pos
+            obs[0] = (gx - x) * ex
+            obs[1] = (gy - y) * ey
+            obs[2] = (gz - z) * ez
+        else:  # noisy rays; the goal vector from the sensed position, kept in [-1, 1]
+            self.sensed_pos = sx, sy, sz = noise.sense(x, y, z, obs[6:20], self.ray_range)
+            obs[0] = min(max((gx - sx) * ex, -1.0), 1.0)
+            obs[1] = min(max((gy - sy) * ey, -1.0), 1.0)
+            obs[2] = min(max((gz - sz) * ez, -1.0), 1.0)
         return obs
 
     def _info(self, acc, cell, collision, success, progress, gust) -> dict[str, Any]:
