@@ -111,7 +111,12 @@ def run_ablation(
         chosen = {k: v for k, v in chosen.items() if k in only}
     if demos is None:
         demos = generate_experts(
-            setup.n_scenarios, setup.shape, setup.density, setup.seed, progress=progress
+            setup.n_scenarios,
+            setup.shape,
+            setup.density,
+            setup.seed,
+            progress=progress,
+            disturbance=setup.disturbance,
         )
     scenarios = eval_scenarios(eval_cfg)
     rows = []

@@ -397,7 +397,14 @@ def _train_irltp(args: argparse.Namespace) -> int:
             )
     obs_dim = _check_world(args)
     buffer_bytes = check_sac_memory(config.sac_config(), obs_dim, 3)
-    demos = generate_experts(args.experts, setup.shape, setup.density, setup.seed, args.progress)
+    demos = generate_experts(
+        args.experts,
+        setup.shape,
+        setup.density,
+        setup.seed,
+        args.progress,
+        disturbance=setup.disturbance,
+    )
     expert = irltp_expert(demos)  # none succeeded: InvalidInputError
     log = TrainLog()
     env = CorridorObservation(train_env(setup, log, goal_radius=GOAL_RADIUS))
