@@ -301,3 +301,21 @@ def test_gusty_demonstration_replays_in_the_env_and_survives_saving(tmp_path):
     back = load_demonstrations(path)
     assert back[0].disturbance == "gusty"
     assert resolve_disturbance(back[1].disturbance) == custom
+
+
+def test_bench_disturbances_runs_end_to_end(capsys):
+    import json
+
+    from irltp_lite.cli import main
+
+    assert main(["bench", "disturbances", "--episodes", "3", "--seed", "4"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    for preset in ("calm", "gusty"):
+        for flyer in ("constant_speed_unit_astar", "expert"):
+            row = out[preset][flyer]
+            assert row["episodes"] == 3
+            assert row["collisions"] + row["successes"] <= 3
+            lo, hi = row["collision_ci95"]
+            assert lo <= row["collision_rate"] <= hi
+    assert out["calm"]["constant_speed_unit_astar"]["successes"] == 3  # calm: nothing fails
+    assert out["disturbance_config"]["gusty"]["gust_sigma"] == 1.75
