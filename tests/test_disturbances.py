@@ -319,3 +319,18 @@ def test_bench_disturbances_runs_end_to_end(capsys):
             assert lo <= row["collision_rate"] <= hi
     assert out["calm"]["constant_speed_unit_astar"]["successes"] == 3  # calm: nothing fails
     assert out["disturbance_config"]["gusty"]["gust_sigma"] == 1.75
+
+
+def test_corridor_observation_reads_the_sensed_position():
+    from irltp_lite.envs.corridor import N_CORRIDOR_FEATURES, CorridorObservation
+
+    scenario = _dense_scenarios(1)[0]
+    cfg = EvalConfig(episodes=1, disturbance="gusty")
+    env = CorridorObservation(scenario_env(scenario, cfg))
+    env.reset(seed=1)
+    for _ in range(5):
+        obs, _, _, _, info = env.step(np.zeros(3, np.float32))
+    sensed = env.corridor_features(np.asarray(info["sensed_position"], dtype=np.float64))
+    true = env.corridor_features(np.asarray(info["position"], dtype=np.float64))
+    np.testing.assert_array_equal(obs[-N_CORRIDOR_FEATURES:], sensed)
+    assert not np.array_equal(sensed, true)

@@ -116,7 +116,7 @@ class HopObservation(gym.Wrapper):
         obs, info = self.env.reset(seed=seed, options=options)
         self.waypoints = self._plan(self.env.unwrapped.scenario)
         self.k = 0
-        position = np.asarray(info["position"], dtype=np.float64)
+        position = np.asarray(info["sensed_position"], dtype=np.float64)
         self._advance(position)  # the first waypoint is the start
         self._dist = float(np.linalg.norm(self.waypoints[self.k] - position))
         info["waypoints"] = self.waypoints
@@ -124,7 +124,7 @@ class HopObservation(gym.Wrapper):
 
     def step(self, action):
         obs, _, terminated, truncated, info = self.env.step(action)
-        position = np.asarray(info["position"], dtype=np.float64)
+        position = np.asarray(info["sensed_position"], dtype=np.float64)
         dist = float(np.linalg.norm(self.waypoints[self.k] - position))
         hop = dict(info, progress=self._dist - dist)
         reward = self.reward_fn(obs, action, obs, hop)  # the hop's hand-made reward

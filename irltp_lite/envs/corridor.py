@@ -140,7 +140,8 @@ class CorridorObservation(gym.ObservationWrapper):
     whatever reward a learner optimises; ``reset`` adds ``corridor_length`` (m).
 
     Args:
-        env: a `HexNav3DEnv` (or a wrapper of one) whose info carries ``position``.
+        env: a `HexNav3DEnv` (or a wrapper of one) whose info carries ``sensed_position`` (the
+            position the corridor features are read from: noisy under a disturbance).
         lookahead: metres ahead of the projection of the look-ahead point (default 5 m).
         cache_size: corridors kept (keyed by the world's occupancy, start and goal).
     """
@@ -188,13 +189,13 @@ class CorridorObservation(gym.ObservationWrapper):
         self.corridor = self._corridor_for(base.scenario)
         low, high = base.scenario.world.bounds
         self._inv_diag = 1.0 / float(np.linalg.norm(high - low))
-        self._position = np.asarray(info["position"], dtype=np.float64)
+        self._position = np.asarray(info["sensed_position"], dtype=np.float64)
         info["corridor_length"] = self.corridor.length
         return self.observation(obs), info
 
     def step(self, action):
         obs, reward, terminated, truncated, info = self.env.step(action)
-        self._position = info["position"]
+        self._position = info["sensed_position"]  # what the UAV senses (noisy under gusts)
         info["task_reward"] = float(info.get("task_reward", reward))
         return self.observation(obs), reward, terminated, truncated, info
 
