@@ -334,3 +334,21 @@ def test_corridor_observation_reads_the_sensed_position():
     true = env.corridor_features(np.asarray(info["position"], dtype=np.float64))
     np.testing.assert_array_equal(obs[-N_CORRIDOR_FEATURES:], sensed)
     assert not np.array_equal(sensed, true)
+
+
+# sha256 of the calm planner flights below at commit 1df199a (default `TrackingGains`).
+CALM_FLY_DIGEST = "550074940a096638c7f9367bab19640f7ad7d37ae0a834d85aff4d70fbdfb9e3"
+
+
+def test_calm_planner_flights_are_unchanged():
+    from irltp_lite import planners
+    from irltp_lite.world import make_scenario
+
+    h = hashlib.sha256()
+    for s in range(5):
+        scenario = make_scenario((10, 10, 5), "dense", seed=s)
+        path = planners.astar(scenario.world, scenario.start, scenario.goal)
+        flight = fly(scenario.world, path.points, goal_radius=2.5)
+        h.update(flight.positions.tobytes())
+        h.update(flight.actions.tobytes())
+    assert h.hexdigest() == CALM_FLY_DIGEST
