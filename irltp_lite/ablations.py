@@ -112,7 +112,12 @@ def run_ablation(
         chosen = {k: v for k, v in chosen.items() if k in only}
     if demos is None:
         demos = generate_experts(
-            setup.n_scenarios, setup.shape, setup.density, setup.seed, progress=progress
+            setup.n_scenarios,
+            setup.shape,
+            setup.density,
+            setup.seed,
+            progress=progress,
+            disturbance=setup.disturbance,
         )
     scenarios = eval_scenarios(eval_cfg)
     rows = []
@@ -205,7 +210,9 @@ def quick_setup(seed: int = 0, *, quick: bool = True) -> tuple[TrainSetup, EvalC
         )
     from irltp_lite.reproduce import ReproduceConfig
 
-    return (ReproduceConfig.full(seed).setup, EvalConfig(episodes=100, seed=seed), IRLTPConfig())
+    setup = ReproduceConfig.full(seed).setup
+    eval_cfg = EvalConfig(episodes=100, seed=seed, disturbance=setup.disturbance)
+    return setup, eval_cfg, IRLTPConfig()
 
 
 def ablation_cell(kind: str, variant: str, seed: int = 0, quick: bool = True) -> dict[str, Any]:
