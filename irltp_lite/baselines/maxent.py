@@ -1,18 +1,17 @@
 """Tabular MaxEnt IRL (Ziebart et al. 2008/2010) as a navigation method (IRL-TP paper §2.3, §4).
 
-One linear reward ``r(s, a) = φ(s, a) · θ`` over the hex-cell features of
-`irltp_lite.irl.fit.case_features` is learnt from the expert cell paths of the training
+One linear reward ``r(s, a) = φ(s, a) · θ`` over the named cell/move features of
+`irltp_lite.reward_features` is learnt from the expert cell paths of the training
 scenarios (`irltp_lite.irl.maxent.maxent_irl`, one reward shared by all scenario MDPs). On each
 evaluation scenario the soft-optimal (MaxEnt) policy of that reward is computed by soft value
-iteration on the scenario's own MDP, its most likely move is followed from the start (a
-cell path), and the path is flown by the experts' tracking controller.
+iteration on the scenario's own MDP, its most likely path from the start is taken (a cell
+path, `irl.reward_planner`), and the path is flown by the experts' tracking controller.
 """
 
 from __future__ import annotations
 
 import time
 from collections.abc import Sequence
-from typing import NamedTuple
 
 import numpy as np
 
@@ -24,42 +23,19 @@ from irltp_lite.experts import Demonstration
 from irltp_lite.world import HexWorld, Scenario
 
 
-class _Case(NamedTuple):
-    """What `irl.fit` needs of a case: world, start, goal and the expert cell path."""
-
-    world: HexWorld
-    start: np.ndarray
-    goal: np.ndarray
-    path: np.ndarray
-
-
 def soft_greedy_cells(
     world: HexWorld, start: np.ndarray, goal: np.ndarray, theta: np.ndarray, *, horizon: int
 ) -> tuple[np.ndarray, bool]:
-    """Cells ``(K, 3)`` of the most likely moves of the MaxEnt policy of ``φ · θ`` from
-    ``start`` (time-varying policy ``π_t(a|s)`` of a ``horizon``-step soft value iteration).
+    """Cells ``(K, 3)`` of the most likely path of the MaxEnt policy of ``φ · θ``
+    (`reward_features`) from ``start`` (`irl.reward_planner.plan_on_reward`, no smoothing used).
 
-    Returns ``(cells, False)`` (invalid moves have zero probability, so none is taken); the
-    path ends at the goal or after ``horizon`` moves.
+    Returns ``(cells, False)``.
     """
-    from irltp_lite.irl.fit import case_features
-    from irltp_lite.irl.maxent import soft_value_iteration
-    from irltp_lite.mdp import TabularMDP
+    from irltp_lite.irl.cell_reward import LinearCellReward
+    from irltp_lite.irl.reward_planner import most_likely_cells
 
-    case = _Case(world, np.asarray(start), np.asarray(goal), np.asarray(start)[None])
-    table, index = case_features(case, "tabular")
-    mdp = TabularMDP.from_world(world, goal, start=start, features=False)
-    policy = soft_value_iteration(
-        mdp, (table @ theta)[index], horizon=horizon, keep_q=False
-    ).policy  # policy[t, s, a]
-    s = int(world.index(np.asarray(start)))
-    path = [s]
-    for t in range(horizon):  # loop over time only
-        if mdp.absorbing[s]:
-            break
-        s = int(mdp.next_state[s, int(np.argmax(policy[t, s]))])
-        path.append(s)
-    return world.cell(np.array(path)), False
+    reward = LinearCellReward(np.asarray(theta, dtype=np.float64), "tabular", horizon)
+    return most_likely_cells(world, start, goal, reward, horizon=horizon)[0], False
 
 
 def train_maxent(
@@ -70,22 +46,29 @@ def train_maxent(
     max_cases: int = 200,
     iterations: int = 60,
 ) -> TrainedMethod:
-    """Learn the shared linear reward from (at most ``max_cases``) expert cell paths.
+    """Learn the shared linear reward on `reward_features` from (at most ``max_cases``) expert
+    cell paths (`irl.cell_reward.fit_cell_reward`, tabular).
 
     The log holds no episodes: tabular MaxEnt learns from the demonstrations alone (no env
-    interaction). Settings as ``irltp irl fit --method tabular`` (Adam, lr 0.2, L2 1e-2).
+    interaction). Settings as ``irltp irl fit --method tabular`` (Adam, lr 0.2, L2 1e-2; no
+    held-out split: every demonstration is fitted).
 
     Args:
         max_cases: training demonstrations used (the soft value iteration runs on all of their
             MDPs at once; cost grows linearly).
         iterations: gradient steps of MaxEnt IRL.
+
+    The trained method's ``reward`` is the `LinearCellReward` (a learned cell reward).
     """
-    from irltp_lite.irl.fit import cases_problem
+    from irltp_lite.irl.cell_reward import (
+        LinearCellReward,
+        as_cell_cases,
+        cases_problem,
+    )
     from irltp_lite.irl.maxent import MaxEntConfig, maxent_irl
 
     t0 = time.perf_counter()
-    cases = [_Case(d.world, d.start, d.goal, d.cells) for d in demos if len(d.cells) >= 2]
-    cases = cases[:max_cases]
+    cases = [c for c in as_cell_cases(demos) if len(c.path) >= 2][:max_cases]
     if not cases:
         raise InvalidInputError("MaxEnt IRL needs demonstrations with at least one move")
     horizon = 2 * max(len(c.path) for c in cases)
@@ -101,4 +84,5 @@ def train_maxent(
     log = TrainLog(seconds=time.perf_counter() - t0)
     method = CellPathMethod("maxent", plan, family="irl")
     method.result = result
+    method.reward = LinearCellReward(theta, "tabular", horizon)
     return TrainedMethod(method, log, None)

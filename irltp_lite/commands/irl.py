@@ -13,7 +13,14 @@ def _fit(args: argparse.Namespace) -> int:
         import torch
 
         torch.set_num_threads(1)  # the budget is one core (DESIGN.md §8)
-    out = run_fit(args.data, args.eval, method=args.method, seed=args.seed, progress=not args.json)
+    out = run_fit(
+        args.data,
+        args.eval,
+        method=args.method,
+        seed=args.seed,
+        progress=not args.json,
+        save_plans=args.save_plans,
+    )
     if args.json:
         print(json.dumps(out))
         return 0
@@ -29,6 +36,11 @@ def _fit(args: argparse.Namespace) -> int:
         f"{100 * ev['action_agreement']:.1f} %, greedy success {100 * ev['success_rate']:.1f} %"
         f", length ratio {ev['length_ratio']:.3f}"
     )
+    if "weights" in out:
+        top = sorted(out["weights"].items(), key=lambda kv: -abs(kv[1]))[:8]
+        print("largest weights: " + ", ".join(f"{k} {v:+.2f}" for k, v in top))
+    if args.save_plans:
+        print(f"most likely paths of the {out['eval_cases']} evaluation cases: {args.save_plans}")
     return 0
 
 
@@ -38,7 +50,17 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     f = sub.add_parser("fit", help="learn one reward from TRAIN cases, score it on EVAL cases")
     f.add_argument("--data", required=True, help="training cases: zip or folder[:LO-HI]")
     f.add_argument("--eval", required=True, help="evaluation cases: zip or folder[:LO-HI]")
-    f.add_argument("--method", choices=("tabular", "deep"), default="tabular")
+    f.add_argument(
+        "--method",
+        choices=("tabular", "deep", "step_cost"),
+        default="tabular",
+        help="linear reward on the named features, an MLP, or one learned step cost",
+    )
     f.add_argument("--seed", type=int, default=0, help="split and initialisation seed")
     f.add_argument("--json", action="store_true", help="print one JSON object")
+    f.add_argument(
+        "--save-plans",
+        metavar="FILE",
+        help="write the most likely cell path of every EVAL case (JSON lines)",
+    )
     f.set_defaults(func=_fit)

@@ -2,11 +2,9 @@
 
 The paper's state features include "the distance from the centre of the flight corridor"
 (§3.2). A policy that senses only locally (goal vector, velocity, rays, cell features) cannot
-find its way through a dense world, so every continuous policy of the reproduction (IRL-TP and
-the RL/IL baselines) flies `HexNav3D-v0` wrapped in `CorridorObservation`: at each reset it
-plans the episode's corridor centre line on the episode's scenario with the safe-route planner
-(`experts.plan_expert_path`: clearance-weighted A* plus collision-margin smoothing), and appends
-to the observation
+find its way through a dense world, so continuous policies fly `HexNav3D-v0` wrapped in
+`CorridorObservation`: at each reset it plans the episode's corridor centre line on the
+episode's scenario and appends to the observation
 
 * ``corridor_x, corridor_y, corridor_z``: the vector from the UAV to the look-ahead point, the
   point ``lookahead`` metres further along the centre line than the UAV's projection on it,
@@ -15,24 +13,32 @@ to the observation
 * ``corridor_remaining``: length of the centre line left after the projection / the world's
   diagonal, clipped to [0, 1].
 
-The corridor is planned, not demonstrated: on every scenario, training or held-out, it comes
-from the planner alone; no expert flight is ever used to build it. It is the route the expert
-plans before flying, so what the expert does along it (speed, braking, obstacle margins) is a
-function of what a policy observes, and imitation is well posed. With a unit-cost A* corridor
-instead, behaviour cloning of the same demonstrations reached 0 of 20 held-out dense 8×8×4
-scenarios, with this one 20 of 20 (100 demonstrations, 30 epochs, seed 0).
+Where the centre line comes from (``source``; the observation layout is the same for all):
 
-Speed: the centre line is a polyline of ``K`` cell centres; each step projects the position on
-all ``K - 1`` segments at once (numpy, no Python loop over segments) and finds the look-ahead
-segment by ``searchsorted`` on the cumulative arc length. Corridors are cached per scenario
-(world, start, goal), so training on a fixed set of scenarios plans each one once.
+* ``"learned"``: a method's own planner, ``planner(scenario) -> waypoints (K, 3)``, or a
+  learned cell reward (`irl.cell_reward.CellReward`), planned on by
+  `irl.reward_planner.RewardPlanner` (soft value iteration on the reward, the most likely
+  path, `experts.safe_smooth`): the paper's corridor generation.
+* ``"shortest"``: unit-cost A* (`planners.astar`) smoothed by `experts.safe_smooth`: no
+  learning, open to every method.
+* ``"expert"`` (the default, for compatibility): the expert's own planner
+  (`experts.plan_expert_path`: clearance-weighted A* and the same smoothing). An **oracle** on
+  held-out worlds: only rows labelled as such may use it.
+
+No expert flight is ever used to build a corridor. Speed: the centre line is a polyline of
+``K`` points; each step projects the position on all ``K - 1`` segments at once (numpy, no
+Python loop over segments) and finds the look-ahead segment by ``searchsorted`` on the
+cumulative arc length. Corridors are cached per scenario (world, start, goal), so training on a
+fixed set of scenarios plans each one once; ``reset`` reports the planning time.
 """
 
 from __future__ import annotations
 
 import bisect
 import math
+import time
 from collections import OrderedDict
+from collections.abc import Callable
 from typing import Any
 
 import gymnasium as gym
@@ -121,10 +127,61 @@ def plan_corridor(scenario) -> Corridor:
     Raises:
         NoPathError: the goal is unreachable.
     """
+    return Corridor(expert_waypoints(scenario))
+
+
+def shortest_waypoints(scenario, *, margin: float = 2.0) -> np.ndarray:
+    """Unit-cost A* from ``scenario.start`` to ``scenario.goal``, `experts.safe_smooth`-ed.
+
+    Raises:
+        NoPathError: the goal is unreachable.
+    """
+    from irltp_lite.experts import safe_smooth
+    from irltp_lite.planners import astar
+
+    path = astar(scenario.world, scenario.start, scenario.goal)
+    return safe_smooth(scenario.world, path.points, margin=margin)
+
+
+def expert_waypoints(scenario) -> np.ndarray:
+    """The expert planner's centre line (`experts.plan_expert_path`): an oracle."""
     from irltp_lite.experts import plan_expert_path
 
-    _, waypoints = plan_expert_path(scenario.world, scenario.start, scenario.goal)
-    return Corridor(waypoints)
+    return plan_expert_path(scenario.world, scenario.start, scenario.goal)[1]
+
+
+CORRIDOR_SOURCES = ("learned", "shortest", "expert")
+
+
+def corridor_planner(source: str, planner: Any = None) -> Callable[[Any], np.ndarray]:
+    """``scenario -> waypoints (K, 3)`` of a corridor ``source`` (module docstring).
+
+    Args:
+        source: ``"learned"``, ``"shortest"`` or ``"expert"``.
+        planner: for ``"learned"`` only (required): a callable ``scenario -> waypoints`` or an
+            object with ``cell_move_reward`` (a learned cell reward).
+    """
+    from irltp_lite.errors import InvalidInputError
+
+    if source not in CORRIDOR_SOURCES:
+        raise InvalidInputError(
+            f"unknown corridor source {source!r}; use one of {CORRIDOR_SOURCES}"
+        )
+    if (planner is not None) != (source == "learned"):
+        raise InvalidInputError("a corridor planner is given with source='learned' and only then")
+    if source == "shortest":
+        return shortest_waypoints
+    if source == "expert":
+        return expert_waypoints
+    if hasattr(planner, "cell_move_reward"):
+        from irltp_lite.irl.reward_planner import RewardPlanner
+
+        return RewardPlanner(planner)
+    if not callable(planner):
+        raise InvalidInputError(
+            f"planner must be callable or a learned cell reward, got {type(planner).__name__}"
+        )
+    return planner
 
 
 class CorridorObservation(gym.ObservationWrapper):
@@ -137,16 +194,31 @@ class CorridorObservation(gym.ObservationWrapper):
     ## Info
     The inner info plus ``task_reward`` (the inner env's reward, i.e. the hand-made reward
     unless the inner env was given another), so `baselines.base.EpisodeRecorder` logs it
-    whatever reward a learner optimises; ``reset`` adds ``corridor_length`` (m).
+    whatever reward a learner optimises; ``reset`` adds ``corridor_length`` (m),
+    ``corridor_seconds`` (the time its planning took, also on a cache hit: Fig. 5's corridor
+    time) and ``corridor_source``.
 
     Args:
         env: a `HexNav3DEnv` (or a wrapper of one) whose info carries ``position``.
         lookahead: metres ahead of the projection of the look-ahead point (default 5 m).
         cache_size: corridors kept (keyed by the world's occupancy, start and goal).
+        source: ``"learned"``, ``"shortest"`` or ``"expert"`` (module docstring).
+        planner: with ``source="learned"``: ``scenario -> waypoints (K, 3)`` or a learned cell
+            reward (`irl.cell_reward.CellReward`).
     """
 
-    def __init__(self, env: gym.Env, lookahead: float = 5.0, cache_size: int = 1024):
+    def __init__(
+        self,
+        env: gym.Env,
+        lookahead: float = 5.0,
+        cache_size: int = 1024,
+        *,
+        source: str = "expert",
+        planner: Any = None,
+    ):
         super().__init__(env)
+        self.source = source
+        self._plan = corridor_planner(source, planner)
         inner = env.observation_space
         low = np.concatenate([inner.low, [-1.0, -1.0, -1.0, 0.0, 0.0]]).astype(np.float32)
         high = np.concatenate([inner.high, [1.0, 1.0, 1.0, 1.0, 1.0]]).astype(np.float32)
@@ -158,13 +230,13 @@ class CorridorObservation(gym.ObservationWrapper):
         )
         self.lookahead = float(lookahead)
         self.size = float(base.layout.size)
-        self._cache: OrderedDict[tuple, Corridor] = OrderedDict()
+        self._cache: OrderedDict[tuple, tuple[Corridor, float]] = OrderedDict()
         self._cache_size = int(cache_size)
         self.corridor: Corridor | None = None
         self._position = np.zeros(3)
         self._out = np.empty(N_CORRIDOR_FEATURES, dtype=np.float32)
 
-    def _corridor_for(self, scenario) -> Corridor:
+    def _corridor_for(self, scenario) -> tuple[Corridor, float]:
         world = scenario.world
         key = (
             world.occupancy.shape,
@@ -176,20 +248,23 @@ class CorridorObservation(gym.ObservationWrapper):
         if hit is not None:
             self._cache.move_to_end(key)
             return hit
-        corridor = plan_corridor(scenario)
-        self._cache[key] = corridor
+        t0 = time.perf_counter()
+        entry = (Corridor(self._plan(scenario)), time.perf_counter() - t0)
+        self._cache[key] = entry
         if len(self._cache) > self._cache_size:
             self._cache.popitem(last=False)
-        return corridor
+        return entry
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         obs, info = self.env.reset(seed=seed, options=options)
         base = self.env.unwrapped
-        self.corridor = self._corridor_for(base.scenario)
+        self.corridor, seconds = self._corridor_for(base.scenario)
         low, high = base.scenario.world.bounds
         self._inv_diag = 1.0 / float(np.linalg.norm(high - low))
         self._position = np.asarray(info["position"], dtype=np.float64)
         info["corridor_length"] = self.corridor.length
+        info["corridor_seconds"] = seconds
+        info["corridor_source"] = self.source
         return self.observation(obs), info
 
     def step(self, action):

@@ -7,98 +7,56 @@ start and goal; axial topology, absorbing goal), one reward shared by all traini
 
 from __future__ import annotations
 
+import json
+import os
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from irltp_lite.errors import InvalidInputError
-from irltp_lite.irl.maxent import (
-    IrlProblem,
-    MaxEntConfig,
-    build_problem,
-    compact_features,
-    maxent_irl,
-    soft_value_iteration,
+from irltp_lite.irl.cell_reward import (
+    METHODS,
+    CellCase,
+    FitConfig,
+    as_cell_cases,
+    case_features,
+    cases_problem,
+    fit_cell_reward,
+    row_reward_of,
 )
-from irltp_lite.mdp import TabularMDP, hex_goal_features, trajectory_from_cells
+from irltp_lite.irl.maxent import IrlProblem, most_likely_paths, soft_value_iteration
+from irltp_lite.reward_features import DEEP_STATE_COLUMNS
 
-METHODS = ("tabular", "deep")
-
-
-@dataclass(frozen=True)
-class FitConfig:
-    """Settings of the dataset experiment."""
-
-    method: str = "tabular"
-    """``"tabular"`` (linear reward on φ(s, a)) or ``"deep"`` (MLP r_θ(φ(s), a))."""
-    seed: int = 0
-    """Seed of the train/hold-out split and of the network initialisation."""
-    horizon: int | None = None
-    """Time steps; default twice the longest training path (in cells)."""
-    holdout: float = 0.15
-    """Fraction of the training cases held out for early stopping on their likelihood."""
-    maxent: MaxEntConfig = field(
-        default_factory=lambda: MaxEntConfig(iterations=60, lr=0.2, l2=1e-2, patience=8)
-    )
-    """Tabular settings (``horizon`` is overridden)."""
-    deep: dict = field(
-        default_factory=lambda: dict(
-            iterations=80, lr=1e-2, weight_decay=1e-4, patience=6, eval_every=2
-        )
-    )
-    """Deep settings: keyword arguments of `DeepMaxEntConfig` (``horizon``, ``seed`` are set)."""
+__all__ = [
+    "DEEP_STATE_COLUMNS",
+    "METHODS",
+    "CellCase",
+    "FitConfig",
+    "as_cell_cases",
+    "case_features",
+    "cases_problem",
+    "fit_cell_reward",
+    "fit_reward",
+    "policy_metrics",
+    "run_fit",
+]
 
 
-# φ(s) columns of `hex_goal_features` the deep reward sees: bias, BFS and hex distance, level,
-# the signs of the goal offset and the optimal-move mask (discrete, so few distinct rows).
-DEEP_STATE_COLUMNS = (0, 1, 2, 3, 9, 10, 11, 12, *range(13, 21))
-
-
-def case_features(case: object, method: str) -> tuple[np.ndarray, np.ndarray]:
-    """Compact features of one case: φ(s, a) (tabular) or φ(s) ⊕ one-hot(a) ⊕ move features (deep).
-
-    Tabular: the 78 state-action features of `hex_goal_features` (move one-hot, change of BFS
-    and hex distance, and the optimal-pair products that express the expert's tie-break).
-    Deep: 16 state features (`DEEP_STATE_COLUMNS`), the move one-hot and the two
-    distance-change one-hots (30 inputs); the network has to learn the move × optimal-move
-    interactions itself. Rows of moves that are never taken (invalid, or from the goal) are
-    zeroed so that they share one feature row.
-    """
-    from irltp_lite.irl.deep import state_action_inputs
-
-    world, goal = case.world, case.goal  # type: ignore[attr-defined]
-    state, _, sa, _ = hex_goal_features(world, goal)
-    if method == "tabular":
-        x = sa
-    else:
-        x = state_action_inputs(state[:, DEEP_STATE_COLUMNS], sa.shape[1], sa[:, :, 8:14])
-    used = world.neighbor_table >= 0
-    used[world.index(goal)] = False
-    return compact_features(np.where(used[:, :, None], x, 0.0))
-
-
-def cases_problem(cases: Sequence[object], method: str) -> IrlProblem:
-    """The stacked IRL problem of dataset cases (one MDP and one demonstration each)."""
-    mdps, trajs, feats = [], [], []
-    for case in cases:
-        mdps.append(TabularMDP.from_case(case, features=False))
-        trajs.append([trajectory_from_cells(case.world, case.path)])  # type: ignore[attr-defined]
-        feats.append(case_features(case, method))
-    return build_problem(mdps, trajs, features=feats)
-
-
-def policy_metrics(problem: IrlProblem, reward: np.ndarray, *, horizon: int) -> dict[str, float]:
+def policy_metrics(
+    problem: IrlProblem, reward: np.ndarray, *, horizon: int, policy: np.ndarray | None = None
+) -> dict[str, float]:
     """Score the MaxEnt policy of ``reward`` ``(S, A)`` on the demonstrations of ``problem``.
 
     Returns ``nll_per_step`` (mean −log π_t(a_t|s_t) over expert moves), ``uniform_nll_per_step``
     (mean log of the number of valid moves), ``action_agreement`` (expert move = argmax π_t),
     ``success_rate`` (greedy rollout of argmax π_t from the start reaches the goal within the
     horizon) and ``length_ratio`` (mean greedy / expert number of moves over successes).
+    ``policy``: the ``(T, S, A)`` MaxEnt policy of ``reward`` if already computed.
     """
     mdp = problem.mdp
-    policy = soft_value_iteration(mdp, reward, horizon=horizon, keep_q=False).policy
+    if policy is None:
+        policy = soft_value_iteration(mdp, reward, horizon=horizon, keep_q=False).policy
     t, s, a, _ = problem.steps
     p = policy[t, s, a]
     starts = np.flatnonzero(problem.start)
@@ -132,33 +90,76 @@ def _episode_of(problem: IrlProblem) -> np.ndarray:
 def fit_reward(
     cases: Sequence[object], config: FitConfig, *, progress: bool = False
 ) -> tuple[Callable[[np.ndarray], np.ndarray], dict]:
-    """Learn one reward from ``cases``; returns ``row_reward(table) -> (U,)`` and a summary."""
-    if config.method not in METHODS:
-        raise InvalidInputError(f"unknown method {config.method!r}; use one of {METHODS}")
-    if len(cases) < 2:
-        raise InvalidInputError("irl fit needs at least two training cases")
-    horizon = config.horizon or 2 * max(len(c.path) for c in cases)  # type: ignore[attr-defined]
-    order = np.random.default_rng(config.seed).permutation(len(cases))
-    n_val = min(max(1, round(config.holdout * len(cases))), len(cases) - 1)
-    fit_part = cases_problem([cases[i] for i in order[n_val:]], config.method)
-    val_part = cases_problem([cases[i] for i in order[:n_val]], config.method)
-    if config.method == "tabular":
-        cfg = replace(config.maxent, horizon=horizon)
-        res = maxent_irl(fit_part, config=cfg, validation=val_part, progress=progress)
-        theta = res.theta
-        summary = dict(iterations=res.iterations, converged=res.converged, history=res.history)
-        return (lambda table: np.asarray(table) @ theta), {**summary, "horizon": horizon}
-    from irltp_lite.irl.deep import DeepMaxEntConfig, deep_maxent_irl
+    """Learn one reward from ``cases``; returns ``row_reward(table) -> (U,)`` and a summary.
 
-    dcfg = DeepMaxEntConfig(**{**config.deep, "horizon": horizon, "seed": config.seed})
-    res = deep_maxent_irl(fit_part, config=dcfg, validation=val_part, progress=progress)
-    summary = dict(
-        iterations=res.iterations,
-        converged=res.converged,
-        history=res.history,
-        best_iteration=res.best_iteration,
-    )
-    return res.row_rewards, {**summary, "horizon": horizon}
+    The row reward scores compact rows of `case_features` under ``config.method``
+    (`fit_cell_reward` returns the reward object itself).
+    """
+    reward = fit_cell_reward(cases, config=config, progress=progress)
+    return (lambda table: row_reward_of(reward, table)), dict(reward.info)
+
+
+def most_likely_cell_paths(
+    problem: IrlProblem, cases: Sequence[object], policy: np.ndarray
+) -> list[np.ndarray]:
+    """The most likely cell path ``(L+1, 3)`` of ``policy`` from each case's start (Viterbi on
+    the stacked MDP of `cases_problem`; cases in the same order)."""
+    starts = np.flatnonzero(problem.start)  # stacking keeps the case order
+    paths, _ = most_likely_paths(problem.mdp, policy, starts)
+    offsets = np.concatenate([[0], np.cumsum([c.world.n_cells for c in as_cell_cases(cases)])])
+    return [
+        c.world.cell(p - o)
+        for c, p, o in zip(as_cell_cases(cases), paths, offsets[:-1], strict=True)
+    ]
+
+
+def evaluate_fit(
+    train: Sequence[object],
+    evaluation: Sequence[object],
+    config: FitConfig,
+    *,
+    progress: bool = False,
+) -> tuple[dict, list[np.ndarray]]:
+    """Fit on ``train``, score on ``evaluation`` (cases or `experts.Demonstration` objects).
+
+    Returns:
+        ``(report, plans)``: the `run_fit` keys (without ``seconds`` and ``layout``) and the
+        most likely cell path under the learned reward for every evaluation case.
+    """
+    reward = fit_cell_reward(train, config=config, progress=progress)
+    summary = reward.info
+    horizon = max(summary["horizon"], 2 * max(len(c.path) for c in as_cell_cases(evaluation)))
+    problem = cases_problem(evaluation, config.method)
+    r = problem.reward(row_reward_of(reward, problem.table))
+    policy = soft_value_iteration(problem.mdp, r, horizon=horizon, keep_q=False).policy
+    metrics = policy_metrics(problem, r, horizon=horizon, policy=policy)
+    hist = summary["history"]
+    report = {
+        "method": config.method,
+        "train_cases": len(train),
+        "eval_cases": len(evaluation),
+        "iterations": int(summary["iterations"]),
+        "converged": bool(summary["converged"]),
+        "eval": metrics,
+        "seed": config.seed,
+        "horizon": int(horizon),
+        "train_nll_per_step": float(hist["nll_per_step"][-1]),
+        "holdout_nll_per_step": float(min(hist["val_nll_per_step"])),
+        "feature_names": list(reward.feature_names),
+    }
+    if hasattr(reward, "weights"):
+        report["weights"] = reward.weights()
+    return report, most_likely_cell_paths(problem, evaluation, policy)
+
+
+def plans_jsonl(cases: Sequence[object], plans: Sequence[np.ndarray]) -> str:
+    """One ``{"case_id": …, "path": [[col, row, level], …]}`` line per case (its index when it
+    has no ``case_id``)."""
+    lines = [
+        json.dumps({"case_id": int(getattr(c, "case_id", i)), "path": p.tolist()})
+        for i, (c, p) in enumerate(zip(cases, plans, strict=True))
+    ]
+    return "".join(line + "\n" for line in lines)
 
 
 def run_fit(
@@ -169,9 +170,15 @@ def run_fit(
     seed: int = 0,
     progress: bool = False,
     config: FitConfig | None = None,
+    save_plans: str | os.PathLike | None = None,
 ) -> dict:
-    """``irltp irl fit``: load the cases, fit on TRAIN, score on EVAL (DESIGN.md §6 keys)."""
+    """``irltp irl fit``: load the cases, fit on TRAIN, score on EVAL (DESIGN.md §6 keys).
+
+    With ``save_plans`` the most likely cell path of every EVAL case under the learned reward
+    is written there (`plans_jsonl`, atomically), after everything else succeeded.
+    """
     from irltp_lite.datasets import load_cases
+    from irltp_lite.fileio import atomic_write_text
 
     t0 = time.perf_counter()
     config = config or FitConfig(method=method, seed=seed)
@@ -184,24 +191,7 @@ def run_fit(
             f" (first: {bad.invalid[0]['file']}: {bad.invalid[0]['reason']})" if bad.invalid else ""
         )
         raise InvalidInputError(f"no valid cases in {spec}{why}")
-    row_reward, summary = fit_reward(train, config, progress=progress)
-    horizon = max(summary["horizon"], 2 * max(len(c.path) for c in evaluation))
-    eval_problem = cases_problem(evaluation, config.method)
-    metrics = policy_metrics(
-        eval_problem, eval_problem.reward(row_reward(eval_problem.table)), horizon=horizon
-    )
-    hist = summary["history"]
-    return {
-        "method": config.method,
-        "train_cases": len(train),
-        "eval_cases": len(evaluation),
-        "iterations": int(summary["iterations"]),
-        "converged": bool(summary["converged"]),
-        "seconds": round(time.perf_counter() - t0, 2),
-        "eval": metrics,
-        "seed": config.seed,
-        "horizon": int(horizon),
-        "train_nll_per_step": float(hist["nll_per_step"][-1]),
-        "holdout_nll_per_step": float(min(hist["val_nll_per_step"])),
-        "layout": "axial",
-    }
+    report, plans = evaluate_fit(train, evaluation, config, progress=progress)
+    if save_plans is not None:
+        atomic_write_text(save_plans, plans_jsonl(evaluation, plans))
+    return {**report, "seconds": round(time.perf_counter() - t0, 2), "layout": "axial"}

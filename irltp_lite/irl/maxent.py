@@ -229,6 +229,49 @@ def _stationary(
     return SoftValues(V, np.where(dyn.act, Q, -np.inf).T, policy.T)
 
 
+def most_likely_paths(
+    mdp: TabularMDP, policy: np.ndarray, starts: np.ndarray
+) -> tuple[list[np.ndarray], np.ndarray]:
+    """The most likely state path of a time-varying policy from each start (Viterbi).
+
+    Maximises ``Σ_t log π_t(a_t | s_t)`` over paths that reach a terminal (goal) state within
+    the policy's ``T`` steps: ``B_T(s) = −inf`` off the goal, ``B_t(goal) = 0``,
+    ``B_t(s) = max_a log π_t(a|s) + B_{t+1}(s'(s, a))``; vectorised over states, looped over time.
+
+    Args:
+        mdp: a deterministic MDP (``slip = 0``).
+        policy: ``(T, S, A)`` from `soft_value_iteration`.
+        starts: ``(N,)`` start state indices.
+
+    Returns:
+        ``(paths, log_probs)``: one ``(L+1,)`` state array per start (start first, goal last)
+        and ``(N,)`` their log-probabilities; ``-inf`` (path ``[start]``) when no goal is
+        reachable within ``T`` steps.
+    """
+    if not mdp.is_deterministic:
+        raise InvalidInputError("most_likely_paths needs deterministic transitions (slip = 0)")
+    policy = np.asarray(policy)
+    T = policy.shape[0]
+    best = np.where(mdp.terminal, 0.0, -np.inf)
+    choice = np.empty((T, mdp.n_states), dtype=np.int64)
+    with np.errstate(divide="ignore"):
+        for t in range(T - 1, -1, -1):  # backward in time
+            q = np.log(policy[t].astype(np.float64)) + best[mdp.next_state]  # (S, A)
+            choice[t] = q.argmax(axis=1)
+            best = np.where(mdp.terminal, 0.0, q.max(axis=1))
+    paths = []
+    for s0 in np.asarray(starts, dtype=np.int64):
+        path, s = [int(s0)], int(s0)
+        if np.isfinite(best[s]):
+            for t in range(T):  # loop over time only
+                if mdp.terminal[s]:
+                    break
+                s = int(mdp.next_state[s, choice[t, s]])
+                path.append(s)
+        paths.append(np.array(path, dtype=np.int64))
+    return paths, best[np.asarray(starts, dtype=np.int64)]
+
+
 def expected_svf(
     mdp: TabularMDP,
     policy: np.ndarray,

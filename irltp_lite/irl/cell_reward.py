@@ -1,0 +1,249 @@
+"""A learned reward on hex cells and moves, and `fit_cell_reward`, the MaxEnt IRL that learns it.
+
+The contract between inverse RL and everything that plans or flies on its result (IRL-TP's
+corridor, the ``maxent`` baseline, ``irltp irl fit``):
+
+* a **cell reward** is any object with ``feature_names`` (tuple of str), ``horizon`` (int: the
+  soft value iteration horizon it was fitted with) and
+  ``cell_move_reward(world, goal) -> (n_states, n_actions)`` float64 (``r(s, a)`` for every cell
+  of ``world``, flat-index order, and every move of `hexgrid.MOVE_NAMES`; 0 on invalid moves
+  and on the goal, which absorbs). `CellReward` is that protocol.
+* `LinearCellReward` (tabular MaxEnt: ``r = φ(s, a) · θ`` on `reward_features`, with
+  `LinearCellReward.weights` naming every θ) and `DeepCellReward` (deep MaxEnt: an MLP
+  ``r_θ`` on `reward_features.deep_inputs`) are the two implementations, both frozen.
+* `fit_cell_reward(demos, method=...)` learns one from demonstrations: `experts.Demonstration`
+  objects (their planned cell path ``cells``) or published dataset cases (``path``); anything
+  with ``world``, ``start``, ``goal`` and one of those paths.
+
+Plan on a cell reward with `irltp_lite.irl.reward_planner.plan_on_reward`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field, replace
+from typing import NamedTuple, Protocol, runtime_checkable
+
+import numpy as np
+
+from irltp_lite.errors import InvalidInputError
+from irltp_lite.irl.maxent import (
+    IrlProblem,
+    MaxEntConfig,
+    build_problem,
+    compact_features,
+    maxent_irl,
+)
+from irltp_lite.mdp import TabularMDP, trajectory_from_cells
+from irltp_lite.reward_features import FEATURE_SETS, feature_map, feature_names
+from irltp_lite.world import HexWorld
+
+METHODS = tuple(FEATURE_SETS)  # "tabular", "deep", "step_cost"
+
+
+@runtime_checkable
+class CellReward(Protocol):
+    """What a planner needs of a learned reward (module docstring)."""
+
+    feature_names: tuple[str, ...]
+    horizon: int
+
+    def cell_move_reward(self, world: HexWorld, goal: np.ndarray) -> np.ndarray:
+        """``r(s, a)`` ``(n_states, n_actions)`` on ``world`` towards ``goal``."""
+        ...
+
+
+@dataclass(frozen=True, eq=False)
+class LinearCellReward:
+    """``r(s, a) = φ(s, a) · θ`` (Eq. 6–10, tabular MaxEnt) on a `reward_features` map.
+
+    Attributes:
+        theta: ``(G,)`` weights, one per feature.
+        method: the feature map (``"tabular"``: `reward_features`; ``"step_cost"``: one
+            weight per move).
+        horizon: soft value iteration horizon of the fit.
+        info: fit summary (iterations, history, ...), not part of the reward.
+    """
+
+    theta: np.ndarray
+    method: str = "tabular"
+    horizon: int = 26
+    info: dict = field(default_factory=dict, repr=False)
+
+    @property
+    def feature_names(self) -> tuple[str, ...]:
+        names = feature_names(self.method)
+        if len(names) != len(self.theta):
+            raise InvalidInputError(f"theta has {len(self.theta)} weights, {len(names)} features")
+        return names
+
+    def weights(self) -> dict[str, float]:
+        """The learned weight of every named feature (what the expert cares about)."""
+        return {n: float(w) for n, w in zip(self.feature_names, self.theta, strict=True)}
+
+    def cell_move_reward(self, world: HexWorld, goal: np.ndarray) -> np.ndarray:
+        phi = feature_map(self.method)(world, goal)
+        return np.where(phi.used, phi.features @ self.theta, 0.0)
+
+
+@dataclass(frozen=True, eq=False)
+class DeepCellReward:
+    """``r_θ(φ(s), a)``: the MLP of `irl.deep.RewardNet` (Eq. 3–5) on `deep_inputs`.
+
+    Attributes:
+        net: the trained network (inputs: ``feature_names``).
+        horizon: soft value iteration horizon of the fit.
+        info: fit summary, not part of the reward.
+    """
+
+    net: object
+    horizon: int = 26
+    info: dict = field(default_factory=dict, repr=False)
+
+    @property
+    def feature_names(self) -> tuple[str, ...]:
+        return feature_names("deep")
+
+    def cell_move_reward(self, world: HexWorld, goal: np.ndarray) -> np.ndarray:
+        from irltp_lite.irl.deep import predict
+
+        phi = feature_map("deep")(world, goal)
+        table, index = compact_features(phi.features)
+        return np.where(phi.used, predict(self.net, table)[index], 0.0)
+
+
+# --- demonstrations as cases ----------------------------------------------------------------
+
+
+class CellCase(NamedTuple):
+    """A demonstration reduced to what MaxEnt IRL needs: world, start, goal, cell path."""
+
+    world: HexWorld
+    start: np.ndarray
+    goal: np.ndarray
+    path: np.ndarray
+
+
+def as_cell_cases(demos: Sequence[object]) -> list[CellCase]:
+    """`CellCase` of each `experts.Demonstration` (``cells``) or dataset case (``path``)."""
+    out = []
+    for d in demos:
+        path = getattr(d, "path", None)
+        path = getattr(d, "cells", None) if path is None else path
+        if path is None:
+            raise InvalidInputError(f"{type(d).__name__} has neither a cell 'path' nor 'cells'")
+        out.append(CellCase(d.world, np.asarray(d.start), np.asarray(d.goal), np.asarray(path)))  # type: ignore[attr-defined]
+    return out
+
+
+def case_features(case: object, method: str) -> tuple[np.ndarray, np.ndarray]:
+    """Compact features ``(table (U, G), index (S, A))`` of one case under ``method``'s map."""
+    return compact_features(feature_map(method)(case.world, case.goal).features)  # type: ignore[attr-defined]
+
+
+def cases_problem(cases: Sequence[object], method: str) -> IrlProblem:
+    """The stacked IRL problem of cases (one MDP and one demonstration each)."""
+    mdps, trajs, feats = [], [], []
+    for case in as_cell_cases(cases):
+        mdps.append(TabularMDP.from_case(case, features=False))
+        trajs.append([trajectory_from_cells(case.world, case.path)])
+        feats.append(case_features(case, method))
+    return build_problem(mdps, trajs, features=feats)
+
+
+# --- fitting -------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class FitConfig:
+    """Settings of `fit_cell_reward`."""
+
+    method: str = "tabular"
+    """``"tabular"`` (linear reward on φ(s, a)), ``"deep"`` (MLP r_θ(φ(s), a)) or
+    ``"step_cost"`` (the one-parameter baseline: a learned cost per move)."""
+    seed: int = 0
+    """Seed of the train/hold-out split and of the network initialisation."""
+    horizon: int | None = None
+    """Time steps; default twice the longest training path (in cells)."""
+    holdout: float = 0.15
+    """Fraction of the training cases held out for early stopping on their likelihood."""
+    maxent: MaxEntConfig = field(
+        default_factory=lambda: MaxEntConfig(iterations=60, lr=0.2, l2=1e-2, patience=8)
+    )
+    """Tabular settings (``horizon`` is overridden)."""
+    deep: dict = field(
+        default_factory=lambda: dict(
+            iterations=80, lr=1e-2, weight_decay=1e-4, patience=6, eval_every=2
+        )
+    )
+    """Deep settings: keyword arguments of `DeepMaxEntConfig` (``horizon``, ``seed`` are set)."""
+
+
+def fit_cell_reward(
+    demos: Sequence[object],
+    *,
+    method: str | None = None,
+    seed: int | None = None,
+    config: FitConfig | None = None,
+    progress: bool = False,
+) -> LinearCellReward | DeepCellReward:
+    """Learn one cell reward shared by all ``demos`` (tabular or deep MaxEnt IRL, §3.2).
+
+    A seeded ``config.holdout`` share of the demonstrations is held out; tabular and deep fits
+    stop early on its likelihood and keep the best reward.
+
+    Args:
+        demos: `experts.Demonstration` objects or dataset cases (module docstring), ≥ 2.
+        method, seed: override ``config.method`` / ``config.seed``.
+        config: `FitConfig` (default settings of ``irltp irl fit``).
+        progress: show a tqdm bar.
+
+    Returns:
+        A `LinearCellReward` (tabular, step_cost) or `DeepCellReward`; ``info`` holds
+        ``iterations``, ``converged``, ``history`` (per-iteration NLL, held-out NLL) and
+        ``horizon``.
+    """
+    config = config or FitConfig()
+    config = replace(
+        config,
+        method=config.method if method is None else method,
+        seed=config.seed if seed is None else seed,
+    )
+    if config.method not in METHODS:
+        raise InvalidInputError(f"unknown method {config.method!r}; use one of {METHODS}")
+    cases = [c for c in as_cell_cases(demos) if len(c.path) >= 2]
+    if len(cases) < 2:
+        raise InvalidInputError("fitting a reward needs at least two demonstrations with a move")
+    horizon = config.horizon or 2 * max(len(c.path) for c in cases)
+    order = np.random.default_rng(config.seed).permutation(len(cases))
+    n_val = min(max(1, round(config.holdout * len(cases))), len(cases) - 1)
+    fit_part = cases_problem([cases[i] for i in order[n_val:]], config.method)
+    val_part = cases_problem([cases[i] for i in order[:n_val]], config.method)
+    if config.method != "deep":
+        cfg = replace(config.maxent, horizon=horizon)
+        res = maxent_irl(fit_part, config=cfg, validation=val_part, progress=progress)
+        info = dict(
+            iterations=res.iterations, converged=res.converged, history=res.history, horizon=horizon
+        )
+        return LinearCellReward(res.theta, config.method, horizon, info)
+    from irltp_lite.irl.deep import DeepMaxEntConfig, deep_maxent_irl
+
+    dcfg = DeepMaxEntConfig(**{**config.deep, "horizon": horizon, "seed": config.seed})
+    res = deep_maxent_irl(fit_part, config=dcfg, validation=val_part, progress=progress)
+    info = dict(
+        iterations=res.iterations,
+        converged=res.converged,
+        history=res.history,
+        best_iteration=res.best_iteration,
+        horizon=horizon,
+    )
+    return DeepCellReward(res.net, horizon, info)
+
+
+def row_reward_of(reward: LinearCellReward | DeepCellReward, table: np.ndarray) -> np.ndarray:
+    """Reward ``(U,)`` of compact feature rows ``(U, G)`` of ``reward``'s own feature map."""
+    if isinstance(reward, LinearCellReward):
+        return np.asarray(table) @ reward.theta
+    from irltp_lite.irl.deep import predict
+
+    return predict(reward.net, table)  # type: ignore[arg-type]
