@@ -4,9 +4,9 @@ One named map serves tabular MaxEnt (a linear reward ``r(s, a) = φ(s, a) · θ`
 (an MLP on `deep_inputs`), the ``maxent`` baseline and the corridor planner of
 `irltp_lite.irl.reward_planner`. The columns express what experts trade off:
 
-* **where the move leads** (the cell features of `features.cell_features` of the successor
-  cell s'): ``clearance``, ``risk``, ``density_1``, ``density_2`` (local obstacle density) and
-  ``altitude``;
+* **where the move leads** (features of the successor cell s', normalised as in
+  `features.cell_features`): ``clearance`` and ``risk`` from obstacles, ``edge`` (s' touches
+  the grid's boundary), ``density_1``, ``density_2`` (local obstacle density) and ``altitude``;
 * **the goal**: ``goal_alignment`` (cosine between a planar move and the planar bearing to the
   goal; 0 for vertical moves) and ``bearing_change`` (angle between the goal bearings seen from
   s and from s', / π);
@@ -29,13 +29,24 @@ from typing import NamedTuple
 import numpy as np
 
 from irltp_lite.errors import InvalidInputError
-from irltp_lite.features import CELL_FEATURE_NAMES, cell_features
+from irltp_lite.features import CELL_FEATURE_NAMES, CLEARANCE_CAP, cell_features, clearance
 from irltp_lite.hexgrid import MOVE_NAMES
 from irltp_lite.mdp import hex_goal_features
 from irltp_lite.world import HexWorld
 
-# Cell features of the successor cell that enter φ(s, a) (columns of `cell_features`).
-NEXT_CELL_FEATURES: tuple[str, ...] = ("clearance", "risk", "density_1", "density_2", "altitude")
+# Features of the successor cell that enter φ(s, a): clearance and risk from obstacles only
+# (as the `cell_features` columns of those names, with the grid's edge not counted as blocked),
+# ``edge`` = 1 on a cell touching the grid's boundary (its `cell_features` clearance is 1),
+# then the `cell_features` columns density_1, density_2 and altitude.
+NEXT_CELL_FEATURES: tuple[str, ...] = (
+    "clearance",
+    "risk",
+    "edge",
+    "density_1",
+    "density_2",
+    "altitude",
+)
+_FROM_CELL_FEATURES = ("density_1", "density_2", "altitude")
 GOAL_FEATURES: tuple[str, ...] = ("goal_alignment", "bearing_change")
 MOVE_FEATURES: tuple[str, ...] = tuple(f"move_{m}" for m in MOVE_NAMES)
 _STEPS = (-1, 0, 1)
@@ -47,7 +58,7 @@ SHORTEST_PATH_FEATURES: tuple[str, ...] = (
 REWARD_FEATURE_NAMES: tuple[str, ...] = (
     NEXT_CELL_FEATURES + GOAL_FEATURES + MOVE_FEATURES + SHORTEST_PATH_FEATURES
 )
-"""Columns of `reward_features`, in order (85)."""
+"""Columns of `reward_features`, in order (86)."""
 
 STEP_COST_FEATURE_NAMES: tuple[str, ...] = ("step",)
 """The one-parameter baseline: 1 for every move (a learned step cost, nothing else)."""
@@ -74,12 +85,20 @@ def used_moves(world: HexWorld, goal: np.ndarray) -> np.ndarray:
 
 
 def _next_cell_and_goal_columns(world: HexWorld, goal: np.ndarray) -> np.ndarray:
-    """``(S, A, 7)``: `NEXT_CELL_FEATURES` of the successor, then `GOAL_FEATURES`."""
+    """``(S, A, 8)``: `NEXT_CELL_FEATURES` of the successor, then `GOAL_FEATURES`."""
     table = world.neighbor_table
     safe = np.where(table >= 0, table, np.arange(world.n_cells)[:, None])
     cells_phi = cell_features(world, goal)
-    cols = [CELL_FEATURE_NAMES.index(n) for n in NEXT_CELL_FEATURES]
-    nxt = cells_phi[:, cols][safe]  # (S, A, 5)
+    clear = clearance(world, include_boundary=False)
+    per_cell = np.column_stack(
+        [
+            np.minimum(clear, CLEARANCE_CAP) / CLEARANCE_CAP,
+            np.exp(1.0 - np.maximum(clear, 1)),
+            cells_phi[:, CELL_FEATURE_NAMES.index("clearance")] <= 1.0 / CLEARANCE_CAP,
+            cells_phi[:, [CELL_FEATURE_NAMES.index(n) for n in _FROM_CELL_FEATURES]],
+        ]
+    )
+    nxt = per_cell[safe]  # (S, A, 6)
     sin, cos = (
         cells_phi[:, CELL_FEATURE_NAMES.index(n)] for n in ("goal_bearing_sin", "goal_bearing_cos")
     )
@@ -120,7 +139,7 @@ def step_cost_features(world: HexWorld, goal: np.ndarray) -> CellMoveFeatures:
 
 
 def deep_inputs(world: HexWorld, goal: np.ndarray) -> CellMoveFeatures:
-    """Inputs of the deep reward ``r_θ(φ(s), a)``: ``(S, A, 37)``, zero where not used.
+    """Inputs of the deep reward ``r_θ(φ(s), a)``: ``(S, A, 38)``, zero where not used.
 
     16 goal-relative state features (`DEEP_STATE_COLUMNS` of `mdp.hex_goal_features`), the move
     one-hot, the BFS and hex distance-change one-hots, then the successor-cell and goal
