@@ -680,7 +680,8 @@ class MaxEntConfig:
     l2: float = 0.0
     """L2 penalty on θ (adds ``l2 · θ`` to the gradient)."""
     optimizer: str = "adam"
-    """``"adam"``, ``"sgd"`` or ``"eg"`` (see `irltp_lite.irl.optim`)."""
+    """``"adam"``, ``"sgd"``, ``"eg"`` (see `irltp_lite.irl.optim`) or ``"lbfgs"`` (scipy's
+    L-BFGS-B on the convex NLL + ``l2/2 ‖θ‖²``; ``lr`` unused, ``tol`` bounds the gradient)."""
     lr: float = 0.1
     """Step size."""
     patience: int | None = None
@@ -738,6 +739,8 @@ def maxent_irl(
     """
     from irltp_lite.irl.optim import make_optimizer
 
+    if config.optimizer == "lbfgs" and optimizer is None:
+        return _maxent_lbfgs(problem, config, theta0, validation)
     opt = optimizer or make_optimizer(config.optimizer, config.lr)
     G = problem.table.shape[1]
     default = np.ones(G) if config.optimizer == "eg" and optimizer is None else np.zeros(G)
@@ -786,6 +789,75 @@ def maxent_irl(
     if config.patience is not None and validation is not None:
         theta = best[1]
     return MaxEntResult(theta, history, converged, it)
+
+
+def _maxent_lbfgs(
+    problem: IrlProblem,
+    config: MaxEntConfig,
+    theta0: np.ndarray | None,
+    validation: IrlProblem | None,
+) -> MaxEntResult:
+    """`maxent_irl` with L-BFGS-B: the linear-reward NLL is convex in θ (Eq. 9), so a
+    quasi-Newton method reaches its (L2-regularised) optimum in few passes. With a validation
+    problem and ``patience``, iterations stop once the held-out NLL stopped improving and the
+    best θ is returned."""
+    from scipy.optimize import minimize
+
+    kw = dict(
+        horizon=config.horizon,
+        gamma=config.gamma,
+        causal=config.causal,
+        precision=config.precision,
+    )
+    keys = ("nll", "nll_per_step", "grad_norm", "mu_gap")
+    history: dict[str, list[float]] = {k: [] for k in keys}
+    if validation is not None:
+        history["val_nll_per_step"] = []
+    last: dict[str, object] = {}
+    state = {"best": np.inf, "theta": None, "stale": 0}
+
+    def objective(theta: np.ndarray) -> tuple[float, np.ndarray]:
+        nll, grad, gap = linear_objective(problem, theta, **kw)  # Eq. 10: ∇_θ L = μ_E − μ_π
+        grad = grad + config.l2 * theta
+        last.update(theta=theta.copy(), nll=nll, grad=grad, gap=gap)
+        return nll + 0.5 * config.l2 * float(theta @ theta), grad
+
+    def record(theta: np.ndarray) -> None:
+        if not np.array_equal(last.get("theta"), theta):
+            objective(theta)
+        nll = float(last["nll"])  # type: ignore[arg-type]
+        history["nll"].append(nll)
+        history["nll_per_step"].append(nll * problem.n_trajectories / problem.n_steps)
+        history["grad_norm"].append(float(np.linalg.norm(last["grad"])))  # type: ignore[arg-type]
+        history["mu_gap"].append(float(np.linalg.norm(last["gap"])))  # type: ignore[arg-type]
+        if validation is None:
+            return
+        val = evaluate_reward(validation, (validation.table @ theta)[validation.index], **kw)
+        score = val.nll * validation.n_trajectories / validation.n_steps
+        history["val_nll_per_step"].append(score)
+        if score < state["best"]:
+            state.update(best=score, theta=theta.copy(), stale=0)
+        else:
+            state["stale"] += 1  # type: ignore[operator]
+        if config.patience is not None and state["stale"] >= config.patience:
+            raise StopIteration
+
+    G = problem.table.shape[1]
+    theta = np.zeros(G) if theta0 is None else np.array(theta0, dtype=np.float64)
+    record(theta)
+    res = minimize(
+        objective,
+        theta,
+        jac=True,
+        method="L-BFGS-B",
+        callback=record,
+        options=dict(maxiter=max(config.iterations, 1), gtol=config.tol),
+    )
+    theta = res.x if state["theta"] is None or config.patience is None else state["theta"]
+    if not np.isfinite(theta).all():
+        raise DivergenceError("reward parameters became non-finite (L-BFGS)")
+    converged = bool(res.success) and history["grad_norm"][-1] <= config.tol
+    return MaxEntResult(np.asarray(theta), history, converged, int(res.nit))
 
 
 def _progress(total: int, enabled: bool, desc: str):  # noqa: ANN202
