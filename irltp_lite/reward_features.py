@@ -60,6 +60,13 @@ REWARD_FEATURE_NAMES: tuple[str, ...] = (
 )
 """Columns of `reward_features`, in order (86)."""
 
+FEATURE_GROUPS: dict[str, tuple[str, ...]] = {
+    "all": REWARD_FEATURE_NAMES,
+    "shortest_path": MOVE_FEATURES + SHORTEST_PATH_FEATURES,
+}
+"""Nested subsets of `REWARD_FEATURE_NAMES` a tabular fit may be restricted to: ``all``, or
+``shortest_path`` (the move type and the shortest-path / tie-break features only)."""
+
 STEP_COST_FEATURE_NAMES: tuple[str, ...] = ("step",)
 """The one-parameter baseline: 1 for every move (a learned step cost, nothing else)."""
 

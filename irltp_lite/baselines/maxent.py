@@ -50,8 +50,8 @@ def train_maxent(
     cell paths (`irl.cell_reward.fit_cell_reward`, tabular).
 
     The log holds no episodes: tabular MaxEnt learns from the demonstrations alone (no env
-    interaction). Settings as ``irltp irl fit --method tabular`` (Adam, lr 0.2, L2 1e-2; no
-    held-out split: every demonstration is fitted).
+    interaction). Settings as ``irltp irl fit --method tabular`` (a 15 % held-out split
+    chooses between the candidate rewards and stops early).
 
     Args:
         max_cases: training demonstrations used (the soft value iteration runs on all of their
@@ -60,22 +60,16 @@ def train_maxent(
 
     The trained method's ``reward`` is the `LinearCellReward` (a learned cell reward).
     """
-    from irltp_lite.irl.cell_reward import (
-        LinearCellReward,
-        as_cell_cases,
-        cases_problem,
-    )
-    from irltp_lite.irl.maxent import MaxEntConfig, maxent_irl
+    from irltp_lite.irl.cell_reward import FitConfig, as_cell_cases, fit_cell_reward
+    from irltp_lite.irl.maxent import MaxEntConfig
 
     t0 = time.perf_counter()
     cases = [c for c in as_cell_cases(demos) if len(c.path) >= 2][:max_cases]
-    if not cases:
-        raise InvalidInputError("MaxEnt IRL needs demonstrations with at least one move")
-    horizon = 2 * max(len(c.path) for c in cases)
-    problem = cases_problem(cases, "tabular")
-    cfg = MaxEntConfig(horizon=horizon, iterations=iterations, lr=0.2, l2=1e-2)
-    result = maxent_irl(problem, config=cfg, progress=progress)
-    theta = result.theta
+    if len(cases) < 2:
+        raise InvalidInputError("MaxEnt IRL needs two demonstrations with at least one move")
+    maxent = MaxEntConfig(iterations=iterations, lr=0.2, l2=1e-2, patience=8)
+    reward = fit_cell_reward(cases, config=FitConfig(maxent=maxent), progress=progress)
+    theta, horizon = reward.theta, reward.horizon
 
     def plan(scenario: Scenario, cfg: EvalConfig) -> tuple[np.ndarray, bool]:
         h = max(horizon, max_moves_of(scenario))
@@ -83,6 +77,5 @@ def train_maxent(
 
     log = TrainLog(seconds=time.perf_counter() - t0)
     method = CellPathMethod("maxent", plan, family="irl")
-    method.result = result
-    method.reward = LinearCellReward(theta, "tabular", horizon)
+    method.reward = reward
     return TrainedMethod(method, log, None)

@@ -32,10 +32,17 @@ from irltp_lite.irl.maxent import (
     MaxEntConfig,
     build_problem,
     compact_features,
+    evaluate_reward,
     maxent_irl,
 )
 from irltp_lite.mdp import TabularMDP, trajectory_from_cells
-from irltp_lite.reward_features import FEATURE_SETS, feature_map, feature_names
+from irltp_lite.reward_features import (
+    FEATURE_GROUPS,
+    FEATURE_SETS,
+    REWARD_FEATURE_NAMES,
+    feature_map,
+    feature_names,
+)
 from irltp_lite.world import HexWorld
 
 METHODS = tuple(FEATURE_SETS)  # "tabular", "deep", "step_cost"
@@ -170,7 +177,10 @@ class FitConfig:
     maxent: MaxEntConfig = field(
         default_factory=lambda: MaxEntConfig(iterations=60, lr=0.2, l2=1e-2, patience=8)
     )
-    """Tabular settings (``horizon`` is overridden)."""
+    """Tabular settings (``horizon`` and ``optimizer`` are overridden)."""
+    candidates: tuple[tuple[str, str], ...] = (("all", "lbfgs"), ("shortest_path", "adam"))
+    """Tabular: ``(feature group, optimizer)`` pairs (`reward_features.FEATURE_GROUPS`,
+    `MaxEntConfig.optimizer`) fitted in turn; the one with the best held-out NLL is kept."""
     deep: dict = field(
         default_factory=lambda: dict(
             iterations=80, lr=1e-2, weight_decay=1e-4, patience=6, eval_every=2
@@ -189,8 +199,11 @@ def fit_cell_reward(
 ) -> LinearCellReward | DeepCellReward:
     """Learn one cell reward shared by all ``demos`` (tabular or deep MaxEnt IRL, §3.2).
 
-    A seeded ``config.holdout`` share of the demonstrations is held out; tabular and deep fits
-    stop early on its likelihood and keep the best reward.
+    A seeded ``config.holdout`` share of the demonstrations is held out; fits stop early on
+    its likelihood and keep the best reward. Tabular fits every ``config.candidates`` entry
+    (by default all named features with L-BFGS, and the shortest-path features alone with
+    Adam, today's published-dataset reward) and keeps the one whose held-out NLL is lowest
+    (``info["selected"]``, ``info["candidates"]``): model selection on demonstrations only.
 
     Args:
         demos: `experts.Demonstration` objects or dataset cases (module docstring), ≥ 2.
@@ -219,8 +232,10 @@ def fit_cell_reward(
     n_val = min(max(1, round(config.holdout * len(cases))), len(cases) - 1)
     fit_part = cases_problem([cases[i] for i in order[n_val:]], config.method)
     val_part = cases_problem([cases[i] for i in order[:n_val]], config.method)
-    if config.method != "deep":
-        cfg = replace(config.maxent, horizon=horizon)
+    if config.method == "tabular":
+        return _fit_candidates(fit_part, val_part, config, horizon, progress)
+    if config.method == "step_cost":  # one convex parameter: L-BFGS finds its optimum
+        cfg = replace(config.maxent, horizon=horizon, optimizer="lbfgs")
         res = maxent_irl(fit_part, config=cfg, validation=val_part, progress=progress)
         info = dict(
             iterations=res.iterations, converged=res.converged, history=res.history, horizon=horizon
@@ -238,6 +253,46 @@ def fit_cell_reward(
         horizon=horizon,
     )
     return DeepCellReward(res.net, horizon, info)
+
+
+def _fit_candidates(
+    fit_part: IrlProblem,
+    val_part: IrlProblem,
+    config: FitConfig,
+    horizon: int,
+    progress: bool,
+) -> LinearCellReward:
+    """Tabular MaxEnt once per ``config.candidates`` entry; keep the best held-out NLL.
+
+    A feature group is imposed by zeroing the other columns of the feature table: their
+    gradient is then 0 and their weight stays 0.
+    """
+    if not config.candidates:
+        raise InvalidInputError("FitConfig.candidates is empty")
+    best, tried = None, []
+    for group, optimizer in config.candidates:
+        if group not in FEATURE_GROUPS:
+            raise InvalidInputError(f"unknown feature group {group!r}; use {tuple(FEATURE_GROUPS)}")
+        mask = np.isin(REWARD_FEATURE_NAMES, FEATURE_GROUPS[group]).astype(np.float64)
+        fit_g = fit_part._replace(table=fit_part.table * mask)
+        val_g = val_part._replace(table=val_part.table * mask)
+        cfg = replace(config.maxent, horizon=horizon, optimizer=optimizer)
+        res = maxent_irl(fit_g, config=cfg, validation=val_g, progress=progress)
+        val = evaluate_reward(val_g, val_g.reward(val_g.table @ res.theta), horizon=horizon)
+        score = val.nll * val_g.n_trajectories / val_g.n_steps
+        tried.append(dict(features=group, optimizer=optimizer, holdout_nll_per_step=float(score)))
+        if best is None or score < best[0]:
+            best = (score, res, group, optimizer)
+    _, res, group, optimizer = best
+    info = dict(
+        iterations=res.iterations,
+        converged=res.converged,
+        history=res.history,
+        horizon=horizon,
+        selected=dict(features=group, optimizer=optimizer),
+        candidates=tried,
+    )
+    return LinearCellReward(res.theta, "tabular", horizon, info)
 
 
 def row_reward_of(reward: LinearCellReward | DeepCellReward, table: np.ndarray) -> np.ndarray:

@@ -149,6 +149,9 @@ def evaluate_fit(
     }
     if hasattr(reward, "weights"):
         report["weights"] = reward.weights()
+    for key in ("selected", "candidates"):
+        if key in summary:
+            report[key] = summary[key]
     return report, most_likely_cell_paths(problem, evaluation, policy)
 
 
