@@ -129,11 +129,10 @@ def main() -> None:
                 "means": means,
                 "learned_over_expert": ratio,
                 "within_10pct": {m: bool(abs(r - 1.0) <= 0.1) for m, r in ratio.items()},
+                "selected": reward.info.get("selected"),
+                "candidates": reward.info.get("candidates"),
                 "weights_top10": dict(top[:10]),
-                "weights_cell": {
-                    k: reward.weights()[k]
-                    for k in ("clearance", "risk", "edge", "density_1", "density_2", "altitude")
-                },
+                "weights": reward.weights(),
                 "cpu_s": round(time.process_time() - cpu0, 1),
                 "wall_s": round(time.perf_counter() - wall0, 1),
             }
