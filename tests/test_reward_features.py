@@ -162,6 +162,8 @@ def test_learned_source_takes_a_callable_and_rejects_misuse():
         HexNav3DEnv((6, 6, 3), "dense"), source="learned", planner=lambda sc: line
     )
     assert env.reset(seed=1)[1]["corridor_length"] == pytest.approx(100.0)
+    env.set_planner(lambda sc: line[:, :] * [0.5, 1.0, 1.0])  # a new reward: no stale cache
+    assert env.reset(seed=1)[1]["corridor_length"] == pytest.approx(50.0)
     with pytest.raises(InvalidInputError):
         CorridorObservation(HexNav3DEnv((6, 6, 3), "dense"), source="learned")
     with pytest.raises(InvalidInputError):

@@ -236,6 +236,12 @@ class CorridorObservation(gym.ObservationWrapper):
         self._position = np.zeros(3)
         self._out = np.empty(N_CORRIDOR_FEATURES, dtype=np.float32)
 
+    def set_planner(self, planner: Any) -> None:
+        """Replace the ``"learned"`` source's planner (e.g. after the reward was updated) and
+        forget every cached corridor."""
+        self._plan = corridor_planner(self.source, planner)
+        self._cache.clear()
+
     def _corridor_for(self, scenario) -> tuple[Corridor, float]:
         world = scenario.world
         key = (
