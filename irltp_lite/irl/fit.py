@@ -2,7 +2,9 @@
 
 The experiment behind ``irltp irl fit`` (DESIGN.md §6): tabular (Ziebart 2008/2010) or deep
 (Wulfmeier 2015) MaxEnt IRL, as in IRL-TP §3.2, on the hex MDP of every case (its own obstacles,
-start and goal; axial topology, absorbing goal), one reward shared by all training cases.
+start and goal; axial topology, absorbing goal), one reward shared by all training cases,
+on the named features of `irltp_lite.reward_features` (`irl.cell_reward.fit_cell_reward`).
+``--save-plans`` writes the most likely cell path of every evaluation case under that reward.
 """
 
 from __future__ import annotations
@@ -36,8 +38,11 @@ __all__ = [
     "as_cell_cases",
     "case_features",
     "cases_problem",
+    "evaluate_fit",
     "fit_cell_reward",
     "fit_reward",
+    "most_likely_cell_paths",
+    "plans_jsonl",
     "policy_metrics",
     "run_fit",
 ]
