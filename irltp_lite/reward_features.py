@@ -174,6 +174,17 @@ def deep_inputs(world: HexWorld, goal: np.ndarray) -> CellMoveFeatures:
     return CellMoveFeatures(used, np.where(used[..., None], x, 0.0), names)
 
 
+def deep_feature_groups() -> dict[str, tuple[str, ...]]:
+    """Nested prefixes of `feature_names("deep")` a deep fit may be restricted to: ``all``, or
+    ``shortest_path`` (the 30 goal-relative, move and distance-change inputs, without the
+    successor-cell and goal features)."""
+    names = feature_names("deep")
+    return {
+        "all": names,
+        "shortest_path": names[: len(names) - len(NEXT_CELL_FEATURES + GOAL_FEATURES)],
+    }
+
+
 FEATURE_SETS = {"tabular": reward_features, "deep": deep_inputs, "step_cost": step_cost_features}
 """Feature map of each fitting method of `irltp_lite.irl.fit`."""
 

@@ -208,3 +208,20 @@ def test_cli_save_plans_and_weights(dataset_path, tmp_path, capsys):
         == 2
     )
     assert not bad.exists()
+
+
+def test_deep_cell_reward_sees_its_input_group(corridor_world):
+    torch = pytest.importorskip("torch")
+    from irltp_lite.irl.cell_reward import DeepCellReward
+    from irltp_lite.irl.deep import RewardNet, predict
+
+    torch.manual_seed(0)
+    world, goal = corridor_world, np.array([4, 0, 0])
+    net = RewardNet(30)
+    reward = DeepCellReward(net, horizon=8, group="shortest_path")
+    assert reward.feature_names == feature_names("deep")[:30]
+    r = reward.cell_move_reward(world, goal)
+    phi = deep_inputs(world, goal)
+    s = int(world.index(np.array([0, 0, 0])))
+    assert r[s, EAST] == pytest.approx(predict(net, phi.features[s, EAST, None, :30])[0])
+    assert (r[~phi.used] == 0).all()

@@ -40,6 +40,7 @@ from irltp_lite.reward_features import (
     FEATURE_GROUPS,
     FEATURE_SETS,
     REWARD_FEATURE_NAMES,
+    deep_feature_groups,
     feature_map,
     feature_names,
 )
@@ -106,16 +107,18 @@ class DeepCellReward:
     net: object
     horizon: int = 26
     info: dict = field(default_factory=dict, repr=False)
+    group: str = "all"
+    """Which `reward_features.deep_feature_groups` prefix of the inputs the network sees."""
 
     @property
     def feature_names(self) -> tuple[str, ...]:
-        return feature_names("deep")
+        return deep_feature_groups()[self.group]
 
     def cell_move_reward(self, world: HexWorld, goal: np.ndarray) -> np.ndarray:
         from irltp_lite.irl.deep import predict
 
         phi = feature_map("deep")(world, goal)
-        table, index = compact_features(phi.features)
+        table, index = compact_features(phi.features[..., : len(self.feature_names)])
         return np.where(phi.used, predict(self.net, table)[index], 0.0)
 
 
@@ -181,6 +184,9 @@ class FitConfig:
     candidates: tuple[tuple[str, str], ...] = (("all", "lbfgs"), ("shortest_path", "adam"))
     """Tabular: ``(feature group, optimizer)`` pairs (`reward_features.FEATURE_GROUPS`,
     `MaxEntConfig.optimizer`) fitted in turn; the one with the best held-out NLL is kept."""
+    deep_candidates: tuple[str, ...] = ("all", "shortest_path")
+    """Deep: input groups (`reward_features.deep_feature_groups`) fitted in turn; the best
+    held-out NLL is kept."""
     deep: dict = field(
         default_factory=lambda: dict(
             iterations=80, lr=1e-2, weight_decay=1e-4, patience=6, eval_every=2
@@ -204,6 +210,7 @@ def fit_cell_reward(
     (by default all named features with L-BFGS, and the shortest-path features alone with
     Adam, today's published-dataset reward) and keeps the one whose held-out NLL is lowest
     (``info["selected"]``, ``info["candidates"]``): model selection on demonstrations only.
+    Deep likewise fits every ``config.deep_candidates`` input group.
 
     Args:
         demos: `experts.Demonstration` objects or dataset cases (module docstring), ≥ 2.
@@ -241,18 +248,47 @@ def fit_cell_reward(
             iterations=res.iterations, converged=res.converged, history=res.history, horizon=horizon
         )
         return LinearCellReward(res.theta, config.method, horizon, info)
+    return _fit_deep_candidates(fit_part, val_part, config, horizon, progress)
+
+
+def _fit_deep_candidates(
+    fit_part: IrlProblem,
+    val_part: IrlProblem,
+    config: FitConfig,
+    horizon: int,
+    progress: bool,
+) -> DeepCellReward:
+    """Deep MaxEnt once per ``config.deep_candidates`` input group (a prefix of the input
+    columns); keep the best held-out NLL."""
     from irltp_lite.irl.deep import DeepMaxEntConfig, deep_maxent_irl
 
+    if not config.deep_candidates:
+        raise InvalidInputError("FitConfig.deep_candidates is empty")
+    groups = deep_feature_groups()
     dcfg = DeepMaxEntConfig(**{**config.deep, "horizon": horizon, "seed": config.seed})
-    res = deep_maxent_irl(fit_part, config=dcfg, validation=val_part, progress=progress)
+    best, tried = None, []
+    for group in config.deep_candidates:
+        if group not in groups:
+            raise InvalidInputError(f"unknown deep input group {group!r}; use {tuple(groups)}")
+        n = len(groups[group])
+        fit_g = fit_part._replace(table=fit_part.table[:, :n])
+        val_g = val_part._replace(table=val_part.table[:, :n])
+        res = deep_maxent_irl(fit_g, config=dcfg, validation=val_g, progress=progress)
+        score = float(min(res.history["val_nll_per_step"]))
+        tried.append(dict(features=group, holdout_nll_per_step=score))
+        if best is None or score < best[0]:
+            best = (score, res, group)
+    _, res, group = best
     info = dict(
         iterations=res.iterations,
         converged=res.converged,
         history=res.history,
         best_iteration=res.best_iteration,
         horizon=horizon,
+        selected=dict(features=group),
+        candidates=tried,
     )
-    return DeepCellReward(res.net, horizon, info)
+    return DeepCellReward(res.net, horizon, info, group)
 
 
 def _fit_candidates(
@@ -301,4 +337,4 @@ def row_reward_of(reward: LinearCellReward | DeepCellReward, table: np.ndarray) 
         return np.asarray(table) @ reward.theta
     from irltp_lite.irl.deep import predict
 
-    return predict(reward.net, table)  # type: ignore[arg-type]
+    return predict(reward.net, table[:, : len(reward.feature_names)])  # type: ignore[arg-type]
