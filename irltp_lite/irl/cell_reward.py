@@ -233,7 +233,9 @@ def fit_cell_reward(
         raise InvalidInputError(f"unknown method {config.method!r}; use one of {METHODS}")
     cases = [c for c in as_cell_cases(demos) if len(c.path) >= 2]
     if len(cases) < 2:
-        raise InvalidInputError("fitting a reward needs at least two demonstrations with a move")
+        raise InvalidInputError(
+            "fitting a reward needs at least two training cases (demonstrations with a move)"
+        )
     horizon = config.horizon or 2 * max(len(c.path) for c in cases)
     order = np.random.default_rng(config.seed).permutation(len(cases))
     n_val = min(max(1, round(config.holdout * len(cases))), len(cases) - 1)
