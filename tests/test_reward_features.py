@@ -225,3 +225,17 @@ def test_deep_cell_reward_sees_its_input_group(corridor_world):
     s = int(world.index(np.array([0, 0, 0])))
     assert r[s, EAST] == pytest.approx(predict(net, phi.features[s, EAST, None, :30])[0])
     assert (r[~phi.used] == 0).all()
+
+
+def test_cli_fits_an_experts_npz(tmp_path, capsys):
+    from irltp_lite.experts import generate_experts, save_demonstrations
+
+    npz = tmp_path / "demos.npz"
+    save_demonstrations(npz, generate_experts(8, (6, 6, 3), "dense", seed=0, progress=False))
+    plans = tmp_path / "plans.jsonl"
+    argv = ["irl", "fit", "--data", f"{npz}:0-5", "--eval", f"{npz}:6-7", "--json"]
+    assert main([*argv, "--save-plans", str(plans)]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["train_cases"] == 6 and out["eval_cases"] == 2
+    assert [json.loads(x)["case_id"] for x in plans.read_text().splitlines()] == [6, 7]
+    assert main(["irl", "fit", "--data", f"{npz}:20-30", "--eval", str(npz)]) == 2

@@ -48,8 +48,16 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser("irl", help="inverse reinforcement learning on expert cases")
     sub = p.add_subparsers(dest="irl_command", metavar="ACTION", required=True)
     f = sub.add_parser("fit", help="learn one reward from TRAIN cases, score it on EVAL cases")
-    f.add_argument("--data", required=True, help="training cases: zip or folder[:LO-HI]")
-    f.add_argument("--eval", required=True, help="evaluation cases: zip or folder[:LO-HI]")
+    f.add_argument(
+        "--data",
+        required=True,
+        help="training cases: zip or folder[:LO-HI], or experts .npz[:LO-HI]",
+    )
+    f.add_argument(
+        "--eval",
+        required=True,
+        help="evaluation cases: zip or folder[:LO-HI], or experts .npz[:LO-HI]",
+    )
     f.add_argument(
         "--method",
         choices=("tabular", "deep", "step_cost"),

@@ -126,12 +126,14 @@ class DeepCellReward:
 
 
 class CellCase(NamedTuple):
-    """A demonstration reduced to what MaxEnt IRL needs: world, start, goal, cell path."""
+    """A demonstration reduced to what MaxEnt IRL needs: world, start, goal, cell path (and
+    an optional id for reports)."""
 
     world: HexWorld
     start: np.ndarray
     goal: np.ndarray
     path: np.ndarray
+    case_id: int | None = None
 
 
 def as_cell_cases(demos: Sequence[object]) -> list[CellCase]:
@@ -142,7 +144,15 @@ def as_cell_cases(demos: Sequence[object]) -> list[CellCase]:
         path = getattr(d, "cells", None) if path is None else path
         if path is None:
             raise InvalidInputError(f"{type(d).__name__} has neither a cell 'path' nor 'cells'")
-        out.append(CellCase(d.world, np.asarray(d.start), np.asarray(d.goal), np.asarray(path)))  # type: ignore[attr-defined]
+        out.append(
+            CellCase(
+                d.world,  # type: ignore[attr-defined]
+                np.asarray(d.start),  # type: ignore[attr-defined]
+                np.asarray(d.goal),  # type: ignore[attr-defined]
+                np.asarray(path),
+                getattr(d, "case_id", None),
+            )
+        )
     return out
 
 

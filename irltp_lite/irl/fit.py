@@ -163,11 +163,40 @@ def evaluate_fit(
 def plans_jsonl(cases: Sequence[object], plans: Sequence[np.ndarray]) -> str:
     """One ``{"case_id": …, "path": [[col, row, level], …]}`` line per case (its index when it
     has no ``case_id``)."""
+    ids = [getattr(c, "case_id", None) for c in cases]
     lines = [
-        json.dumps({"case_id": int(getattr(c, "case_id", i)), "path": p.tolist()})
-        for i, (c, p) in enumerate(zip(cases, plans, strict=True))
+        json.dumps({"case_id": int(i if cid is None else cid), "path": p.tolist()})
+        for i, (cid, p) in enumerate(zip(ids, plans, strict=True))
     ]
     return "".join(line + "\n" for line in lines)
+
+
+def load_demos(spec: str | os.PathLike) -> list[object]:
+    """Cases of ``PATH[:LO-HI]``: published case files (a zip or folder, axial topology, by
+    case id) or the ``.npz`` of ``irltp experts generate`` (by index, inclusive).
+
+    Raises:
+        InvalidInputError: no valid case in the range.
+    """
+    from irltp_lite.datasets import load_cases
+    from irltp_lite.datasets.cases import parse_spec
+
+    path, lo, hi = parse_spec(spec)
+    if path.suffix == ".npz":
+        from irltp_lite.experts import load_demonstrations
+
+        demos = load_demonstrations(path)
+        lo, hi = (0, len(demos) - 1) if lo is None else (lo, hi)
+        picked = [(i, d) for i, d in enumerate(demos) if lo <= i <= hi]
+        if not picked:
+            raise InvalidInputError(f"no demonstrations {lo}-{hi} in {path} ({len(demos)} there)")
+        return [CellCase(d.world, d.start, d.goal, d.cells, i) for i, d in picked]
+    loaded = load_cases(spec, layout="axial")
+    if not loaded.cases:
+        why = loaded.invalid[0] if loaded.invalid else None
+        first = f" (first: {why['file']}: {why['reason']})" if why else ""
+        raise InvalidInputError(f"no valid cases in {spec}{first}")
+    return list(loaded.cases)
 
 
 def run_fit(
@@ -185,21 +214,13 @@ def run_fit(
     With ``save_plans`` the most likely cell path of every EVAL case under the learned reward
     is written there (`plans_jsonl`, atomically), after everything else succeeded.
     """
-    from irltp_lite.datasets import load_cases
     from irltp_lite.fileio import atomic_write_text
 
     t0 = time.perf_counter()
     config = config or FitConfig(method=method, seed=seed)
-    train_set = load_cases(train_spec, layout="axial")
-    eval_set = load_cases(eval_spec, layout="axial")
-    train, evaluation = train_set.cases, eval_set.cases
-    if not train or not evaluation:
-        spec, bad = (train_spec, train_set) if not train else (eval_spec, eval_set)
-        why = (
-            f" (first: {bad.invalid[0]['file']}: {bad.invalid[0]['reason']})" if bad.invalid else ""
-        )
-        raise InvalidInputError(f"no valid cases in {spec}{why}")
+    train, evaluation = load_demos(train_spec), load_demos(eval_spec)
     report, plans = evaluate_fit(train, evaluation, config, progress=progress)
     if save_plans is not None:
         atomic_write_text(save_plans, plans_jsonl(evaluation, plans))
-    return {**report, "seconds": round(time.perf_counter() - t0, 2), "layout": "axial"}
+    layout = evaluation[0].world.layout.offset  # type: ignore[attr-defined]
+    return {**report, "seconds": round(time.perf_counter() - t0, 2), "layout": layout}
