@@ -93,6 +93,10 @@ class ScalarLogger:
                 self._tb.add_scalar(tag, float(value), int(step))
         self._file.flush()
 
+    def scoped(self, prefix: str) -> ScopedLogger:
+        """A view of this logger that prepends ``prefix`` to every name (one per candidate fit)."""
+        return ScopedLogger(self, prefix)
+
     def close(self) -> None:
         """Flush and close the files (idempotent)."""
         if not self._file.closed:
@@ -110,6 +114,18 @@ class ScalarLogger:
         tb: TracebackType | None,
     ) -> None:
         self.close()
+
+
+class ScopedLogger:
+    """`ScalarLogger.scoped`: the same files, every name prefixed; closing is the parent's job."""
+
+    def __init__(self, parent: ScalarLogger, prefix: str):
+        self.parent, self.prefix = parent, prefix
+
+    def log(self, step: int, scalars: Mapping[str, object] | None = None, **kw: object) -> None:
+        """`ScalarLogger.log` with ``prefix`` before every name."""
+        items = {**(scalars or {}), **kw}
+        self.parent.log(step, {f"{self.prefix}{k}": v for k, v in items.items()})
 
 
 def open_logger(log_dir: str | os.PathLike | None, prefix: str = "") -> ScalarLogger | None:

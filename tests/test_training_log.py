@@ -72,11 +72,16 @@ def test_irl_fit_log_dir_writes_nll_and_gradient_norm(tmp_path, dataset_path, ca
     assert main([*args, "--log-dir", str(tmp_path)]) == 0
     out = json.loads(capsys.readouterr().out)
     series = read_scalars(tmp_path)
-    its = list(range(1, out["iterations"] + 1))
+    tried = {c["features"] for c in out["candidates"]}
+    assert len(tried) > 1  # each candidate fit logs under its feature group's name
+    sel = out["selected"]["features"] + "/"
     for name in ("nll_per_step", "grad_norm", "mu_gap", "val_nll_per_step"):
-        assert series[name][0] == its, name
-    assert series["nll_per_step"][1][-1] == pytest.approx(out["train_nll_per_step"])
-    assert min(series["val_nll_per_step"][1]) == pytest.approx(out["holdout_nll_per_step"])
+        steps = series[sel + name][0]  # L-BFGS also logs its start as step 0
+        assert steps == list(range(steps[0], steps[0] + len(steps))) and steps[0] in (0, 1), name
+        assert steps[-1] >= out["iterations"], name
+        assert all(group + "/" + name in series for group in tried), name
+    assert series[sel + "nll_per_step"][1][-1] == pytest.approx(out["train_nll_per_step"])
+    assert min(series[sel + "val_nll_per_step"][1]) == pytest.approx(out["holdout_nll_per_step"])
     assert "versions" in out and "git" in out
 
 

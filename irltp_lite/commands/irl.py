@@ -25,6 +25,7 @@ def _fit(args: argparse.Namespace) -> int:
             progress=not args.json,
             strict=args.strict,
             logger=logger,
+            save_plans=args.save_plans,
         )
     finally:
         if logger is not None:
@@ -50,6 +51,11 @@ def _fit(args: argparse.Namespace) -> int:
             f"skipped {len(out['invalid_cases'])} invalid case file(s), first {first['file']}: "
             f"{first['reason']} (--strict fails instead)"
         )
+    if "weights" in out:
+        top = sorted(out["weights"].items(), key=lambda kv: -abs(kv[1]))[:8]
+        print("largest weights: " + ", ".join(f"{k} {v:+.2f}" for k, v in top))
+    if args.save_plans:
+        print(f"most likely paths of the {out['eval_cases']} evaluation cases: {args.save_plans}")
     return 0
 
 
@@ -59,13 +65,21 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser("irl", help="inverse reinforcement learning on expert cases")
     sub = p.add_subparsers(dest="irl_command", metavar="ACTION", required=True)
     f = sub.add_parser("fit", help="learn one reward from TRAIN cases, score it on EVAL cases")
-    f.add_argument("--data", required=True, help="training cases: zip or folder[:LO-HI]")
-    f.add_argument("--eval", required=True, help="evaluation cases: zip or folder[:LO-HI]")
+    f.add_argument(
+        "--data",
+        required=True,
+        help="training cases: zip or folder[:LO-HI], or experts .npz[:LO-HI]",
+    )
+    f.add_argument(
+        "--eval",
+        required=True,
+        help="evaluation cases: zip or folder[:LO-HI], or experts .npz[:LO-HI]",
+    )
     f.add_argument(
         "--method",
-        choices=("tabular", "deep"),
+        choices=("tabular", "deep", "step_cost"),
         default="tabular",
-        help="tabular (linear features) or deep (a reward network) MaxEnt IRL",
+        help="linear reward on the named features, an MLP, or one learned step cost",
     )
     f.add_argument("--seed", type=cliargs.seed, default=0, help="split and initialisation seed")
     f.add_argument(
@@ -78,5 +92,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--log-dir",
         default=None,
         help="write per-iteration NLL, gradient norm and gaps as CSV (and TensorBoard) here",
+    )
+    f.add_argument(
+        "--save-plans",
+        metavar="FILE",
+        help="write the most likely cell path of every EVAL case (JSON lines)",
     )
     f.set_defaults(func=_fit)

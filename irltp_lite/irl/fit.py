@@ -2,109 +2,71 @@
 
 The experiment behind ``irltp irl fit`` (the CLI contract of docs/architecture.md): tabular (Ziebart 2008/2010) or deep
 (Wulfmeier 2015) MaxEnt IRL, as in IRL-TP §3.2, on the hex MDP of every case (its own obstacles,
-start and goal; axial topology, absorbing goal), one reward shared by all training cases.
+start and goal; axial topology, absorbing goal), one reward shared by all training cases,
+on the named features of `irltp_lite.reward_features` (`irl.cell_reward.fit_cell_reward`).
+``--save-plans`` writes the most likely cell path of every evaluation case under that reward.
 """
 
 from __future__ import annotations
 
+import json
+import os
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from irltp_lite.errors import InvalidInputError
-from irltp_lite.irl.maxent import (
-    IrlProblem,
-    MaxEntConfig,
-    build_problem,
-    compact_features,
-    maxent_irl,
-    soft_value_iteration,
+from irltp_lite.irl.cell_reward import (
+    METHODS,
+    CellCase,
+    FitConfig,
+    as_cell_cases,
+    case_features,
+    cases_problem,
+    fit_cell_reward,
+    row_reward_of,
 )
-from irltp_lite.mdp import TabularMDP, hex_goal_features, trajectory_from_cells
 from irltp_lite.provenance import run_provenance
 
 if TYPE_CHECKING:
     from irltp_lite.training_log import ScalarLogger
+from irltp_lite.irl.maxent import IrlProblem, most_likely_paths, soft_value_iteration
+from irltp_lite.reward_features import DEEP_STATE_COLUMNS
+
+__all__ = [
+    "DEEP_STATE_COLUMNS",
+    "METHODS",
+    "CellCase",
+    "FitConfig",
+    "as_cell_cases",
+    "case_features",
+    "cases_problem",
+    "evaluate_fit",
+    "fit_cell_reward",
+    "fit_reward",
+    "most_likely_cell_paths",
+    "plans_jsonl",
+    "policy_metrics",
+    "run_fit",
+]
 
 
-METHODS = ("tabular", "deep")
-
-
-@dataclass(frozen=True)
-class FitConfig:
-    """Settings of the dataset experiment."""
-
-    method: str = "tabular"
-    """``"tabular"`` (linear reward on φ(s, a)) or ``"deep"`` (MLP r_θ(φ(s), a))."""
-    seed: int = 0
-    """Seed of the train/hold-out split and of the network initialisation."""
-    horizon: int | None = None
-    """Time steps; default twice the longest training path (in cells)."""
-    holdout: float = 0.15
-    """Fraction of the training cases held out for early stopping on their likelihood."""
-    maxent: MaxEntConfig = field(
-        default_factory=lambda: MaxEntConfig(iterations=60, lr=0.2, l2=1e-2, patience=8)
-    )
-    """Tabular settings (``horizon`` is overridden)."""
-    deep: dict = field(
-        default_factory=lambda: dict(
-            iterations=80, lr=1e-2, weight_decay=1e-4, patience=6, eval_every=2
-        )
-    )
-    """Deep settings: keyword arguments of `DeepMaxEntConfig` (``horizon``, ``seed`` are set)."""
-
-
-# φ(s) columns of `hex_goal_features` the deep reward sees: bias, BFS and hex distance, level,
-# the signs of the goal offset and the optimal-move mask (discrete, so few distinct rows).
-DEEP_STATE_COLUMNS = (0, 1, 2, 3, 9, 10, 11, 12, *range(13, 21))
-
-
-def case_features(case: object, method: str) -> tuple[np.ndarray, np.ndarray]:
-    """Compact features of one case: φ(s, a) (tabular) or φ(s) ⊕ one-hot(a) ⊕ move features (deep).
-
-    Tabular: the 78 state-action features of `hex_goal_features` (move one-hot, change of BFS
-    and hex distance, and the optimal-pair products that express the expert's tie-break).
-    Deep: 16 state features (`DEEP_STATE_COLUMNS`), the move one-hot and the two
-    distance-change one-hots (30 inputs); the network has to learn the move × optimal-move
-    interactions itself. Rows of moves that are never taken (invalid, or from the goal) are
-    zeroed so that they share one feature row.
-    """
-    from irltp_lite.irl.deep import state_action_inputs
-
-    world, goal = case.world, case.goal  # type: ignore[attr-defined]
-    state, _, sa, _ = hex_goal_features(world, goal)
-    if method == "tabular":
-        x = sa
-    else:
-        x = state_action_inputs(state[:, DEEP_STATE_COLUMNS], sa.shape[1], sa[:, :, 8:14])
-    used = world.neighbor_table >= 0
-    used[world.index(goal)] = False
-    return compact_features(np.where(used[:, :, None], x, 0.0))
-
-
-def cases_problem(cases: Sequence[object], method: str) -> IrlProblem:
-    """The stacked IRL problem of dataset cases (one MDP and one demonstration each)."""
-    mdps, trajs, feats = [], [], []
-    for case in cases:
-        mdps.append(TabularMDP.from_case(case, features=False))
-        trajs.append([trajectory_from_cells(case.world, case.path)])  # type: ignore[attr-defined]
-        feats.append(case_features(case, method))
-    return build_problem(mdps, trajs, features=feats)
-
-
-def policy_metrics(problem: IrlProblem, reward: np.ndarray, *, horizon: int) -> dict[str, float]:
+def policy_metrics(
+    problem: IrlProblem, reward: np.ndarray, *, horizon: int, policy: np.ndarray | None = None
+) -> dict[str, float]:
     """Score the MaxEnt policy of ``reward`` ``(S, A)`` on the demonstrations of ``problem``.
 
     Returns ``nll_per_step`` (mean −log π_t(a_t|s_t) over expert moves), ``uniform_nll_per_step``
     (mean log of the number of valid moves), ``action_agreement`` (expert move = argmax π_t),
     ``success_rate`` (greedy rollout of argmax π_t from the start reaches the goal within the
     horizon) and ``length_ratio`` (mean greedy / expert number of moves over successes).
+    ``policy``: the ``(T, S, A)`` MaxEnt policy of ``reward`` if already computed.
     """
     mdp = problem.mdp
-    policy = soft_value_iteration(mdp, reward, horizon=horizon, keep_q=False).policy
+    if policy is None:
+        policy = soft_value_iteration(mdp, reward, horizon=horizon, keep_q=False).policy
     t, s, a, _ = problem.steps
     p = policy[t, s, a]
     starts = np.flatnonzero(problem.start)
@@ -144,38 +106,112 @@ def fit_reward(
 ) -> tuple[Callable[[np.ndarray], np.ndarray], dict]:
     """Learn one reward from ``cases``; returns ``row_reward(table) -> (U,)`` and a summary.
 
-    ``logger`` (a `training_log.ScalarLogger`) receives each iteration's scalars.
+    The row reward scores compact rows of `case_features` under ``config.method``
+    (`fit_cell_reward` returns the reward object itself); ``logger`` (a
+    `training_log.ScalarLogger`) receives each iteration's scalars.
     """
-    if config.method not in METHODS:
-        raise InvalidInputError(f"unknown method {config.method!r}; use one of {METHODS}")
-    if len(cases) < 2:
-        raise InvalidInputError("irl fit needs at least two training cases")
-    horizon = config.horizon or 2 * max(len(c.path) for c in cases)  # type: ignore[attr-defined]
-    order = np.random.default_rng(config.seed).permutation(len(cases))
-    n_val = min(max(1, round(config.holdout * len(cases))), len(cases) - 1)
-    fit_part = cases_problem([cases[i] for i in order[n_val:]], config.method)
-    val_part = cases_problem([cases[i] for i in order[:n_val]], config.method)
-    if config.method == "tabular":
-        cfg = replace(config.maxent, horizon=horizon)
-        res = maxent_irl(
-            fit_part, config=cfg, validation=val_part, progress=progress, logger=logger
-        )
-        theta = res.theta
-        summary = dict(iterations=res.iterations, converged=res.converged, history=res.history)
-        return (lambda table: np.asarray(table) @ theta), {**summary, "horizon": horizon}
-    from irltp_lite.irl.deep import DeepMaxEntConfig, deep_maxent_irl
+    reward = fit_cell_reward(cases, config=config, progress=progress, logger=logger)
+    return (lambda table: row_reward_of(reward, table)), dict(reward.info)
 
-    dcfg = DeepMaxEntConfig(**{**config.deep, "horizon": horizon, "seed": config.seed})
-    res = deep_maxent_irl(
-        fit_part, config=dcfg, validation=val_part, progress=progress, logger=logger
-    )
-    summary = dict(
-        iterations=res.iterations,
-        converged=res.converged,
-        history=res.history,
-        best_iteration=res.best_iteration,
-    )
-    return res.row_rewards, {**summary, "horizon": horizon}
+
+def most_likely_cell_paths(
+    problem: IrlProblem, cases: Sequence[object], policy: np.ndarray
+) -> list[np.ndarray]:
+    """The most likely cell path ``(L+1, 3)`` of ``policy`` from each case's start (Viterbi on
+    the stacked MDP of `cases_problem`; cases in the same order)."""
+    starts = np.flatnonzero(problem.start)  # stacking keeps the case order
+    paths, _ = most_likely_paths(problem.mdp, policy, starts)
+    offsets = np.concatenate([[0], np.cumsum([c.world.n_cells for c in as_cell_cases(cases)])])
+    return [
+        c.world.cell(p - o)
+        for c, p, o in zip(as_cell_cases(cases), paths, offsets[:-1], strict=True)
+    ]
+
+
+def evaluate_fit(
+    train: Sequence[object],
+    evaluation: Sequence[object],
+    config: FitConfig,
+    *,
+    progress: bool = False,
+    logger: ScalarLogger | None = None,
+) -> tuple[dict, list[np.ndarray]]:
+    """Fit on ``train``, score on ``evaluation`` (cases or `experts.Demonstration` objects).
+
+    Returns:
+        ``(report, plans)``: the `run_fit` keys (without ``seconds`` and ``layout``) and the
+        most likely cell path under the learned reward for every evaluation case.
+    """
+    reward = fit_cell_reward(train, config=config, progress=progress, logger=logger)
+    summary = reward.info
+    horizon = max(summary["horizon"], 2 * max(len(c.path) for c in as_cell_cases(evaluation)))
+    problem = cases_problem(evaluation, config.method)
+    r = problem.reward(row_reward_of(reward, problem.table))
+    policy = soft_value_iteration(problem.mdp, r, horizon=horizon, keep_q=False).policy
+    metrics = policy_metrics(problem, r, horizon=horizon, policy=policy)
+    hist = summary["history"]
+    report = {
+        "method": config.method,
+        "train_cases": len(train),
+        "eval_cases": len(evaluation),
+        "iterations": int(summary["iterations"]),
+        "converged": bool(summary["converged"]),
+        "eval": metrics,
+        "seed": config.seed,
+        "horizon": int(horizon),
+        "train_nll_per_step": float(hist["nll_per_step"][-1]),
+        "holdout_nll_per_step": float(min(hist["val_nll_per_step"])),
+        "feature_names": list(reward.feature_names),
+    }
+    if hasattr(reward, "weights"):
+        report["weights"] = reward.weights()
+    for key in ("selected", "candidates"):
+        if key in summary:
+            report[key] = summary[key]
+    return report, most_likely_cell_paths(problem, evaluation, policy)
+
+
+def plans_jsonl(cases: Sequence[object], plans: Sequence[np.ndarray]) -> str:
+    """One ``{"case_id": …, "path": [[col, row, level], …]}`` line per case (its index when it
+    has no ``case_id``)."""
+    ids = [getattr(c, "case_id", None) for c in cases]
+    lines = [
+        json.dumps({"case_id": int(i if cid is None else cid), "path": p.tolist()})
+        for i, (cid, p) in enumerate(zip(ids, plans, strict=True))
+    ]
+    return "".join(line + "\n" for line in lines)
+
+
+def load_demos(spec: str | os.PathLike, *, strict: bool = False) -> tuple[list[object], list[dict]]:
+    """Cases of ``PATH[:LO-HI]``: published case files (a zip or folder, axial topology, by
+    case id) or the ``.npz`` of ``irltp experts generate`` (by index, inclusive).
+
+    Returns:
+        ``(cases, invalid)``: the valid cases and the ``{case, file, reason}`` of each invalid
+        case file in the range (``strict`` raises on the first instead).
+
+    Raises:
+        InvalidInputError: no valid case in the range, or an invalid one with ``strict``.
+    """
+    from irltp_lite.datasets import load_cases
+    from irltp_lite.datasets.cases import parse_spec
+
+    path, lo, hi = parse_spec(spec)
+    if path.suffix == ".npz":
+        from irltp_lite.experts import load_demonstrations
+
+        demos = load_demonstrations(path)
+        lo, hi = (0, len(demos) - 1) if lo is None else (lo, hi)
+        picked = [(i, d) for i, d in enumerate(demos) if lo <= i <= hi]
+        if not picked:
+            raise InvalidInputError(f"no demonstrations {lo}-{hi} in {path} ({len(demos)} there)")
+        return [CellCase(d.world, d.start, d.goal, d.cells, i) for i, d in picked], []
+    loaded = load_cases(spec, layout="axial", strict=strict)
+    if not loaded.cases:
+        why = loaded.invalid[0] if loaded.invalid else None
+        first = f" (first: {why['file']}: {why['reason']})" if why else ""
+        raise InvalidInputError(f"no valid cases in {spec}{first}")
+    return list(loaded.cases), list(loaded.invalid)
 
 
 def run_fit(
@@ -188,48 +224,35 @@ def run_fit(
     config: FitConfig | None = None,
     strict: bool = False,
     logger: ScalarLogger | None = None,
+    save_plans: str | os.PathLike | None = None,
 ) -> dict:
     """``irltp irl fit``: load the cases, fit on TRAIN, score on EVAL (the keys of docs/architecture.md).
 
     Invalid case files inside the requested ranges are skipped and listed under
-    ``invalid_cases`` (``{set, case, file, reason}``); ``strict`` fails on the first instead."""
-    from irltp_lite.datasets import load_cases
+    ``invalid_cases`` (``{set, case, file, reason}``); ``strict`` fails on the first instead.
+    With ``save_plans`` the most likely cell path of every EVAL case under the learned reward
+    is written there (`plans_jsonl`, atomically), after everything else succeeded.
+    """
+    from irltp_lite.fileio import atomic_write_text
 
     t0 = time.perf_counter()
     config = config or FitConfig(method=method, seed=seed)
-    train_set = load_cases(train_spec, layout="axial", strict=strict)
-    eval_set = load_cases(eval_spec, layout="axial", strict=strict)
-    train, evaluation = train_set.cases, eval_set.cases
-    if not train or not evaluation:
-        spec, bad = (train_spec, train_set) if not train else (eval_spec, eval_set)
-        why = (
-            f" (first: {bad.invalid[0]['file']}: {bad.invalid[0]['reason']})" if bad.invalid else ""
-        )
-        raise InvalidInputError(f"no valid cases in {spec}{why}")
-    row_reward, summary = fit_reward(train, config, progress=progress, logger=logger)
-    horizon = max(summary["horizon"], 2 * max(len(c.path) for c in evaluation))
-    eval_problem = cases_problem(evaluation, config.method)
-    metrics = policy_metrics(
-        eval_problem, eval_problem.reward(row_reward(eval_problem.table)), horizon=horizon
+    (train, bad_train), (evaluation, bad_eval) = (
+        load_demos(train_spec, strict=strict),
+        load_demos(eval_spec, strict=strict),
     )
-    hist = summary["history"]
+    report, plans = evaluate_fit(train, evaluation, config, progress=progress, logger=logger)
+    if save_plans is not None:
+        atomic_write_text(save_plans, plans_jsonl(evaluation, plans))
+    layout = evaluation[0].world.layout.offset  # type: ignore[attr-defined]
     return {
-        "method": config.method,
-        "train_cases": len(train),
-        "eval_cases": len(evaluation),
-        "iterations": int(summary["iterations"]),
-        "converged": bool(summary["converged"]),
+        **report,
         "seconds": round(time.perf_counter() - t0, 2),
-        "eval": metrics,
-        "seed": config.seed,
-        "horizon": int(horizon),
-        "train_nll_per_step": float(hist["nll_per_step"][-1]),
-        "holdout_nll_per_step": float(min(hist["val_nll_per_step"])),
-        "layout": "axial",
+        "layout": layout,
         "invalid_cases": [
             {"set": name, **bad}
-            for name, cases in (("train", train_set), ("eval", eval_set))
-            for bad in cases.invalid
+            for name, invalid in (("train", bad_train), ("eval", bad_eval))
+            for bad in invalid
         ],
         **run_provenance(),
     }
