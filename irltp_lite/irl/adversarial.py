@@ -1,19 +1,25 @@
 """Adversarial imitation: GAIL (Ho & Ermon 2016) and AIRL (Fu, Luo & Levine 2018), with our SAC
 as the generator (off-policy, as DAC, Kostrikov et al. 2019), the GAIL/AIRL rows of the IRL-TP
-paper's Tables 1–2.
+paper's Tables 1–2. Works on any gymnasium env with a 1-D Box observation and a Box action.
 
 A discriminator D(s, a) = σ(logit) is trained to tell expert pairs (label 1) from the agent's
 (label 0); SAC maximises a reward computed from D on each sampled mini-batch (`SAC` ``reward_fn``,
-Alg. 1 line 12):
+Alg. 1 line 12). Actions enter D normalised to [−1, 1]^A (the `Transitions` convention), whatever
+the env's Box bounds:
 
 * GAIL: ``logit = D_ψ(s, a)`` (an MLP), reward ``−log(1 − D) = softplus(logit)``;
-* AIRL: ``f(s, a, s') = g(s, a) + γ h(s') − h(s)`` (reward and shaping MLPs), the discriminator
-  ``D = exp f / (exp f + π(a|s))``, i.e. ``logit = f − log π(a|s)``, and the reward
-  ``log D − log(1 − D) = f − log π(a|s)``. ``g`` is the transferable reward estimate.
+* AIRL: ``f(s, a, s') = g(s, a) + γ (1 − done) h(s') − h(s)`` (reward and shaping MLPs; ``g(s)``
+  with ``state_only``), the discriminator ``D = exp f / (exp f + π(a|s))``, i.e.
+  ``logit = f − log π(a|s)``, and the reward ``log D − log(1 − D) = f − log π(a|s)``. ``g`` is the
+  transferable reward estimate; ``h`` of the terminal state is 0 (the episode ends there).
 
-Departures: no absorbing-state treatment (the reward function sees ``(s, a, s')`` only, so
-``h(s')`` is not masked at terminal steps); GAIL's positive reward therefore carries the
-survival bias DAC describes.
+Terminal steps (DAC's absorbing state): after a terminated step the episode sits in an absorbing
+state forever. GAIL gives that state a learnt logit of its own (`Discriminator.absorbing`,
+trained on one absorbing sample per terminal pair on either side) and the terminal step's reward
+gains the absorbing state's discounted value ``γ/(1 − γ) · softplus(absorbing)``, so a positive
+per-step reward no longer pays the agent for surviving (the survival bias DAC describes).
+The discriminator is regularised by a gradient penalty on interpolated pairs (WGAN-GP, as DAC)
+and an L2 weight decay.
 """
 
 from __future__ import annotations
@@ -62,9 +68,15 @@ class AdversarialConfig:
     recent: int = 5000
     """Agent pairs are drawn from the most recent ``recent`` transitions of the replay buffer."""
     gamma: float = 0.99
-    """γ of AIRL's shaping term (SAC's discount)."""
+    """γ of AIRL's shaping term and of the absorbing state's value (SAC's discount)."""
     weight_decay: float = 1e-4
     """Adam L2 weight decay of the discriminator."""
+    grad_penalty: float = 10.0
+    """Weight of the gradient penalty ``(‖∇ logit‖ − 1)²`` on interpolated pairs (0: none)."""
+    absorbing: bool = True
+    """GAIL: treat terminal steps with an absorbing state (see the module docstring)."""
+    state_only: bool = False
+    """AIRL: the reward ``g(s)`` ignores the action (the disentangled form of AIRL's §5)."""
     seed: int = 0
     """Seed of the discriminator's initialisation and batches."""
 
@@ -76,38 +88,128 @@ class AdversarialConfig:
         for name in ("batch_size", "round_steps", "disc_steps", "recent"):
             if getattr(self, name) < 1:
                 raise InvalidInputError(f"AdversarialConfig.{name} must be >= 1")
+        if not 0.0 <= self.gamma < 1.0 or self.grad_penalty < 0:
+            raise InvalidInputError(
+                f"AdversarialConfig: gamma must be in [0, 1) and grad_penalty >= 0, got "
+                f"{self.gamma}, {self.grad_penalty}"
+            )
 
 
 class Discriminator(nn.Module):
-    """GAIL's ``logit(s, a)``, or AIRL's ``g(s, a)`` and ``h(s)`` with ``f = g + γ h(s') − h(s)``.
+    """GAIL's ``logit(s, a)``, or AIRL's ``g`` and ``h(s)`` with ``f = g + γ h(s') − h(s)``.
 
     Args:
         obs_dim, act_dim: sizes D and A.
-        config: `AdversarialConfig` (kind, widths, γ).
+        config: `AdversarialConfig` (kind, widths, γ, state_only).
     """
 
     def __init__(self, obs_dim: int, act_dim: int, config: AdversarialConfig):
         super().__init__()
         self.kind, self.gamma = config.kind, float(config.gamma)
+        self.state_only = bool(config.state_only and self.kind == "airl")
         hidden = tuple(config.hidden_sizes)
-        self.g = mlp((obs_dim + act_dim, *hidden, 1))  # GAIL: the logit; AIRL: the reward g(s, a)
+        g_in = obs_dim if self.state_only else obs_dim + act_dim
+        self.g = mlp((g_in, *hidden, 1))  # GAIL: the logit; AIRL: the reward g(s[, a])
         self.h = mlp((obs_dim, *hidden, 1)) if self.kind == "airl" else None  # shaping h(s)
+        self.absorbing = nn.Parameter(torch.zeros(()))  # GAIL: logit of the absorbing state
 
-    def f(self, obs: torch.Tensor, action: torch.Tensor, next_obs: torch.Tensor) -> torch.Tensor:
-        """``(B,)``: GAIL's logit, or AIRL's shaped ``f = g(s, a) + γ h(s') − h(s)``."""
-        g = self.g(torch.cat([obs, action], 1)).squeeze(1)
+    def f(
+        self,
+        obs: torch.Tensor,
+        action: torch.Tensor,
+        next_obs: torch.Tensor,
+        terminated: torch.Tensor | None = None,
+    ) -> torch.Tensor:
+        """``(B,)``: GAIL's logit, or AIRL's ``f = g + γ (1 − done) h(s') − h(s)``."""
+        g = self.g(obs if self.state_only else torch.cat([obs, action], 1)).squeeze(1)
         if self.h is None:
             return g
-        return g + self.gamma * self.h(next_obs).squeeze(1) - self.h(obs).squeeze(1)
+        h_next = self.h(next_obs).squeeze(1)
+        if terminated is not None:
+            h_next = h_next * (1.0 - terminated)
+        return g + self.gamma * h_next - self.h(obs).squeeze(1)
 
-    def logit(self, obs, action, next_obs, log_pi: torch.Tensor | None = None) -> torch.Tensor:
+    def logit(
+        self,
+        obs: torch.Tensor,
+        action: torch.Tensor,
+        next_obs: torch.Tensor,
+        log_pi: torch.Tensor | None = None,
+        terminated: torch.Tensor | None = None,
+    ) -> torch.Tensor:
         """``(B,)`` log D − log(1 − D): ``f`` (GAIL) or ``f − log π(a|s)`` (AIRL)."""
-        f = self.f(obs, action, next_obs)
+        f = self.f(obs, action, next_obs, terminated)
         if self.h is None:
             return f
         if log_pi is None:
             raise InvalidInputError("AIRL's discriminator needs log π(a|s)")
         return f - log_pi
+
+
+@dataclass
+class PairBatch:
+    """Pairs that enter the discriminator: ``(B, D)``, ``(B, A)`` in [−1, 1], ``(B, D)``, ``(B,)``
+    terminal flags, and AIRL's ``log π(a|s)`` ``(B,)`` (None for GAIL)."""
+
+    obs: torch.Tensor
+    action: torch.Tensor
+    next_obs: torch.Tensor
+    terminated: torch.Tensor
+    log_pi: torch.Tensor | None = None
+
+
+def _side_loss(disc: Discriminator, batch: PairBatch, label: float, absorbing: bool):
+    """Binary cross-entropy of one side; GAIL adds one absorbing sample per terminal pair."""
+    bce = nn.functional.binary_cross_entropy_with_logits
+    logit = disc.logit(batch.obs, batch.action, batch.next_obs, batch.log_pi, batch.terminated)
+    target = torch.full_like(logit, label)
+    if not (absorbing and disc.h is None):
+        return bce(logit, target), logit
+    n_abs = batch.terminated.sum()
+    per_row = bce(logit, target, reduction="sum")
+    abs_term = n_abs * bce(disc.absorbing, torch.tensor(label))
+    return (per_row + abs_term) / (len(logit) + n_abs), logit
+
+
+def gradient_penalty(
+    disc: Discriminator,
+    expert: PairBatch,
+    agent: PairBatch,
+    generator: torch.Generator | None = None,
+) -> torch.Tensor:
+    """``E (‖∇_x f(x̂)‖ − 1)²`` at random interpolates ``x̂`` of expert and agent pairs."""
+    w = torch.rand(len(expert.obs), 1, generator=generator)
+    parts = [
+        (w * e + (1 - w) * a).requires_grad_(True)
+        for e, a in zip(
+            (expert.obs, expert.action, expert.next_obs),
+            (agent.obs, agent.action, agent.next_obs),
+            strict=True,
+        )
+    ]
+    f = disc.f(*parts)
+    grads = torch.autograd.grad(f.sum(), parts, create_graph=True, allow_unused=True)
+    norm = torch.cat([g for g in grads if g is not None], 1).norm(dim=1)
+    return (norm - 1.0).square().mean()
+
+
+def discriminator_loss(
+    disc: Discriminator,
+    expert: PairBatch,
+    agent: PairBatch,
+    *,
+    grad_penalty: float = 0.0,
+    absorbing: bool = True,
+    generator: torch.Generator | None = None,
+) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+    """Expert = 1, agent = 0 cross-entropy (+ gradient penalty, interpolation weights drawn
+    from ``generator``); also both sides' logits."""
+    loss_e, le = _side_loss(disc, expert, 1.0, absorbing)
+    loss_a, la = _side_loss(disc, agent, 0.0, absorbing)
+    loss = loss_e + loss_a
+    if grad_penalty > 0 and len(expert.obs) == len(agent.obs):
+        loss = loss + grad_penalty * gradient_penalty(disc, expert, agent, generator)
+    return loss, le, la
 
 
 def policy_log_prob(actor, obs: torch.Tensor, action: torch.Tensor, clip: float = 1e-5):
@@ -121,12 +223,16 @@ def policy_log_prob(actor, obs: torch.Tensor, action: torch.Tensor, clip: float 
     return squashed_gaussian_log_prob(u, (u - mu) / log_std.exp(), log_std, 0.0)
 
 
+def _tensor(x) -> torch.Tensor:
+    return torch.as_tensor(np.asarray(x, dtype=np.float32))
+
+
 class AdversarialImitation:
     """GAIL or AIRL: a `Discriminator` trained against a SAC generator.
 
     Args:
         env: the training env (its own reward is only logged, never learnt from).
-        expert: expert `Transitions` in the env's observation space.
+        expert: expert `Transitions` in the env's observation space, actions in [−1, 1].
         config: `AdversarialConfig`.
         sac_config: the generator's `SACConfig`.
     """
@@ -139,9 +245,10 @@ class AdversarialImitation:
         self.config = config
         self.agent = SAC(env, sac_config, reward_fn=self.reward)
         o, a = self.agent.obs_dim, self.agent.act_dim
-        if expert.obs.shape[1] != o:
+        if expert.obs.shape[1] != o or expert.actions.shape[1] != a:
             raise InvalidInputError(
-                f"expert observations have {expert.obs.shape[1]} values, the env {o}"
+                f"expert pairs have {expert.obs.shape[1]} observation and "
+                f"{expert.actions.shape[1]} action values, the env {o} and {a}"
             )
         with torch.random.fork_rng(devices=[]):
             torch.manual_seed(config.seed)
@@ -149,57 +256,77 @@ class AdversarialImitation:
         self.optimizer = torch.optim.Adam(
             self.disc.parameters(), config.lr, weight_decay=config.weight_decay
         )
-        self.expert = [torch.as_tensor(x) for x in (expert.obs, expert.actions, expert.next_obs)]
+        self.expert = [
+            _tensor(x) for x in (expert.obs, expert.actions, expert.next_obs, expert.terminated)
+        ]
         self.rng = np.random.default_rng([config.seed, 7])
+        self._gen = torch.Generator().manual_seed(config.seed)
         self.history: dict[str, list[float]] = {"loss": [], "expert_d": [], "agent_d": []}
 
     # --- the reward SAC sees (evaluated on each mini-batch) -----------------------------------
+    def _normalised(self, action) -> torch.Tensor:
+        """Env-space actions → [−1, 1] (D sees expert and agent actions on one scale)."""
+        a = np.asarray(action, dtype=np.float32)
+        return _tensor((a - self.agent.action_center) / self.agent.action_scale)
+
     @torch.no_grad()
     def reward(self, obs: np.ndarray, action: np.ndarray, next_obs: np.ndarray) -> np.ndarray:
-        """``(B,)`` GAIL ``−log(1 − D) = softplus(logit)`` or AIRL ``log D − log(1 − D)``."""
-        s, a, s2 = (
-            torch.as_tensor(np.asarray(x, dtype=np.float32)) for x in (obs, action, next_obs)
-        )
-        logit = self._logit(s, a, s2)
-        r = nn.functional.softplus(logit) if self.config.kind == "gail" else logit
+        """``(B,)`` GAIL ``−log(1 − D) = softplus(logit)`` or AIRL ``log D − log(1 − D)``.
+
+        ``action`` is in env units (SAC's ``reward_fn`` contract). The terminal flags are those
+        of SAC's mini-batch being scored (`ReplayBuffer.last_batch`), when its size matches.
+        """
+        buf = self.agent.buffer
+        rows = buf.last_batch
+        done = _tensor(rows[:, buf.terminated_col]) if len(rows) == len(obs) else None
+        s, a, s2 = _tensor(obs), self._normalised(action), _tensor(next_obs)
+        logit = self._logit(s, a, s2, done)
+        if self.config.kind == "airl":
+            return logit.numpy()
+        r = nn.functional.softplus(logit)
+        if self.config.absorbing and done is not None:  # + the absorbing tail's value
+            gamma = self.config.gamma
+            r = r + done * gamma / (1.0 - gamma) * nn.functional.softplus(self.disc.absorbing)
         return r.numpy()
 
-    def _logit(self, s, a, s2) -> torch.Tensor:
-        log_pi = None
-        if self.config.kind == "airl":
-            with torch.no_grad():
-                log_pi = policy_log_prob(self.agent.actor, s, a)
-        return self.disc.logit(s, a, s2, log_pi)
+    def _log_pi(self, s: torch.Tensor, a: torch.Tensor) -> torch.Tensor | None:
+        if self.config.kind != "airl":
+            return None
+        with torch.no_grad():
+            return policy_log_prob(self.agent.actor, s, a)
+
+    def _logit(self, s, a, s2, done=None) -> torch.Tensor:
+        return self.disc.logit(s, a, s2, self._log_pi(s, a), done)
 
     @torch.no_grad()
     def probability(self, obs: np.ndarray, action: np.ndarray, next_obs: np.ndarray) -> np.ndarray:
-        """``(B,)`` D(s, a[, s']): the discriminator's probability that a pair is the expert's."""
-        s, a, s2 = (
-            torch.as_tensor(np.asarray(x, dtype=np.float32)) for x in (obs, action, next_obs)
-        )
+        """``(B,)`` D(s, a[, s']) of pairs with actions in [−1, 1]: P(the pair is the expert's)."""
+        s, a, s2 = _tensor(obs), _tensor(action), _tensor(next_obs)
         return torch.sigmoid(self._logit(s, a, s2)).numpy()
 
     # --- training -------------------------------------------------------------------------------
-    def _agent_batch(self, n: int) -> list[torch.Tensor]:
-        buf = self.agent.buffer
-        recent = min(self.config.recent, buf.size)
-        rows = (buf.pos - 1 - self.rng.integers(recent, size=n)) % buf.capacity
-        data = buf.data[rows]
-        return [
-            torch.as_tensor(data[:, sl])
-            for sl in (buf.obs_slice, buf.act_slice, buf.next_obs_slice)
-        ]
+    def _batch(self, obs, action, next_obs, terminated) -> PairBatch:
+        s, a = _tensor(obs), _tensor(action)
+        return PairBatch(s, a, _tensor(next_obs), _tensor(terminated), self._log_pi(s, a))
 
     def update_discriminator(self) -> float:
         """``disc_steps`` steps of binary cross-entropy, expert = 1 and agent = 0; mean loss."""
         cfg, losses = self.config, []
-        bce = nn.functional.binary_cross_entropy_with_logits
         for _ in range(cfg.disc_steps):
             idx = torch.as_tensor(self.rng.integers(len(self.expert[0]), size=cfg.batch_size))
-            expert = [x[idx] for x in self.expert]
-            agent = self._agent_batch(cfg.batch_size)
-            le, la = self._logit(*expert), self._logit(*agent)
-            loss = bce(le, torch.ones_like(le)) + bce(la, torch.zeros_like(la))
+            expert = self._batch(*(x[idx] for x in self.expert))
+            obs, act, nxt, _, done = self.agent.buffer.sample_recent(
+                cfg.batch_size, self.rng, cfg.recent
+            )
+            agent = self._batch(obs, act, nxt, done)  # stored actions are already in [−1, 1]
+            loss, le, la = discriminator_loss(
+                self.disc,
+                expert,
+                agent,
+                grad_penalty=cfg.grad_penalty,
+                absorbing=cfg.absorbing,
+                generator=self._gen,
+            )
             if not torch.isfinite(loss):
                 raise DivergenceError("discriminator loss is not finite")
             self.optimizer.zero_grad(set_to_none=True)

@@ -109,6 +109,39 @@ class ReplayBuffer:
         np.take(self.data, idx, axis=0, out=self._batch)
         return self.batch_tensor
 
+    def sample_recent(self, n: int, rng: np.random.Generator, recent: int | None = None):
+        """``n`` rows drawn uniformly (with replacement) among the ``recent`` newest ones.
+
+        Args:
+            n: rows to draw.
+            rng: the generator of the row indices.
+            recent: how many of the newest transitions to draw from (default: all stored).
+
+        Returns:
+            ``(obs, action, next_obs, reward, terminated)`` float32 arrays (copies), shapes
+            ``(n, obs_dim)``, ``(n, act_dim)``, ``(n, obs_dim)``, ``(n,)``, ``(n,)``.
+        """
+        if self.size == 0:
+            raise InvalidInputError("ReplayBuffer.sample_recent: the buffer is empty")
+        window = self.size if recent is None else min(int(recent), self.size)
+        if window < 1 or n < 0:
+            raise InvalidInputError(
+                f"ReplayBuffer.sample_recent: n={n}, recent={recent} must be positive"
+            )
+        rows = self.data[(self.pos - 1 - rng.integers(window, size=n)) % self.capacity]
+        return (
+            rows[:, self.obs_slice],
+            rows[:, self.act_slice],
+            rows[:, self.next_obs_slice],
+            rows[:, self.reward_col],
+            rows[:, self.terminated_col],
+        )
+
+    @property
+    def last_batch(self) -> np.ndarray:
+        """The rows of the latest `sample` as numpy (the same memory as its returned tensor)."""
+        return self._batch
+
     def state_dict(self) -> dict:
         """The filled rows and the write position (for checkpoints)."""
         return {

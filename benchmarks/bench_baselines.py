@@ -1,0 +1,357 @@
+"""Reference tasks of the learning baselines (issue 13): each learner on a task whose result is known.
+
+Prints one JSON object on stdout (progress on stderr), the reference's figure beside ours:
+  (a) ``dqn_cartpole``: stable-baselines3 DQN on CartPole-v1 with the rl-baselines3-zoo
+      hyper-parameters (``hyperparams/dqn.yml``), against the zoo's published return;
+  (b) ``ppo_pendulum``: stable-baselines3 PPO on Pendulum-v1, zoo ``hyperparams/ppo.yml``;
+  (c) ``imitation``: our SAC expert on Pendulum-v1 (`bench_sac.our_config`), then BC, GAIL and
+      AIRL (`irltp_lite.irl.adversarial`, our SAC as generator) from its demonstrations; each
+      reports the fraction of the expert's return reached, normalised by a uniformly random
+      policy: ``(R − R_random) / (R_expert − R_random)``, its budget in env steps and a learning
+      curve (that fraction every ``--curve-every`` steps);
+  (d) ``hop``: RRT-RL's hop controller (`baselines.rrt_rl`) against a proportional controller
+      on the same hops.
+
+Usage: ``irltp bench baselines [--parts dqn,ppo,imitation,hop] [--quick] [--seeds N]``.
+Returns are deterministic-policy means over ``--eval-episodes`` fixed-seed episodes.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import os
+import platform
+import sys
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import torch
+from bench_sac import our_config
+
+from irltp_lite.transitions import Transitions
+
+PENDULUM = "Pendulum-v1"
+EVAL_SEED = 10_000
+DEMO_SEED = 20_000
+ZOO_SOURCE = (
+    "DLR-RM/rl-baselines3-zoo: benchmark.md (the 'Performance of trained agents' table) and "
+    "hyperparams/dqn.yml, hyperparams/ppo.yml"
+)
+ZOO = {  # mean ± std of the zoo's trained agent, its training steps and evaluation episodes
+    "dqn_cartpole": {"mean": 500.0, "std": 0.0, "n_timesteps": 50_000, "episodes": 300},
+    "ppo_pendulum": {"mean": -172.225, "std": 104.159, "n_timesteps": 100_000, "episodes": 750},
+    "sac_pendulum": {"mean": -156.995, "std": 88.714, "n_timesteps": 20_000, "episodes": 750},
+}
+DQN_CARTPOLE = {  # hyperparams/dqn.yml, CartPole-v1
+    "learning_rate": 2.3e-3,
+    "batch_size": 64,
+    "buffer_size": 100_000,
+    "learning_starts": 1000,
+    "gamma": 0.99,
+    "target_update_interval": 10,
+    "train_freq": 256,
+    "gradient_steps": 128,
+    "exploration_fraction": 0.16,
+    "exploration_final_eps": 0.04,
+    "policy_kwargs": {"net_arch": [256, 256]},
+}
+PPO_PENDULUM = {  # hyperparams/ppo.yml, Pendulum-v1 (n_envs 4)
+    "n_steps": 1024,
+    "gae_lambda": 0.95,
+    "gamma": 0.9,
+    "n_epochs": 10,
+    "ent_coef": 0.0,
+    "learning_rate": 1e-3,
+    "clip_range": 0.2,
+    "use_sde": True,
+    "sde_sample_freq": 4,
+}
+
+
+def log(msg: str) -> None:
+    print(f"[bench_baselines {time.strftime('%H:%M:%S')}] {msg}", file=sys.stderr, flush=True)
+
+
+def episode_returns(env_id: str, act: Callable, episodes: int, seed: int = EVAL_SEED) -> np.ndarray:
+    """Returns ``(episodes,)`` of ``act(obs)`` on ``env_id`` from the fixed reset seeds."""
+    env = gym.make(env_id)
+    out = []
+    for k in range(episodes):
+        obs, _ = env.reset(seed=seed + k)
+        total, done = 0.0, False
+        while not done:
+            obs, r, terminated, truncated, _ = env.step(act(obs))
+            total += float(r)
+            done = terminated or truncated
+        out.append(total)
+    return np.asarray(out)
+
+
+def versus_zoo(key: str, returns: list[float], steps: int, seconds: float) -> dict:
+    """Our per-seed returns beside the zoo's figure; passed: our mean within its mean ± std."""
+    ref = ZOO[key]
+    mean = float(np.mean(returns))
+    return {
+        "reference": {**ref, "source": ZOO_SOURCE},
+        "steps": steps,
+        "returns_per_seed": returns,
+        "mean_return": mean,
+        "cpu_seconds": seconds,
+        "passed": bool(mean >= ref["mean"] - ref["std"]),
+    }
+
+
+# --- (a), (b): stable-baselines3 with the zoo's settings ----------------------------------------
+def dqn_cartpole(seeds: int, steps: int, episodes: int) -> dict:
+    from stable_baselines3 import DQN
+
+    from irltp_lite.baselines.rl import sb3_quiet
+
+    returns, c0 = [], time.process_time()
+    for seed in range(seeds):
+        log(f"dqn CartPole-v1 seed {seed}: {steps} steps")
+        model = sb3_quiet(DQN("MlpPolicy", gym.make("CartPole-v1"), seed=seed, **DQN_CARTPOLE))
+        model.learn(steps)
+        act = lambda o, m=model: int(m.predict(o, deterministic=True)[0])  # noqa: E731
+        returns.append(float(episode_returns("CartPole-v1", act, episodes).mean()))
+    return versus_zoo("dqn_cartpole", returns, steps, time.process_time() - c0)
+
+
+def ppo_pendulum(seeds: int, steps: int, episodes: int) -> dict:
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.env_util import make_vec_env
+
+    from irltp_lite.baselines.rl import sb3_quiet
+
+    returns, c0 = [], time.process_time()
+    for seed in range(seeds):
+        log(f"ppo Pendulum-v1 seed {seed}: {steps} steps")
+        env = make_vec_env(PENDULUM, n_envs=4, seed=seed)
+        model = sb3_quiet(PPO("MlpPolicy", env, seed=seed, **PPO_PENDULUM))
+        model.learn(steps)
+        act = lambda o, m=model: m.predict(o, deterministic=True)[0]  # noqa: E731
+        returns.append(float(episode_returns(PENDULUM, act, episodes).mean()))
+    return versus_zoo("ppo_pendulum", returns, steps, time.process_time() - c0)
+
+
+# --- (c): imitation from our SAC expert -----------------------------------------------------------
+def train_expert(steps: int, path: Path | None):
+    """Our SAC on Pendulum (`bench_sac.our_config`, seed 0), loaded from ``path`` when there."""
+    from irltp_lite.rl import SAC
+
+    if path is not None and path.exists():
+        log(f"expert: loading {path}")
+        return SAC.load(path)
+    log(f"expert: SAC {steps} steps")
+    agent = SAC(gym.make(PENDULUM), our_config(0))
+    agent.learn(steps, progress=False)
+    if path is not None:
+        agent.save(path, include_buffer=False)
+    return agent
+
+
+def demonstrations(predict: Callable, episodes: int) -> Transitions:
+    """The expert's deterministic flights, actions normalised to [−1, 1] (`Transitions`)."""
+    env = gym.make(PENDULUM)
+    scale = (env.action_space.high - env.action_space.low) / 2
+    rows: dict[str, list] = {k: [] for k in ("obs", "actions", "next_obs", "terminated", "ep", "t")}
+    for k in range(episodes):
+        obs, _ = env.reset(seed=DEMO_SEED + k)
+        done, t = False, 0
+        while not done:
+            action = predict(obs)
+            next_obs, _, terminated, truncated, _ = env.step(action)
+            for key, v in zip(rows, (obs, action / scale, next_obs, terminated, k, t), strict=True):
+                rows[key].append(v)
+            obs, t, done = next_obs, t + 1, terminated or truncated
+    return Transitions(
+        obs=np.asarray(rows["obs"], np.float32),
+        actions=np.asarray(rows["actions"], np.float32),
+        next_obs=np.asarray(rows["next_obs"], np.float32),
+        terminated=np.asarray(rows["terminated"], bool),
+        episode=np.asarray(rows["ep"], np.int64),
+        t=np.asarray(rows["t"], np.int64),
+    )
+
+
+def fraction(r: float, r_random: float, r_expert: float) -> float:
+    """``(R − R_random) / (R_expert − R_random)``."""
+    return float((r - r_random) / (r_expert - r_random))
+
+
+def train_bc(expert: Transitions, seed: int, epochs: int, hidden: tuple[int, ...]):
+    from irltp_lite.rl.bc import BCConfig, BCPolicy
+
+    policy = BCPolicy(3, 1, BCConfig(hidden_sizes=hidden, epochs=epochs, seed=seed))
+    policy.fit(expert.obs, expert.actions)
+    return lambda o: 2.0 * policy.predict(o)  # [−1, 1] → Pendulum's torque box [−2, 2]
+
+
+def train_adversarial(
+    kind: str,
+    expert: Transitions,
+    seed: int,
+    steps: int,
+    hidden: tuple[int, ...],
+    curve_every: int,
+    score: Callable[[Callable], float],
+) -> tuple[Callable, list[dict], dict]:
+    from irltp_lite.irl.adversarial import AdversarialConfig, AdversarialImitation
+
+    cfg = AdversarialConfig(
+        kind=kind,
+        hidden_sizes=hidden,
+        batch_size=256,
+        round_steps=250,
+        disc_steps=25,
+        recent=10_000,
+        seed=seed,
+    )
+    sac_cfg = dataclasses.replace(our_config(seed), hidden_sizes=hidden)
+    learner = AdversarialImitation(gym.make(PENDULUM), expert, cfg, sac_cfg)
+    curve, done = [], 0
+    while done < steps:
+        n = min(curve_every, steps - done)
+        learner.train(n)
+        done += n
+        curve.append({"env_steps": done, "fraction": score(learner.predict)})
+        log(f"{kind} seed {seed}: {done} steps, fraction {curve[-1]['fraction']:.2f}")
+    hist = {k: float(np.mean(v[-10:])) for k, v in learner.history.items()}
+    return learner.predict, curve, hist
+
+
+def imitation(args: argparse.Namespace) -> dict:
+    c0 = time.process_time()
+    expert_agent = train_expert(args.expert_steps, args.expert)
+    rng = np.random.default_rng(0)
+    r_random = float(
+        episode_returns(PENDULUM, lambda o: rng.uniform(-2, 2, 1), args.eval_episodes).mean()
+    )
+    r_expert = float(episode_returns(PENDULUM, expert_agent.predict, args.eval_episodes).mean())
+    demos = demonstrations(expert_agent.predict, args.demos)
+    log(f"random {r_random:.1f}, expert {r_expert:.1f}, {len(demos)} expert pairs")
+
+    def score(predict: Callable) -> float:
+        r = float(episode_returns(PENDULUM, predict, args.eval_episodes).mean())
+        return fraction(r, r_random, r_expert)
+
+    hidden = tuple(args.il_hidden)
+    methods: dict[str, dict] = {}
+    for name in args.methods:
+        rows = []
+        for seed in range(args.seeds):
+            t0 = time.process_time()
+            if name == "bc":
+                predict, curve, hist = train_bc(demos, seed, args.bc_epochs, hidden), [], {}
+                steps = 0
+            else:
+                predict, curve, hist = train_adversarial(
+                    name, demos, seed, args.il_steps, hidden, args.curve_every, score
+                )
+                steps = args.il_steps
+            ret = float(episode_returns(PENDULUM, predict, args.eval_episodes).mean())
+            rows.append(
+                {
+                    "seed": seed,
+                    "return": ret,
+                    "fraction": fraction(ret, r_random, r_expert),
+                    "env_steps": steps,
+                    "cpu_seconds": time.process_time() - t0,
+                    "curve": curve,
+                    "discriminator": hist,
+                }
+            )
+            log(f"{name} seed {seed}: return {ret:.1f}, fraction {rows[-1]['fraction']:.2f}")
+        fracs = [r["fraction"] for r in rows]
+        methods[name] = {
+            "per_seed": rows,
+            "mean_fraction": float(np.mean(fracs)),
+            "target_fraction": 0.8 if name != "bc" else None,
+            "passed": bool(np.mean(fracs) >= 0.8) if name != "bc" else None,
+        }
+    return {
+        "env": PENDULUM,
+        "expert": {
+            "algorithm": "our SAC (bench_sac.our_config, seed 0)",
+            "steps": args.expert_steps,
+            "return": r_expert,
+            "zoo_sac_reference": ZOO["sac_pendulum"],
+        },
+        "random_return": r_random,
+        "demonstrations": {"episodes": args.demos, "pairs": len(demos)},
+        "il_hidden_sizes": list(hidden),
+        "eval_episodes": args.eval_episodes,
+        "methods": methods,
+        "cpu_seconds": time.process_time() - c0,
+    }
+
+
+PARTS = ("dqn", "ppo", "imitation", "hop")
+
+
+def main(argv: list[str] | None = None) -> dict:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--parts", default=",".join(PARTS), help=f"comma list of {PARTS}")
+    p.add_argument("--quick", action="store_true", help="minutes: short budgets, 1 seed")
+    p.add_argument("--seeds", type=int, default=1, help="seeds of each learner")
+    p.add_argument("--eval-episodes", type=int, default=10)
+    p.add_argument("--dqn-steps", type=int, help="DQN steps (zoo 50000; quick 10000)")
+    p.add_argument("--ppo-steps", type=int, help="PPO steps (zoo 100000; quick 20000)")
+    p.add_argument("--expert-steps", type=int, help="SAC expert steps (20000; quick 5000)")
+    p.add_argument("--expert", type=Path, help="expert checkpoint: loaded if there, else written")
+    p.add_argument("--demos", type=int, default=10, help="expert demonstration episodes")
+    p.add_argument("--methods", default="bc,gail,airl", help="imitation learners")
+    p.add_argument("--il-steps", type=int, help="GAIL/AIRL env steps (30000; quick 4000)")
+    p.add_argument("--il-hidden", type=int, nargs="+", default=[64, 64])
+    p.add_argument("--bc-epochs", type=int, default=300)
+    p.add_argument("--curve-every", type=int, default=5000, help="GAIL/AIRL curve interval")
+    p.add_argument("--hop-steps", type=int, help="hop controller SAC steps (20000; quick 3000)")
+    args = p.parse_args(argv)
+    parts = [s for s in args.parts.split(",") if s]
+    if unknown := sorted(set(parts) - set(PARTS)):
+        p.error(f"unknown parts {unknown}; choose from {PARTS}")
+    args.methods = [m for m in args.methods.split(",") if m]
+    q = args.quick
+    args.dqn_steps = args.dqn_steps or (10_000 if q else ZOO["dqn_cartpole"]["n_timesteps"])
+    args.ppo_steps = args.ppo_steps or (20_000 if q else ZOO["ppo_pendulum"]["n_timesteps"])
+    args.expert_steps = args.expert_steps or (5000 if q else 20_000)
+    args.il_steps = args.il_steps or (4000 if q else 30_000)
+    args.hop_steps = args.hop_steps or (3000 if q else 20_000)
+    if q:
+        args.curve_every = min(args.curve_every, args.il_steps)
+    torch.set_num_threads(1)
+    t0 = time.perf_counter()
+    result: dict = {
+        "benchmark": "baselines",
+        "quick": q,
+        "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
+        "argv": sys.argv[1:] if argv is None else argv,
+        "machine": {
+            "cpu_count": os.cpu_count(),
+            "platform": platform.platform(),
+            "torch": torch.__version__,
+            "note": "2 shared cores: CPU seconds are the honest cost, wall time is not",
+        },
+    }
+    if "dqn" in parts:
+        result["dqn_cartpole"] = dqn_cartpole(args.seeds, args.dqn_steps, args.eval_episodes)
+    if "ppo" in parts:
+        result["ppo_pendulum"] = ppo_pendulum(args.seeds, args.ppo_steps, args.eval_episodes)
+    if "imitation" in parts:
+        result["imitation"] = imitation(args)
+    if "hop" in parts:
+        from hop_reference import hop_reference
+
+        result["hop"] = hop_reference(args.hop_steps, args.seeds)
+    result["wall_seconds"] = time.perf_counter() - t0
+    print(json.dumps(result, indent=2))
+    return result
+
+
+if __name__ == "__main__":
+    main()
