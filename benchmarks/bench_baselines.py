@@ -291,6 +291,74 @@ def imitation(args: argparse.Namespace) -> dict:
     }
 
 
+# --- (d): RRT-RL's hop controller against a proportional controller on the same hops ------------
+HOP_SHAPE = (6, 6, 4)
+
+
+def proportional_hop_action(obs: np.ndarray, size: float, params) -> np.ndarray:
+    """P velocity loop towards the current waypoint of a `HopObservation` observation.
+
+    ``v_des = k · e`` capped at the cruise speed (``e`` = vector to the waypoint), then
+    ``a = k_v (v_des − v) + drag · v`` scaled by ``1 / max_accel`` (`uav.TrackingGains`)."""
+    from irltp_lite.uav import TrackingGains
+
+    gains = TrackingGains()
+    e = obs[:3] * 2.0 * size  # HopObservation: vector to the waypoint ÷ (2 · size)
+    v = obs[3:6] * params.max_speed
+    v_des = gains.k_p * e
+    speed = float(np.linalg.norm(v_des))
+    if speed > gains.cruise_speed:
+        v_des *= gains.cruise_speed / speed
+    a = gains.k_v * (v_des - v) + params.drag * v
+    return np.clip(a / params.max_accel, -1.0, 1.0)
+
+
+def fly_hops(act: Callable, scenarios, cfg) -> dict:
+    """Success rate and mean fraction of hops completed flying A* hop chains with ``act``."""
+    from irltp_lite.baselines.rrt_rl import HopObservation, astar_planner
+    from irltp_lite.evaluate import scenario_env
+
+    success, hops = [], []
+    for sc in scenarios:
+        env = HopObservation(scenario_env(sc, cfg), astar_planner)
+        obs, info = env.reset()
+        done, ok = False, False
+        while not done:
+            obs, _, terminated, truncated, info = env.step(act(obs))
+            done, ok = terminated or truncated, bool(info["success"])
+        success.append(ok)
+        hops.append(env.k / max(len(env.waypoints) - 1, 1))
+    return {"success_rate": float(np.mean(success)), "hops_completed": float(np.mean(hops))}
+
+
+def hop_reference(steps: int, seeds: int, episodes: int) -> dict:
+    from irltp_lite.baselines.base import TrainSetup
+    from irltp_lite.baselines.rrt_rl import train_rrt_rl
+    from irltp_lite.evaluate import EvalConfig, eval_scenarios
+
+    cfg = EvalConfig(shape=HOP_SHAPE, density="simple", episodes=episodes)
+    scenarios = eval_scenarios(cfg)
+    size = float(scenarios[0].world.layout.size)
+    p_ctrl = fly_hops(lambda o: proportional_hop_action(o, size, cfg.params), scenarios, cfg)
+    learnt, c0 = [], time.process_time()
+    for seed in range(seeds):
+        log(f"hop controller seed {seed}: {steps} steps")
+        setup = TrainSetup(shape=HOP_SHAPE, density="simple", seed=seed, env_steps=steps)
+        trained = train_rrt_rl(setup)
+        learnt.append({"seed": seed, **fly_hops(trained.predict_one, scenarios, cfg)})
+    return {
+        "shape": list(HOP_SHAPE),
+        "density": "simple",
+        "held_out_scenarios": episodes,
+        "hops": "unit-cost A* cell chains of the held-out scenarios, the same for both",
+        "steps": steps,
+        "proportional": p_ctrl,
+        "learnt_per_seed": learnt,
+        "learnt_success_rate": float(np.mean([r["success_rate"] for r in learnt])),
+        "cpu_seconds": time.process_time() - c0,
+    }
+
+
 PARTS = ("dqn", "ppo", "imitation", "hop")
 
 
@@ -311,6 +379,7 @@ def main(argv: list[str] | None = None) -> dict:
     p.add_argument("--bc-epochs", type=int, default=300)
     p.add_argument("--curve-every", type=int, default=5000, help="GAIL/AIRL curve interval")
     p.add_argument("--hop-steps", type=int, help="hop controller SAC steps (20000; quick 3000)")
+    p.add_argument("--hop-episodes", type=int, default=50, help="held-out hop scenarios")
     args = p.parse_args(argv)
     parts = [s for s in args.parts.split(",") if s]
     if unknown := sorted(set(parts) - set(PARTS)):
@@ -345,9 +414,7 @@ def main(argv: list[str] | None = None) -> dict:
     if "imitation" in parts:
         result["imitation"] = imitation(args)
     if "hop" in parts:
-        from hop_reference import hop_reference
-
-        result["hop"] = hop_reference(args.hop_steps, args.seeds)
+        result["hop"] = hop_reference(args.hop_steps, args.seeds, args.hop_episodes)
     result["wall_seconds"] = time.perf_counter() - t0
     print(json.dumps(result, indent=2))
     return result
