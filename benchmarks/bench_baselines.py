@@ -140,15 +140,19 @@ def ppo_pendulum(seeds: int, steps: int, episodes: int) -> dict:
 
 
 # --- (c): imitation from our SAC expert -----------------------------------------------------------
-def train_expert(steps: int, path: Path | None):
-    """Our SAC on Pendulum (`bench_sac.our_config`, seed 0), loaded from ``path`` when there."""
+def train_expert(steps: int, path: Path | None, hidden: tuple[int, ...] | None = None):
+    """Our SAC on Pendulum (`bench_sac.our_config`, seed 0; ``hidden`` replaces its 256x256),
+    loaded from ``path`` when there."""
     from irltp_lite.rl import SAC
 
     if path is not None and path.exists():
         log(f"expert: loading {path}")
         return SAC.load(path)
     log(f"expert: SAC {steps} steps")
-    agent = SAC(gym.make(PENDULUM), our_config(0))
+    cfg = our_config(0)
+    if hidden:
+        cfg = dataclasses.replace(cfg, hidden_sizes=hidden)
+    agent = SAC(gym.make(PENDULUM), cfg)
     agent.learn(steps, progress=False)
     if path is not None:
         agent.save(path, include_buffer=False)
@@ -227,7 +231,9 @@ def train_adversarial(
 
 def imitation(args: argparse.Namespace) -> dict:
     c0 = time.process_time()
-    expert_agent = train_expert(args.expert_steps, args.expert)
+    expert_agent = train_expert(
+        args.expert_steps, args.expert, tuple(args.expert_hidden or ()) or None
+    )
     rng = np.random.default_rng(0)
     r_random = float(
         episode_returns(PENDULUM, lambda o: rng.uniform(-2, 2, 1), args.eval_episodes).mean()
@@ -278,6 +284,7 @@ def imitation(args: argparse.Namespace) -> dict:
         "env": PENDULUM,
         "expert": {
             "algorithm": "our SAC (bench_sac.our_config, seed 0)",
+            "hidden_sizes": list(expert_agent.config.hidden_sizes),
             "steps": args.expert_steps,
             "return": r_expert,
             "zoo_sac_reference": ZOO["sac_pendulum"],
@@ -372,6 +379,7 @@ def main(argv: list[str] | None = None) -> dict:
     p.add_argument("--ppo-steps", type=int, help="PPO steps (zoo 100000; quick 20000)")
     p.add_argument("--expert-steps", type=int, help="SAC expert steps (20000; quick 5000)")
     p.add_argument("--expert", type=Path, help="expert checkpoint: loaded if there, else written")
+    p.add_argument("--expert-hidden", type=int, nargs="+", help="expert widths (256 256)")
     p.add_argument("--demos", type=int, default=10, help="expert demonstration episodes")
     p.add_argument("--methods", default="bc,gail,airl", help="imitation learners")
     p.add_argument("--il-steps", type=int, help="GAIL/AIRL env steps (30000; quick 4000)")
