@@ -366,6 +366,110 @@ def hop_reference(steps: int, seeds: int, episodes: int) -> dict:
     }
 
 
+# --- (e) ``--curves``: held-out success against the env-step budget, per learner and seed ------
+def curve_point(name: str, setup, cfg, demos) -> dict:
+    """Train ``name`` from scratch on ``setup`` and score it on the held-out scenarios."""
+    from irltp_lite.baselines.registry import get
+    from irltp_lite.evaluate import evaluate
+
+    c0 = time.process_time()
+    trained = get(name).train(setup, demos if get(name).uses_demos else None)
+    _, summary = evaluate(trained.method, cfg)
+    return {
+        "success_rate": float(summary["success_rate"]),
+        "env_steps": int(trained.log.env_steps),
+        "cpu_seconds": time.process_time() - c0,
+    }
+
+
+def learning_curves(args: argparse.Namespace) -> dict:
+    """Success against env steps for every learner in ``args.curve_methods``: each budget is a
+    fresh training run (``--budgets``), ``--curve-seeds`` seeds, scored on the same held-out
+    scenarios; written to ``curves.json`` after every point and plotted to ``curves.png``."""
+    from irltp_lite.baselines.base import TrainSetup
+    from irltp_lite.evaluate import EvalConfig
+    from irltp_lite.experts import generate_experts
+    from irltp_lite.fileio import atomic_write_json
+
+    shape = tuple(args.curve_shape)
+    cfg = EvalConfig(shape=shape, density=args.curve_density, episodes=args.curve_episodes)
+    out_dir = Path(args.curve_out)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    result: dict = {
+        "shape": list(shape),
+        "density": args.curve_density,
+        "held_out_episodes": args.curve_episodes,
+        "budgets": args.budgets,
+        "seeds": list(range(args.curve_seeds)),
+        "methods": {},
+    }
+    demos = {}
+    for name in args.curve_methods:
+        rows = result["methods"].setdefault(name, [])
+        for seed in range(args.curve_seeds):
+            if seed not in demos:
+                demos[seed] = generate_experts(
+                    args.curve_scenarios, shape, args.curve_density, seed, progress=False
+                )
+            for budget in args.budgets:
+                setup = TrainSetup(
+                    shape=shape,
+                    density=args.curve_density,
+                    n_scenarios=args.curve_scenarios,
+                    seed=seed,
+                    env_steps=budget,
+                    hidden_sizes=(128, 128),
+                    batch_size=128,
+                    max_steps=400,
+                )
+                point = {
+                    "seed": seed,
+                    "budget": budget,
+                    **curve_point(name, setup, cfg, demos[seed]),
+                }
+                rows.append(point)
+                log(f"curves {name} seed {seed} budget {budget}: {point['success_rate']:.2f}")
+                atomic_write_json(out_dir / "curves.json", result)
+    plot_curves(result, out_dir / "curves.png")
+    return result
+
+
+def plot_curves(result: dict, path: Path) -> None:
+    """Fig. 4-style: one line per method (mean over seeds, 2-point moving average), band ± std."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from irltp_lite.fileio import atomic_write
+    from irltp_lite.viz.mpl import plot_learning_curves
+
+    budgets = result["budgets"]
+    curves = {}
+    for name, rows in result["methods"].items():
+        table = np.full((len(result["seeds"]), len(budgets)), np.nan)
+        for r in rows:
+            table[r["seed"], budgets.index(r["budget"])] = r["success_rate"]
+        if not np.isnan(table).any():
+            curves[name] = table
+    if not curves:
+        return
+    fig, ax = plt.subplots(figsize=(6.5, 4.2))
+    plot_learning_curves(
+        curves,
+        x=np.asarray(budgets, float),
+        window=2 if len(budgets) > 2 else 1,
+        band="std",
+        ax=ax,
+        xlabel="environment steps",
+        ylabel="held-out success rate",
+    )
+    ax.set_xscale("log")
+    ax.set_title(f"learning curves, {result['shape']} {result['density']}")
+    atomic_write(path, lambda f: fig.savefig(f, format="png", dpi=100))
+    plt.close(fig)
+
+
 PARTS = ("dqn", "ppo", "imitation", "hop")
 
 
@@ -388,6 +492,15 @@ def main(argv: list[str] | None = None) -> dict:
     p.add_argument("--curve-every", type=int, default=5000, help="GAIL/AIRL curve interval")
     p.add_argument("--hop-steps", type=int, help="hop controller SAC steps (20000; quick 3000)")
     p.add_argument("--hop-episodes", type=int, default=50, help="held-out hop scenarios")
+    p.add_argument("--curves", action="store_true", help="only (e): the learning-curve sweep")
+    p.add_argument("--curve-methods", default="qlearning,dqn,ppo,sac,bc,gail,airl,rrt_rl")
+    p.add_argument("--budgets", type=int, nargs="+", default=[2000, 5000, 10_000, 20_000])
+    p.add_argument("--curve-seeds", type=int, default=3)
+    p.add_argument("--curve-shape", type=int, nargs=3, default=[6, 6, 4])
+    p.add_argument("--curve-density", default="simple")
+    p.add_argument("--curve-scenarios", type=int, default=100, help="training scenarios")
+    p.add_argument("--curve-episodes", type=int, default=50, help="held-out scenarios")
+    p.add_argument("--curve-out", default="bench_baselines_curves", help="output folder")
     args = p.parse_args(argv)
     parts = [s for s in args.parts.split(",") if s]
     if unknown := sorted(set(parts) - set(PARTS)):
@@ -415,6 +528,10 @@ def main(argv: list[str] | None = None) -> dict:
             "note": "2 shared cores: CPU seconds are the honest cost, wall time is not",
         },
     }
+    if args.curves:
+        args.curve_methods = [m for m in args.curve_methods.split(",") if m]
+        result["curves"] = learning_curves(args)
+        parts = []
     if "dqn" in parts:
         result["dqn_cartpole"] = dqn_cartpole(args.seeds, args.dqn_steps, args.eval_episodes)
     if "ppo" in parts:
