@@ -161,3 +161,18 @@ def test_airl_shaping_recovers_the_soft_value_of_a_toy_chain():
     assert np.ptp(v) > 0.8  # the potential has something to recover
     np.testing.assert_allclose(h - h.mean(), v - v.mean(), atol=0.08)
     np.testing.assert_allclose(g - g.mean(), reward - reward.mean(), atol=0.08)
+
+
+def test_sample_recent_draws_only_the_newest_rows_across_the_wrap():
+    from irltp_lite.rl.buffer import ReplayBuffer
+
+    buf = ReplayBuffer(1, 1, capacity=8, batch_size=4)
+    for k in range(11):  # rows 3..10 kept, the write position wrapped
+        buf.add(np.array([k]), np.array([0.0]), np.array([k + 1]), float(k), k == 10)
+    obs, _, nxt, reward, done = buf.sample_recent(500, np.random.default_rng(0), recent=3)
+    assert set(obs[:, 0].tolist()) == {8.0, 9.0, 10.0}
+    np.testing.assert_array_equal(nxt[:, 0], obs[:, 0] + 1)
+    np.testing.assert_array_equal(reward, obs[:, 0])
+    np.testing.assert_array_equal(done, obs[:, 0] == 10)
+    everything = buf.sample_recent(500, np.random.default_rng(0))[0]
+    assert set(everything[:, 0].tolist()) == set(map(float, range(3, 11)))

@@ -1,0 +1,78 @@
+"""Each learning baseline learns: on the easy 6×6×4 ``simple`` hex scenarios, at a small budget,
+it beats a uniformly random policy (run here too, on the same held-out scenarios) by a margin the
+random policy does not reach. A stub that returns random or constant actions fails these."""
+
+import numpy as np
+import pytest
+import torch
+
+from irltp_lite.baselines.base import TrainSetup
+from irltp_lite.baselines.registry import get
+from irltp_lite.baselines.rl import (
+    CellPathMethod,
+    discrete_rollout,
+    discrete_scenario_env,
+    max_moves_of,
+    policy_env,
+)
+from irltp_lite.evaluate import EvalConfig, PolicyMethod, evaluate
+from irltp_lite.experts import generate_experts
+
+SHAPE = (6, 6, 4)
+CFG = EvalConfig(shape=SHAPE, density="simple", episodes=40, seed=0)
+MARGIN = 0.2  # success-rate points above the random policy's (0 of 40 here)
+
+
+def _setup(steps: int) -> TrainSetup:
+    return TrainSetup(
+        shape=SHAPE,
+        density="simple",
+        n_scenarios=30,
+        seed=0,
+        env_steps=steps,
+        hidden_sizes=(64, 64),
+        batch_size=64,
+        max_steps=100,
+    )
+
+
+@pytest.fixture(scope="module")
+def demos():
+    return generate_experts(30, SHAPE, "simple", 0, progress=False)
+
+
+@pytest.fixture(scope="module")
+def random_success() -> dict[str, float]:
+    """Held-out success of uniformly random continuous actions and random discrete moves."""
+    rng = np.random.default_rng(0)
+    flying = PolicyMethod("random", lambda o: rng.uniform(-1, 1, 3), make_env=policy_env)
+
+    def plan(scenario, cfg):
+        env = discrete_scenario_env(scenario, cfg)
+        return discrete_rollout(env, lambda o: rng.integers(8), max_moves=max_moves_of(scenario))
+
+    moving = CellPathMethod("random_moves", plan, family="rl")
+    return {
+        "continuous": evaluate(flying, CFG)[1]["success_rate"],
+        "discrete": evaluate(moving, CFG)[1]["success_rate"],
+    }
+
+
+def _success(name: str, steps: int, demos) -> float:
+    torch.set_num_threads(1)
+    spec = get(name)
+    trained = spec.train(_setup(steps), demos if spec.uses_demos else None)
+    return evaluate(trained.method, CFG)[1]["success_rate"]
+
+
+@pytest.mark.parametrize(
+    ("name", "steps", "space"),
+    [
+        ("qlearning", 3000, "discrete"),
+        ("dqn", 3000, "discrete"),
+        ("bc", 3000, "continuous"),
+    ],
+)
+def test_learner_beats_a_random_policy(name, steps, space, demos, random_success):
+    success = _success(name, steps, demos)
+    assert success >= random_success[space] + MARGIN, (name, success, random_success)
