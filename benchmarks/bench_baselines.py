@@ -204,6 +204,7 @@ def train_adversarial(
     hidden: tuple[int, ...],
     curve_every: int,
     score: Callable[[Callable], float],
+    initial_alpha: float,
 ) -> tuple[Callable, list[dict], dict]:
     from irltp_lite.irl.adversarial import AdversarialConfig, AdversarialImitation
 
@@ -216,7 +217,10 @@ def train_adversarial(
         recent=10_000,
         seed=seed,
     )
-    sac_cfg = dataclasses.replace(our_config(seed), hidden_sizes=hidden)
+    # the discriminator's reward is ~10x smaller than Pendulum's own: α starts lower
+    sac_cfg = dataclasses.replace(
+        our_config(seed), hidden_sizes=hidden, initial_alpha=initial_alpha
+    )
     learner = AdversarialImitation(gym.make(PENDULUM), expert, cfg, sac_cfg)
     curve, done = [], 0
     while done < steps:
@@ -257,7 +261,14 @@ def imitation(args: argparse.Namespace) -> dict:
                 steps = 0
             else:
                 predict, curve, hist = train_adversarial(
-                    name, demos, seed, args.il_steps, hidden, args.curve_every, score
+                    name,
+                    demos,
+                    seed,
+                    args.il_steps,
+                    hidden,
+                    args.curve_every,
+                    score,
+                    args.il_initial_alpha,
                 )
                 steps = args.il_steps
             ret = float(episode_returns(PENDULUM, predict, args.eval_episodes).mean())
@@ -292,6 +303,7 @@ def imitation(args: argparse.Namespace) -> dict:
         "random_return": r_random,
         "demonstrations": {"episodes": args.demos, "pairs": len(demos)},
         "il_hidden_sizes": list(hidden),
+        "il_initial_alpha": args.il_initial_alpha,
         "eval_episodes": args.eval_episodes,
         "methods": methods,
         "cpu_seconds": time.process_time() - c0,
@@ -488,6 +500,9 @@ def main(argv: list[str] | None = None) -> dict:
     p.add_argument("--methods", default="bc,gail,airl", help="imitation learners")
     p.add_argument("--il-steps", type=int, help="GAIL/AIRL env steps (30000; quick 4000)")
     p.add_argument("--il-hidden", type=int, nargs="+", default=[64, 64])
+    p.add_argument(
+        "--il-initial-alpha", type=float, default=0.05, help="GAIL/AIRL generator's initial α"
+    )
     p.add_argument("--bc-epochs", type=int, default=300)
     p.add_argument("--curve-every", type=int, default=5000, help="GAIL/AIRL curve interval")
     p.add_argument("--hop-steps", type=int, help="hop controller SAC steps (20000; quick 3000)")
