@@ -217,7 +217,6 @@ def train_adversarial(
         recent=10_000,
         seed=seed,
     )
-    # the discriminator's reward is ~10x smaller than Pendulum's own: α starts lower
     sac_cfg = dataclasses.replace(
         our_config(seed), hidden_sizes=hidden, initial_alpha=initial_alpha
     )
@@ -254,7 +253,7 @@ def imitation(args: argparse.Namespace) -> dict:
     methods: dict[str, dict] = {}
     for name in args.methods:
         rows = []
-        for seed in range(args.seeds):
+        for seed in range(args.first_seed, args.first_seed + args.seeds):
             t0 = time.process_time()
             if name == "bc":
                 predict, curve, hist = train_bc(demos, seed, args.bc_epochs, hidden), [], {}
@@ -490,6 +489,7 @@ def main(argv: list[str] | None = None) -> dict:
     p.add_argument("--parts", default=",".join(PARTS), help=f"comma list of {PARTS}")
     p.add_argument("--quick", action="store_true", help="minutes: short budgets, 1 seed")
     p.add_argument("--seeds", type=int, default=1, help="seeds of each learner")
+    p.add_argument("--first-seed", type=int, default=0, help="imitation: seeds start here")
     p.add_argument("--eval-episodes", type=int, default=10)
     p.add_argument("--dqn-steps", type=int, help="DQN steps (zoo 50000; quick 10000)")
     p.add_argument("--ppo-steps", type=int, help="PPO steps (zoo 100000; quick 20000)")
@@ -501,7 +501,7 @@ def main(argv: list[str] | None = None) -> dict:
     p.add_argument("--il-steps", type=int, help="GAIL/AIRL env steps (30000; quick 4000)")
     p.add_argument("--il-hidden", type=int, nargs="+", default=[64, 64])
     p.add_argument(
-        "--il-initial-alpha", type=float, default=0.05, help="GAIL/AIRL generator's initial α"
+        "--il-initial-alpha", type=float, default=1.0, help="GAIL/AIRL generator's initial α"
     )
     p.add_argument("--bc-epochs", type=int, default=300)
     p.add_argument("--curve-every", type=int, default=5000, help="GAIL/AIRL curve interval")
