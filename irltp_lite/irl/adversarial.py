@@ -273,12 +273,14 @@ class AdversarialImitation:
     def reward(self, obs: np.ndarray, action: np.ndarray, next_obs: np.ndarray) -> np.ndarray:
         """``(B,)`` GAIL ``−log(1 − D) = softplus(logit)`` or AIRL ``log D − log(1 − D)``.
 
-        ``action`` is in env units (SAC's ``reward_fn`` contract). The terminal flags are those
-        of SAC's mini-batch being scored (`ReplayBuffer.last_batch`), when its size matches.
+        ``action`` is in env units (SAC's ``reward_fn`` contract). When ``obs`` is a view of
+        SAC's mini-batch being scored (`ReplayBuffer.last_batch`), its terminal flags are used;
+        other pairs count as non-terminal.
         """
         buf = self.agent.buffer
         rows = buf.last_batch
-        done = _tensor(rows[:, buf.terminated_col]) if len(rows) == len(obs) else None
+        scored = len(rows) == len(obs) and np.shares_memory(obs, rows)
+        done = _tensor(rows[:, buf.terminated_col]) if scored else None
         s, a, s2 = _tensor(obs), self._normalised(action), _tensor(next_obs)
         logit = self._logit(s, a, s2, done)
         if self.config.kind == "airl":
