@@ -411,6 +411,9 @@ def learning_curves(args: argparse.Namespace) -> dict:
         "density": args.curve_density,
         "held_out_episodes": args.curve_episodes,
         "budgets": args.budgets,
+        "hidden_sizes": list(args.curve_hidden),
+        "batch_size": args.curve_batch,
+        "training_scenarios": args.curve_scenarios,
         "seeds": list(range(args.curve_seeds)),
         "methods": {},
     }
@@ -429,8 +432,8 @@ def learning_curves(args: argparse.Namespace) -> dict:
                     n_scenarios=args.curve_scenarios,
                     seed=seed,
                     env_steps=budget,
-                    hidden_sizes=(128, 128),
-                    batch_size=128,
+                    hidden_sizes=tuple(args.curve_hidden),
+                    batch_size=args.curve_batch,
                     max_steps=400,
                 )
                 point = {
@@ -515,6 +518,8 @@ def main(argv: list[str] | None = None) -> dict:
     p.add_argument("--curve-density", default="simple")
     p.add_argument("--curve-scenarios", type=int, default=100, help="training scenarios")
     p.add_argument("--curve-episodes", type=int, default=50, help="held-out scenarios")
+    p.add_argument("--curve-hidden", type=int, nargs="+", default=[128, 128])
+    p.add_argument("--curve-batch", type=int, default=128)
     p.add_argument("--curve-out", default="bench_baselines_curves", help="output folder")
     args = p.parse_args(argv)
     parts = [s for s in args.parts.split(",") if s]
