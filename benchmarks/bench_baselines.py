@@ -332,20 +332,21 @@ def proportional_hop_action(obs: np.ndarray, size: float, params) -> np.ndarray:
 
 
 def fly_hops(act: Callable, scenarios, cfg) -> dict:
-    """Success rate and mean fraction of hops completed flying A* hop chains with ``act``."""
+    """Success rate and mean fraction of the hops (waypoints after the start) reached flying
+    the A* hop chains with ``act``."""
     from irltp_lite.baselines.rrt_rl import HopObservation, astar_planner
     from irltp_lite.evaluate import scenario_env
 
     success, hops = [], []
     for sc in scenarios:
         env = HopObservation(scenario_env(sc, cfg), astar_planner)
-        obs, info = env.reset()
+        obs, info = env.reset()  # the start is waypoint 0, passed at reset
         done, ok = False, False
         while not done:
             obs, _, terminated, truncated, info = env.step(act(obs))
             done, ok = terminated or truncated, bool(info["success"])
         success.append(ok)
-        hops.append(env.k / max(len(env.waypoints) - 1, 1))
+        hops.append((env.k - 1 + ok) / max(len(env.waypoints) - 1, 1))  # the goal keeps k
     return {"success_rate": float(np.mean(success)), "hops_completed": float(np.mean(hops))}
 
 

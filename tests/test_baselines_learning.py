@@ -79,19 +79,20 @@ def test_learner_beats_a_random_policy(name, steps, space, demos, random_success
 
 
 def _hops_completed(act, scenarios) -> float:
-    """Mean fraction of the A* hop chain a controller completes (`HopObservation` switching)."""
+    """Mean fraction of the A* hops (waypoints after the start) a controller reaches."""
     from irltp_lite.baselines.rrt_rl import HopObservation, astar_planner
     from irltp_lite.evaluate import scenario_env
 
     done_frac = []
     for sc in scenarios:
         env = HopObservation(scenario_env(sc, CFG), astar_planner)
-        obs, _ = env.reset()
-        done = False
+        obs, _ = env.reset()  # the start is waypoint 0, passed at reset
+        done, info = False, {"success": False}
         while not done:
-            obs, _, terminated, truncated, _ = env.step(act(obs))
+            obs, _, terminated, truncated, info = env.step(act(obs))
             done = terminated or truncated
-        done_frac.append(env.k / max(len(env.waypoints) - 1, 1))
+        reached = env.k - 1 + bool(info["success"])  # the goal does not advance k
+        done_frac.append(reached / max(len(env.waypoints) - 1, 1))
     return float(np.mean(done_frac))
 
 
