@@ -215,6 +215,7 @@ def train_adversarial(
         round_steps=250,
         disc_steps=25,
         recent=10_000,
+        grad_penalty=10.0,
         seed=seed,
     )
     sac_cfg = dataclasses.replace(

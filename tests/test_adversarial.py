@@ -44,7 +44,13 @@ def _damping_expert(episodes: int = 3) -> Transitions:
 def _learner(kind: str, expert: Transitions) -> AdversarialImitation:
     torch.set_num_threads(1)
     cfg = AdversarialConfig(
-        kind=kind, hidden_sizes=(32, 32), round_steps=200, disc_steps=40, lr=1e-3, seed=0
+        kind=kind,
+        hidden_sizes=(32, 32),
+        round_steps=200,
+        disc_steps=40,
+        lr=1e-3,
+        grad_penalty=10.0,
+        seed=0,
     )
     sac = SACConfig(hidden_sizes=(16, 16), learning_starts=5000, buffer_size=5000, seed=0)
     return AdversarialImitation(gym.make("Pendulum-v1"), expert, cfg, sac)

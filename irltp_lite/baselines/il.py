@@ -29,6 +29,9 @@ from irltp_lite.evaluate import PolicyMethod
 from irltp_lite.experts import Demonstration
 from irltp_lite.transitions import Transitions, demo_env, expert_transitions
 
+GRAD_PENALTY = 10.0
+"""Gradient-penalty weight of the GAIL/AIRL discriminators (DAC's)."""
+
 
 def expert_pairs(demos: Sequence[Demonstration]) -> Transitions:
     """The successful demonstrations replayed in the corridor-wrapped env (success within 1 m)."""
@@ -98,7 +101,7 @@ def _train_adversarial(
     from irltp_lite.irl.adversarial import AdversarialConfig, AdversarialImitation
 
     t0, log = time.perf_counter(), TrainLog()
-    base = config or AdversarialConfig()
+    base = config or AdversarialConfig(grad_penalty=GRAD_PENALTY)
     cfg = AdversarialConfig(
         **{
             **base.__dict__,

@@ -18,8 +18,8 @@ state forever. GAIL gives that state a learnt logit of its own (`Discriminator.a
 trained on one absorbing sample per terminal pair on either side) and the terminal step's reward
 gains the absorbing state's discounted value ``γ/(1 − γ) · softplus(absorbing)``, so a positive
 per-step reward no longer pays the agent for surviving (the survival bias DAC describes).
-The discriminator is regularised by a gradient penalty on interpolated pairs (WGAN-GP, as DAC)
-and an L2 weight decay.
+The discriminator is regularised by an L2 weight decay and, optionally, a gradient penalty on
+interpolated pairs (WGAN-GP, as DAC; ``grad_penalty``, 10 in the GAIL/AIRL baselines).
 """
 
 from __future__ import annotations
@@ -71,8 +71,9 @@ class AdversarialConfig:
     """γ of AIRL's shaping term and of the absorbing state's value (SAC's discount)."""
     weight_decay: float = 1e-4
     """Adam L2 weight decay of the discriminator."""
-    grad_penalty: float = 10.0
-    """Weight of the gradient penalty ``(‖∇ logit‖ − 1)²`` on interpolated pairs (0: none)."""
+    grad_penalty: float = 0.0
+    """Weight of the gradient penalty ``(‖∇ logit‖ − 1)²`` on interpolated pairs (0: none;
+    DAC uses 10, as the baselines and the reference benchmark do)."""
     absorbing: bool = True
     """GAIL: treat terminal steps with an absorbing state (see the module docstring)."""
     state_only: bool = False
