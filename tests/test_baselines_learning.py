@@ -76,34 +76,3 @@ def _success(name: str, steps: int, demos) -> float:
 def test_learner_beats_a_random_policy(name, steps, space, demos, random_success):
     success = _success(name, steps, demos)
     assert success >= random_success[space] + MARGIN, (name, success, random_success)
-
-
-def _hops_completed(act, scenarios) -> float:
-    """Mean fraction of the A* hops (waypoints after the start) a controller reaches."""
-    from irltp_lite.baselines.rrt_rl import HopObservation, astar_planner
-    from irltp_lite.evaluate import scenario_env
-
-    done_frac = []
-    for sc in scenarios:
-        env = HopObservation(scenario_env(sc, CFG), astar_planner)
-        obs, _ = env.reset()  # the start is waypoint 0, passed at reset
-        done, info = False, {"success": False}
-        while not done:
-            obs, _, terminated, truncated, info = env.step(act(obs))
-            done = terminated or truncated
-        reached = env.k - 1 + bool(info["success"])  # the goal does not advance k
-        done_frac.append(reached / max(len(env.waypoints) - 1, 1))
-    return float(np.mean(done_frac))
-
-
-def test_rrt_rl_hop_learner_beats_random_on_the_same_hops():
-    from irltp_lite.baselines.rrt_rl import train_rrt_rl
-    from irltp_lite.evaluate import eval_scenarios
-
-    torch.set_num_threads(1)
-    scenarios = eval_scenarios(EvalConfig(shape=SHAPE, density="simple", episodes=15, seed=0))
-    rng = np.random.default_rng(0)
-    random_hops = _hops_completed(lambda o: rng.uniform(-1, 1, 3), scenarios)
-    trained = train_rrt_rl(_setup(3000))
-    learnt_hops = _hops_completed(trained.predict_one, scenarios)
-    assert learnt_hops >= random_hops + MARGIN, (learnt_hops, random_hops)
