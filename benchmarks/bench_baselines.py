@@ -107,13 +107,13 @@ def versus_zoo(key: str, returns: list[float], steps: int, seconds: float) -> di
 
 
 # --- (a), (b): stable-baselines3 with the zoo's settings ----------------------------------------
-def dqn_cartpole(seeds: int, steps: int, episodes: int) -> dict:
+def dqn_cartpole(seeds: range, steps: int, episodes: int) -> dict:
     from stable_baselines3 import DQN
 
     from irltp_lite.baselines.rl import sb3_quiet
 
     returns, c0 = [], time.process_time()
-    for seed in range(seeds):
+    for seed in seeds:
         log(f"dqn CartPole-v1 seed {seed}: {steps} steps")
         model = sb3_quiet(DQN("MlpPolicy", gym.make("CartPole-v1"), seed=seed, **DQN_CARTPOLE))
         model.learn(steps)
@@ -122,14 +122,14 @@ def dqn_cartpole(seeds: int, steps: int, episodes: int) -> dict:
     return versus_zoo("dqn_cartpole", returns, steps, time.process_time() - c0)
 
 
-def ppo_pendulum(seeds: int, steps: int, episodes: int) -> dict:
+def ppo_pendulum(seeds: range, steps: int, episodes: int) -> dict:
     from stable_baselines3 import PPO
     from stable_baselines3.common.env_util import make_vec_env
 
     from irltp_lite.baselines.rl import sb3_quiet
 
     returns, c0 = [], time.process_time()
-    for seed in range(seeds):
+    for seed in seeds:
         log(f"ppo Pendulum-v1 seed {seed}: {steps} steps")
         env = make_vec_env(PENDULUM, n_envs=4, seed=seed)
         model = sb3_quiet(PPO("MlpPolicy", env, seed=seed, **PPO_PENDULUM))
@@ -216,6 +216,7 @@ def train_adversarial(
         disc_steps=25,
         recent=10_000,
         grad_penalty=10.0,
+        airl_reward="f",
         seed=seed,
     )
     sac_cfg = dataclasses.replace(
@@ -494,7 +495,7 @@ def main(argv: list[str] | None = None) -> dict:
     p.add_argument("--parts", default=",".join(PARTS), help=f"comma list of {PARTS}")
     p.add_argument("--quick", action="store_true", help="minutes: short budgets, 1 seed")
     p.add_argument("--seeds", type=int, default=1, help="seeds of each learner")
-    p.add_argument("--first-seed", type=int, default=0, help="imitation: seeds start here")
+    p.add_argument("--first-seed", type=int, default=0, help="seeds start here")
     p.add_argument("--eval-episodes", type=int, default=10)
     p.add_argument("--dqn-steps", type=int, help="DQN steps (zoo 50000; quick 10000)")
     p.add_argument("--ppo-steps", type=int, help="PPO steps (zoo 100000; quick 20000)")
@@ -554,10 +555,11 @@ def main(argv: list[str] | None = None) -> dict:
         args.curve_methods = [m for m in args.curve_methods.split(",") if m]
         result["curves"] = learning_curves(args)
         parts = []
+    seed_range = range(args.first_seed, args.first_seed + args.seeds)
     if "dqn" in parts:
-        result["dqn_cartpole"] = dqn_cartpole(args.seeds, args.dqn_steps, args.eval_episodes)
+        result["dqn_cartpole"] = dqn_cartpole(seed_range, args.dqn_steps, args.eval_episodes)
     if "ppo" in parts:
-        result["ppo_pendulum"] = ppo_pendulum(args.seeds, args.ppo_steps, args.eval_episodes)
+        result["ppo_pendulum"] = ppo_pendulum(seed_range, args.ppo_steps, args.eval_episodes)
     if "imitation" in parts:
         result["imitation"] = imitation(args)
     if "hop" in parts:

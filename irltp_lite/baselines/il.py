@@ -101,7 +101,7 @@ def _train_adversarial(
     from irltp_lite.irl.adversarial import AdversarialConfig, AdversarialImitation
 
     t0, log = time.perf_counter(), TrainLog()
-    base = config or AdversarialConfig(grad_penalty=GRAD_PENALTY)
+    base = config or AdversarialConfig(grad_penalty=GRAD_PENALTY, airl_reward="f")
     cfg = AdversarialConfig(
         **{
             **base.__dict__,

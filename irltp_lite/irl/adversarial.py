@@ -10,7 +10,10 @@ the env's Box bounds:
 * GAIL: ``logit = D_ψ(s, a)`` (an MLP), reward ``−log(1 − D) = softplus(logit)``;
 * AIRL: ``f(s, a, s') = g(s, a) + γ (1 − done) h(s') − h(s)`` (reward and shaping MLPs; ``g(s)``
   with ``state_only``), the discriminator ``D = exp f / (exp f + π(a|s))``, i.e.
-  ``logit = f − log π(a|s)``, and the reward ``log D − log(1 − D) = f − log π(a|s)``. ``g`` is the
+  ``logit = f − log π(a|s)``, and the reward ``log D − log(1 − D) = f − log π(a|s)``, whose
+  ``− log π`` is an entropy bonus: SAC adds its own, so SAC may be given ``f`` alone
+  (``airl_reward="f"``, as the baselines; off-policy, ``log π`` of old replay actions under the current policy made
+  the reward blow up once the policy sharpened: measured on Pendulum). ``g`` is the
   transferable reward estimate; ``h`` of the terminal state is 0 (the episode ends there).
 
 Terminal steps (DAC's absorbing state): after a terminated step the episode sits in an absorbing
@@ -76,6 +79,10 @@ class AdversarialConfig:
     DAC uses 10, as the baselines and the reference benchmark do)."""
     absorbing: bool = True
     """GAIL: treat terminal steps with an absorbing state (see the module docstring)."""
+    airl_reward: str = "logit"
+    """AIRL's reward for SAC: ``"logit"`` (``f − log π(a|s)``, the on-policy form) or ``"f"``
+    (SAC adds the entropy term itself and the log π of stale replay actions is never used; the
+    GAIL/AIRL baselines and the reference bench use it)."""
     state_only: bool = False
     """AIRL: the reward ``g(s)`` ignores the action (the disentangled form of AIRL's §5)."""
     seed: int = 0
@@ -85,6 +92,10 @@ class AdversarialConfig:
         if self.kind not in KINDS:
             raise InvalidInputError(
                 f"AdversarialConfig.kind must be one of {KINDS}, got {self.kind!r}"
+            )
+        if self.airl_reward not in ("f", "logit"):
+            raise InvalidInputError(
+                f"AdversarialConfig.airl_reward must be 'f' or 'logit', got {self.airl_reward!r}"
             )
         for name in ("batch_size", "round_steps", "disc_steps", "recent"):
             if getattr(self, name) < 1:
@@ -272,7 +283,7 @@ class AdversarialImitation:
 
     @torch.no_grad()
     def reward(self, obs: np.ndarray, action: np.ndarray, next_obs: np.ndarray) -> np.ndarray:
-        """``(B,)`` GAIL ``−log(1 − D) = softplus(logit)`` or AIRL ``log D − log(1 − D)``.
+        """``(B,)`` GAIL ``−log(1 − D) = softplus(logit)``; AIRL ``f`` or ``log D − log(1 − D)``.
 
         ``action`` is in env units (SAC's ``reward_fn`` contract). When ``obs`` is a view of
         SAC's mini-batch being scored (`ReplayBuffer.last_batch`), its terminal flags are used;
@@ -283,6 +294,8 @@ class AdversarialImitation:
         scored = len(rows) == len(obs) and np.shares_memory(obs, rows)
         done = _tensor(rows[:, buf.terminated_col]) if scored else None
         s, a, s2 = _tensor(obs), self._normalised(action), _tensor(next_obs)
+        if self.config.kind == "airl" and self.config.airl_reward == "f":
+            return self.disc.f(s, a, s2, done).numpy()
         logit = self._logit(s, a, s2, done)
         if self.config.kind == "airl":
             return logit.numpy()
