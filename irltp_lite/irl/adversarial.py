@@ -12,9 +12,10 @@ the env's Box bounds:
   with ``state_only``), the discriminator ``D = exp f / (exp f + π(a|s))``, i.e.
   ``logit = f − log π(a|s)``, and the reward ``log D − log(1 − D) = f − log π(a|s)``, whose
   ``− log π`` is an entropy bonus: SAC adds its own, so SAC may be given ``f`` alone
-  (``airl_reward="f"``, as the baselines; off-policy, ``log π`` of old replay actions under the current policy made
-  the reward blow up once the policy sharpened: measured on Pendulum). ``g`` is the
-  transferable reward estimate; ``h`` of the terminal state is 0 (the episode ends there).
+  (``airl_reward="f"``, as the baselines do; with ``f − log π`` evaluated on old replay actions
+  under the current policy, AIRL on Pendulum fell from ≥ 83 % of the expert's return to below
+  the random policy's once the policy sharpened). ``g`` is the transferable reward estimate;
+  ``h`` of the terminal state is 0 (the episode ends there).
 
 Terminal steps (DAC's absorbing state): after a terminated step the episode sits in an absorbing
 state forever. GAIL gives that state a learnt logit of its own (`Discriminator.absorbing`,
