@@ -452,7 +452,8 @@ def learning_curves(args: argparse.Namespace) -> dict:
 
 
 def plot_curves(result: dict, path: Path) -> None:
-    """Fig. 4-style: one line per method (mean over seeds, 2-point moving average), band ± std."""
+    """Fig. 4-style: one line per method (mean over the seeds with every budget done, 2-point
+    moving average), band ± std over seeds."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -467,8 +468,9 @@ def plot_curves(result: dict, path: Path) -> None:
         table = np.full((len(result["seeds"]), len(budgets)), np.nan)
         for r in rows:
             table[r["seed"], budgets.index(r["budget"])] = r["success_rate"]
-        if not np.isnan(table).any():
-            curves[name] = table
+        complete = table[~np.isnan(table).any(axis=1)]  # seeds with every budget done
+        if len(complete):
+            curves[name] = complete
     if not curves:
         return
     fig, ax = plt.subplots(figsize=(6.5, 4.2))
