@@ -452,8 +452,8 @@ def learning_curves(args: argparse.Namespace) -> dict:
 
 
 def plot_curves(result: dict, path: Path) -> None:
-    """Fig. 4-style: one line per method (mean over the seeds with every budget done, 2-point
-    moving average), band ± std over seeds."""
+    """Fig. 4-style: one line per method (mean over the seeds with every budget done; a 2-point
+    moving average from 5 budgets on), band ± std over seeds."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -477,7 +477,7 @@ def plot_curves(result: dict, path: Path) -> None:
     plot_learning_curves(
         curves,
         x=np.asarray(budgets, float),
-        window=2 if len(budgets) > 2 else 1,
+        window=2 if len(budgets) >= 5 else 1,  # few budgets: smoothing would shift them
         band="std",
         ax=ax,
         xlabel="environment steps",
