@@ -34,6 +34,6 @@ def _run(args: argparse.Namespace) -> int:
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser("bench", help="run a benchmark script from benchmarks/ (JSON out)")
-    p.add_argument("name", help="benchmark name, e.g. hexgrid, experts, irl, sac")
+    p.add_argument("name", help="benchmark name, e.g. hexgrid, experts, irl, sac, baselines")
     p.add_argument("rest", nargs=argparse.REMAINDER, help="arguments passed to the benchmark")
     p.set_defaults(func=_run)
