@@ -14,7 +14,6 @@ metrics plus the convergence episode (`metrics.convergence_episode` of the train
 from __future__ import annotations
 
 import csv
-import dataclasses
 import io
 import json
 import math
@@ -31,7 +30,7 @@ from irltp_lite.irl.irltp import IRLTPConfig
 from irltp_lite.irl.reward_net import ALL_GROUPS
 from irltp_lite.metrics import convergence_episode
 
-KINDS = ("entropy", "features", "init")
+KINDS = ("entropy", "features", "init", "bc_weight")
 COLUMNS = (
     "variant",
     "success_rate",
@@ -73,6 +72,10 @@ def variants(kind: str) -> dict[str, dict[str, Any]]:
         "init": {
             "expert_init": {"expert_init": True},
             "no_init": {"expert_init": False},
+        },
+        "bc_weight": {  # λ of the actor's behaviour-cloning term (expert-based initialisation)
+            "bc_50": {"bc_weight": 50.0},
+            "bc_0": {"bc_weight": 0.0},
         },
     }
     if kind not in table:
@@ -117,7 +120,7 @@ def run_ablation(
     rows = []
     for name, overrides in chosen.items():
         trained = train_irltp(
-            setup, demos, dataclasses.replace(base, **overrides), progress=progress
+            setup, demos, base.updated(**overrides), progress=progress
         )
         _, summary = evaluate(trained.method, eval_cfg, scenarios=scenarios)
         trainer, log = trained.method.trainer, trained.log

@@ -100,3 +100,33 @@ def demo_env(demo: Demonstration, **env_kwargs):
 
     env_kwargs.setdefault("max_steps", len(demo.actions) + 1)
     return HexNav3DEnv(world=demo.world, start=demo.start, goal=demo.goal, **env_kwargs)
+
+
+def select_episodes(tr: Transitions, keep: np.ndarray) -> Transitions:
+    """The transitions of the episodes whose index ``keep`` ``(n_episodes,)`` marks, their
+    episodes renumbered 0, 1, … in order."""
+    keep = np.asarray(keep, dtype=bool)
+    rows = keep[tr.episode]
+    _, episode = np.unique(tr.episode[rows], return_inverse=True)
+    return Transitions(
+        obs=tr.obs[rows],
+        actions=tr.actions[rows],
+        next_obs=tr.next_obs[rows],
+        terminated=tr.terminated[rows],
+        episode=episode.astype(np.int64).reshape(-1),
+        t=tr.t[rows],
+    )
+
+
+def split_heldout(tr: Transitions, fraction: float) -> tuple[Transitions, Transitions]:
+    """``(kept, held_out)``: the last ``ceil(fraction × n_episodes)`` whole episodes held out.
+
+    Raises:
+        InvalidInputError: fewer than 2 episodes (nothing would be left on one side).
+    """
+    n = tr.n_episodes
+    if n < 2:
+        raise InvalidInputError(f"holding out demonstrations needs at least 2 of them, got {n}")
+    n_out = min(max(1, int(np.ceil(fraction * n))), n - 1)
+    held = np.arange(n) >= n - n_out
+    return select_episodes(tr, ~held), select_episodes(tr, held)

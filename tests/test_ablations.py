@@ -32,7 +32,7 @@ def test_variants_cover_the_issue():
         ablations.variants("gamma")
     for kind in ablations.KINDS:  # every variant is a valid configuration
         for overrides in ablations.variants(kind).values():
-            IRLTPConfig(**overrides)
+            IRLTPConfig().updated(**overrides)
 
 
 def test_run_ablation_writes_tables(tmp_path):
@@ -46,7 +46,9 @@ def test_run_ablation_writes_tables(tmp_path):
         batch_size=16,
         max_steps=40,
     )
-    base = IRLTPConfig(steps_per_iteration=60, bc_epochs=1, reward_hidden=(8, 8), buffer_size=2000)
+    base = IRLTPConfig().updated(
+        steps_per_iteration=60, bc_epochs=1, reward_hidden=(8, 8), buffer_size=2000
+    )
     cfg = EvalConfig(shape=(5, 5, 3), density="medium", episodes=2, seed=0)
     rows = ablations.run_ablation("init", setup, cfg, base=base)
     assert [r["variant"] for r in rows] == ["expert_init", "no_init"]

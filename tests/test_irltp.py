@@ -9,14 +9,20 @@ import pytest
 import torch
 from gymnasium.utils.env_checker import check_env
 
-from irltp_lite.baselines.base import TrainSetup
-from irltp_lite.baselines.irltp_method import IRLTPConfig, irltp_expert, train_irltp
+from irltp_lite.baselines.base import TrainLog, TrainSetup, train_env
+from irltp_lite.baselines.irltp_method import (
+    GOAL_RADIUS,
+    IRLTPConfig,
+    irltp_expert,
+    setup_config,
+    train_irltp,
+)
 from irltp_lite.envs.corridor import CORRIDOR_FEATURE_NAMES, Corridor, CorridorObservation
 from irltp_lite.envs.hexnav3d import HexNav3DEnv
 from irltp_lite.errors import DivergenceError, InvalidInputError
 from irltp_lite.experts import generate_experts
 from irltp_lite.features import polyline_distance
-from irltp_lite.irl.irltp import Samples, reward_loss, reward_values
+from irltp_lite.irl.irltp import IRLTP, Samples, reward_loss, reward_values
 from irltp_lite.irl.reward_net import (
     ALL_GROUPS,
     LinearReward,
@@ -25,7 +31,7 @@ from irltp_lite.irl.reward_net import (
 )
 
 SHAPE = (5, 5, 3)
-TINY = IRLTPConfig(
+TINY = IRLTPConfig().updated(
     outer_iterations=3, steps_per_iteration=60, bc_epochs=1, reward_hidden=(8, 8), buffer_size=5000
 )
 
@@ -220,30 +226,33 @@ def test_irltp_stops_at_epsilon(tiny_demos):
     assert not trainer.converged and trainer.iteration == 2
 
 
-def test_irltp_early_stopping_keeps_the_best_validated_policy(tiny_demos):
-    """patience = 2: validation scores 0.5, 0.9, 0.9, 0.3, 0.2, ... stop after iteration 4 (two
-    iterations past the latest best, iteration 2) and restore iteration 2's actor."""
+def test_irltp_early_stopping_keeps_the_best_selected_policy(tiny_demos):
+    """patience = 2: selection scores 0.5 (the cloned start), 0.9, 0.9, 0.3, 0.2, ... stop after
+    iteration 4 (two iterations past the latest best, iteration 2) and restore its actor."""
     cfg = dataclasses.replace(TINY, outer_iterations=8, patience=2)
-    trainer = train_irltp(_setup(60), tiny_demos, TINY, progress=False).method.trainer
+    setup = _setup(480)
+    env = CorridorObservation(train_env(setup, TrainLog(), goal_radius=GOAL_RADIUS))
+    trainer = IRLTP(env, irltp_expert(tiny_demos), setup_config(setup, cfg))
     scores = iter([0.5, 0.9, 0.9, 0.3, 0.2, 0.1, 0.1, 0.1, 0.1])
     snapshots = {}
 
-    def validate(predict):
-        snapshots[trainer.iteration] = trainer._actor_state()
+    def score(log=None):
+        snapshots[trainer.iteration] = [
+            p.detach().clone() for p in trainer.agent.actor.parameters()
+        ]
         return next(scores)
 
-    trainer.config = cfg
-    trainer.iteration, trainer._best, trainer.converged = 0, None, False
-    trainer.train(validate=validate)
+    trainer.selection_score = score
+    trainer.train()
     assert trainer.stalled and trainer.iteration == 4 and trainer.selected_iteration == 2
-    for now, kept in zip(trainer._actor_state(), snapshots[2], strict=True):
+    for now, kept in zip(trainer.agent.actor.parameters(), snapshots[2], strict=True):
         assert torch.equal(now, kept)
     with pytest.raises(InvalidInputError, match="patience"):
         IRLTPConfig(patience=0)
 
 
 def test_nan_reward_raises_divergence(tiny_demos):
-    cfg = dataclasses.replace(TINY, outer_iterations=1, expert_init=False, learning_starts=10)
+    cfg = TINY.updated(outer_iterations=1, expert_init=False, learning_starts=10)
     trained = train_irltp(_setup(60), tiny_demos, cfg, progress=False)
     trainer = trained.method.trainer
     with torch.no_grad():

@@ -27,7 +27,6 @@ from irltp_lite.baselines.irltp_method import (
     IRLTPConfig,
     irltp_expert,
     setup_config,
-    training_validation,
 )
 from irltp_lite.cli import main
 from irltp_lite.commands import train
@@ -392,14 +391,13 @@ IRLTP_SETUP = TrainSetup(
 )
 IRLTP_TINY = setup_config(
     IRLTP_SETUP,
-    IRLTPConfig(
+    IRLTPConfig().updated(
         outer_iterations=3,
         steps_per_iteration=70,
         bc_epochs=2,
         reward_hidden=(8, 8),
         buffer_size=5000,
         actor_warmup=30,
-        validation_scenarios=1,
     ),
 )
 
@@ -436,9 +434,8 @@ def _irltp_fingerprint(tr: IRLTP) -> dict:
 def test_irltp_paused_saved_and_loaded_equals_uninterrupted(tmp_path, irltp_expert_tr):
     import random
 
-    validate = training_validation(IRLTP_SETUP, 1)
     full = IRLTP(_irltp_env(), irltp_expert_tr, IRLTP_TINY, goal_radius=GOAL_RADIUS)
-    full.train(validate=validate)
+    full.train()
     path = tmp_path / "irltp.pt"
     seen = {}
 
@@ -449,7 +446,7 @@ def test_irltp_paused_saved_and_loaded_equals_uninterrupted(tmp_path, irltp_expe
         return False
 
     first = IRLTP(_irltp_env(), irltp_expert_tr, IRLTP_TINY, goal_radius=GOAL_RADIUS)
-    first.train(validate=validate, callback=pause_after_first)
+    first.train(callback=pause_after_first)
     assert first.iteration == 1 and first.selected_iteration is None  # paused, not finished
     assert seen["t"] > 0 and seen["pending"] == 0  # saved mid-episode, at an outer boundary
     random.random(), torch.rand(5)  # move the global RNGs on
@@ -459,7 +456,7 @@ def test_irltp_paused_saved_and_loaded_equals_uninterrupted(tmp_path, irltp_expe
     assert resumed.recorder._t == seen["t"]  # noqa: SLF001 (the episode in progress replayed)
     (score, actor, it), saved = resumed._best, first._best  # noqa: SLF001 (model selection)
     assert (score, it) == saved[::2] and all(map(torch.equal, actor, saved[1]))
-    resumed.train(validate=validate)
+    resumed.train()
     assert resumed.iteration == 3 and resumed.selected_iteration is not None
     assert _irltp_fingerprint(resumed) == _irltp_fingerprint(full)
     probe = irltp_expert_tr.obs[:7]
@@ -471,7 +468,7 @@ def test_irltp_paused_saved_and_loaded_equals_uninterrupted(tmp_path, irltp_expe
 def irltp_checkpoint(tmp_path_factory, irltp_expert_tr):
     """An IRL-TP checkpoint after one outer iteration (mid-episode), and its raw bytes."""
     path = tmp_path_factory.mktemp("irltp") / "c.pt"
-    cfg = dataclasses.replace(IRLTP_TINY, outer_iterations=1, validation_scenarios=0)
+    cfg = dataclasses.replace(IRLTP_TINY, outer_iterations=1, selection="last")
     IRLTP(_irltp_env(), irltp_expert_tr, cfg, goal_radius=GOAL_RADIUS).train(
         callback=lambda tr, log: tr.save_checkpoint(path)
     )
@@ -567,8 +564,6 @@ def _train_irltp(out, every=1, *extra):
         "3",
         "--max-steps",
         "100",
-        "--validation",
-        "1",
         "--hidden",
         "16,16",
         "--reward-hidden",
@@ -635,7 +630,7 @@ def test_irltp_cli_refuses_another_run_overwrite_and_foreign_kind(
         (["--outer-iterations", "0"], "--outer-iterations must be >= 1"),
         (["--checkpoint-every", "0"], "--checkpoint-every must be >= 1"),
         (["--experts", "0"], "--experts must be >= 1"),
-        (["--validation", "4"], "--validation 4"),
+        (["--bc-weight", "-1"], "bc_weight"),
         (["--reward-hidden", "8"], "--reward-hidden"),
         (["--lr", "-1"], "lr"),
     ],
@@ -662,7 +657,7 @@ def test_irltp_cli_divergence_exits_3_keeping_the_last_good_checkpoint(
 
     monkeypatch.setattr(IRLTP, "update_reward", poisoned)
     out = tmp_path / "nan"
-    assert main(_train_irltp(out, 1, "--validation", "0")) == train.EXIT_DIVERGED
+    assert main(_train_irltp(out, 1, "--selection", "last")) == train.EXIT_DIVERGED
     err = capsys.readouterr().err.strip()
     assert err.count("\n") == 0, err
     assert "network weight reward_net." in err and "not finite at outer iteration 2" in err

@@ -46,7 +46,7 @@ def fingerprint(seed: int = 1) -> dict:
         max_steps=60,
     )
     demos = generate_experts(3, setup.shape, setup.density, setup.seed, progress=False)
-    config = IRLTPConfig(
+    config = IRLTPConfig().updated(
         outer_iterations=2,
         steps_per_iteration=100,
         reward_hidden=(16, 16),

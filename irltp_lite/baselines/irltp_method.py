@@ -8,27 +8,43 @@ learns from the reward network r_θ (`irl.irltp.IRLTP.sac_reward`).
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 
 import gymnasium as gym
+import numpy as np
 
-from irltp_lite.baselines.base import TrainedMethod, TrainLog, TrainSetup, train_env
+from irltp_lite.baselines.base import (
+    EpisodeRecorder,
+    TrainedMethod,
+    TrainLog,
+    TrainSetup,
+    train_env,
+)
 from irltp_lite.envs.corridor import CorridorObservation
-from irltp_lite.evaluate import EvalConfig, PolicyMethod, evaluate, scenario_env
+from irltp_lite.envs.hexnav3d import HexNav3DEnv, ScenarioSource
+from irltp_lite.errors import InvalidInputError
+from irltp_lite.evaluate import EvalConfig, PolicyMethod, scenario_env
 from irltp_lite.experts import Demonstration
 from irltp_lite.irl.irltp import IRLTP, IRLTPConfig
 from irltp_lite.transitions import Transitions, demo_env, expert_transitions
-from irltp_lite.world import Scenario, make_scenario
+from irltp_lite.world import Scenario
 
 GOAL_RADIUS = 1.0
 """Success radius (m) of training and of the expert replay: the experts' own
 `ExpertConfig.goal_radius`, so the whole demonstrated flight is imitated (stricter than the
 harness's 2.5 m, which only decides success at evaluation)."""
 
-__all__ = ["GOAL_RADIUS", "IRLTPConfig", "corridor_policy_env", "irltp_expert", "train_irltp"]
+__all__ = [
+    "GOAL_RADIUS",
+    "DemoScenarios",
+    "IRLTPConfig",
+    "corridor_policy_env",
+    "demo_scenarios",
+    "irltp_expert",
+    "train_irltp",
+]
 
 
 def corridor_policy_env(scenario: Scenario, cfg: EvalConfig) -> gym.Env:
@@ -43,28 +59,52 @@ def irltp_expert(demos: Sequence[Demonstration]) -> Transitions:
     )
 
 
-def training_validation(setup: TrainSetup, n: int) -> Callable[[Callable], float] | None:
-    """``validate(predict) -> score`` on the first ``n`` *training* scenarios (None for n = 0):
-    success rate minus a tenth of the collision rate, flown by the harness."""
-    if n <= 0:
-        return None
-    cfg = EvalConfig(shape=setup.shape, density=setup.density, episodes=n, seed=setup.seed)
-    scenarios = [make_scenario(setup.shape, setup.density, int(s)) for s in setup.train_seeds()[:n]]
+def demo_scenarios(demos: Sequence[Demonstration]) -> list[Scenario]:
+    """The world, start and goal of every successful demonstration (its training scenarios)."""
+    return [
+        Scenario(d.world, d.start, d.goal, None if d.seed < 0 else d.seed)
+        for d in demos
+        if d.success
+    ]
 
-    def validate(predict: Callable) -> float:
-        method = PolicyMethod("irltp", predict, family="irl", make_env=corridor_policy_env)
-        _, s = evaluate(method, cfg, scenarios=scenarios)
-        return s["success_rate"] - 0.001 * s["collisions_per_100"]
 
-    return validate
+class DemoScenarios(gym.Wrapper):
+    """Each ``reset`` flies one of ``scenarios`` (drawn with the wrapper's own RNG), so a learner
+    trains in the worlds its demonstrations came from, whatever their source."""
+
+    def __init__(self, env: gym.Env, scenarios: Sequence[Scenario], seed: int = 0):
+        super().__init__(env)
+        if not scenarios:
+            raise InvalidInputError("DemoScenarios: no scenarios")
+        self.scenarios = list(scenarios)
+        self.rng = np.random.default_rng(seed)
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        chosen = self.scenarios[int(self.rng.integers(len(self.scenarios)))]
+        self.env.unwrapped.source = ScenarioSource(None, None, case=chosen)
+        return self.env.reset(seed=seed, options=options)
+
+
+def scenario_train_env(
+    setup: TrainSetup, log: TrainLog, scenarios: Sequence[Scenario], **env_kwargs
+) -> gym.Env:
+    """A `HexNav3DEnv` over ``scenarios`` (`DemoScenarios`), recording episodes into ``log``."""
+    first = scenarios[0]
+    env = HexNav3DEnv(
+        world=first.world,
+        start=first.start,
+        goal=first.goal,
+        max_steps=setup.max_steps,
+        **env_kwargs,
+    )
+    return EpisodeRecorder(DemoScenarios(env, scenarios, setup.seed), log)
 
 
 def setup_config(setup: TrainSetup, config: IRLTPConfig) -> IRLTPConfig:
     """``config`` with the setup's SAC sizes and seed, and the outer iterations capped so that
     ``outer_iterations × K <= setup.env_steps`` (every learner gets the same env steps)."""
     budget = max(1, math.floor(setup.env_steps / config.steps_per_iteration))
-    return dataclasses.replace(
-        config,
+    return config.updated(
         hidden_sizes=tuple(setup.hidden_sizes),
         batch_size=setup.batch_size,
         seed=setup.seed,
@@ -78,8 +118,10 @@ def train_irltp(
     config: IRLTPConfig = IRLTPConfig(),
     *,
     progress: bool = True,
+    scenarios: Sequence[Scenario] | None = None,
 ) -> TrainedMethod:
-    """Train IRL-TP on the setup's scenarios from the expert ``demos`` (of the same scenarios).
+    """Train IRL-TP from the expert ``demos`` on the setup's scenarios (of which the demos are),
+    or on ``scenarios`` (e.g. `demo_scenarios` of demonstrations from case files).
 
     Returns:
         A `TrainedMethod` whose method is ``PolicyMethod("irltp", family="irl")`` flying the
@@ -92,10 +134,12 @@ def train_irltp(
     t0, log = time.perf_counter(), TrainLog()
     config = setup_config(setup, config)
     expert = irltp_expert(demos)
-    env = CorridorObservation(train_env(setup, log, goal_radius=GOAL_RADIUS))
-    trainer = IRLTP(env, expert, config, goal_radius=GOAL_RADIUS).train(
-        progress=progress, validate=training_validation(setup, config.validation_scenarios)
-    )
+    if scenarios is None:
+        inner = train_env(setup, log, goal_radius=GOAL_RADIUS)
+    else:
+        inner = scenario_train_env(setup, log, scenarios, goal_radius=GOAL_RADIUS)
+    env = CorridorObservation(inner)
+    trainer = IRLTP(env, expert, config, goal_radius=GOAL_RADIUS).train(progress=progress)
     log.seconds = time.perf_counter() - t0
     if trainer.selected_iteration is not None:  # the episodes of the iterations before the kept
         log.kept_episodes = sum(

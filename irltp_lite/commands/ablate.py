@@ -1,4 +1,4 @@
-"""`irltp ablate entropy|features|init [--quick] [--seed N] --out DIR`: IRL-TP ablation tables."""
+"""`irltp ablate entropy|features|init|bc_weight [--quick] [--seed N] --out DIR`: IRL-TP ablation tables."""
 
 from __future__ import annotations
 
@@ -61,8 +61,12 @@ def _ablate(args: argparse.Namespace) -> int:
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    p = subparsers.add_parser("ablate", help="IRL-TP ablations (entropy, features, init)")
-    p.add_argument("kind", choices=("entropy", "features", "init"), help="what to ablate")
+    p = subparsers.add_parser(
+        "ablate", help="IRL-TP ablations (entropy, features, init, bc_weight)"
+    )
+    p.add_argument(
+        "kind", choices=("entropy", "features", "init", "bc_weight"), help="what to ablate"
+    )
     p.add_argument("--quick", action="store_true", help="small worlds and budgets (minutes)")
     p.add_argument("--seed", type=int, default=0, help="scenario, network and evaluation seed")
     p.add_argument("--out", required=True, help="folder for ablation_KIND.{md,csv,json}")

@@ -13,7 +13,7 @@ quantity and the step; ``checkpoint.pt`` still holds the last good state).
 
 `irltp train irltp …` runs IRL-TP (Algorithm 1) the way `baselines.irltp_method.train_irltp`
 does (expert demonstrations of the training scenarios, corridor-wrapped `HexNav3D-v0`,
-validation on training scenarios), with a checkpoint (`IRLTP.save_checkpoint`) after every
+model selection on held-out demonstrations), with a checkpoint (`IRLTP.save_checkpoint`) after every
 ``--checkpoint-every`` outer iterations. The checkpoint holds the episode in progress too, so
 a resumed run is bit-identical to one never interrupted, whatever ``--checkpoint-every``;
 ``--outer-iterations`` may be raised on ``--resume`` to extend a finished run. Same files and
@@ -218,7 +218,7 @@ def _train_sac(args: argparse.Namespace) -> int:
     out.mkdir(parents=True, exist_ok=True)
     _remove_debris(out)
     if args.progress:
-        _announce_buffer(config.buffer_size, buffer_bytes)
+        _announce_buffer(config.sac.buffer_size, buffer_bytes)
     every, last_good = args.checkpoint_every, agent.num_timesteps if ckpt_path.exists() else None
     bar = tqdm(
         total=args.steps,
@@ -291,7 +291,8 @@ def _irltp_run_spec(args: argparse.Namespace) -> dict:
         "max_steps": args.max_steps,
         "experts": args.experts,
         "steps_per_iteration": args.steps_per_iteration,
-        "validation": args.validation,
+        "selection": args.selection,
+        "demos": args.demos,
         "seed": args.seed,
     }
 
@@ -308,14 +309,9 @@ def _irltp_setup(args: argparse.Namespace):
         ("--steps-per-iteration", args.steps_per_iteration, 1),
         ("--checkpoint-every", args.checkpoint_every, 1),
         ("--experts", args.experts, 1),
-        ("--validation", args.validation, 0),
     ):
         if value < low:
             raise InvalidInputError(f"{flag} must be >= {low}, got {value}")
-    if args.validation > args.experts:
-        raise InvalidInputError(
-            f"--validation {args.validation}: at most --experts ({args.experts}) scenarios"
-        )
     hidden = _widths(args.hidden, "--hidden")
     if args.reward_hidden.strip().lower() == "linear":
         reward_hidden = None
@@ -336,7 +332,7 @@ def _irltp_setup(args: argparse.Namespace):
         batch_size=args.batch_size,
         max_steps=args.max_steps,
     )
-    config = IRLTPConfig(
+    config = IRLTPConfig().updated(
         outer_iterations=args.outer_iterations,
         steps_per_iteration=args.steps_per_iteration,
         epsilon=args.epsilon,
@@ -344,8 +340,10 @@ def _irltp_setup(args: argparse.Namespace):
         reward_lr=args.reward_lr,
         expert_init=args.expert_init,
         bc_epochs=args.bc_epochs,
+        selection=args.selection,
+        zero_reward=args.zero_reward,
         actor_warmup=args.actor_warmup,
-        validation_scenarios=args.validation,
+        bc_weight=args.bc_weight,
         lr=args.lr,
         buffer_size=args.buffer_size,
     )
@@ -372,8 +370,14 @@ def _train_irltp(args: argparse.Namespace) -> int:
     import dataclasses
 
     from irltp_lite.baselines.base import TrainLog, train_env
-    from irltp_lite.baselines.irltp_method import GOAL_RADIUS, irltp_expert, training_validation
+    from irltp_lite.baselines.irltp_method import (
+        GOAL_RADIUS,
+        demo_scenarios,
+        irltp_expert,
+        scenario_train_env,
+    )
     from irltp_lite.checkpoint import load_checkpoint, restore_rng_states
+    from irltp_lite.datasets.demonstrations import read_demonstrations
     from irltp_lite.envs.corridor import CorridorObservation
     from irltp_lite.experts import generate_experts
     from irltp_lite.fileio import atomic_write_json
@@ -397,11 +401,18 @@ def _train_irltp(args: argparse.Namespace) -> int:
             )
     obs_dim = _check_world(args)
     buffer_bytes = check_sac_memory(config.sac_config(), obs_dim, 3)
-    demos = generate_experts(args.experts, setup.shape, setup.density, setup.seed, args.progress)
-    expert = irltp_expert(demos)  # none succeeded: InvalidInputError
     log = TrainLog()
-    env = CorridorObservation(train_env(setup, log, goal_radius=GOAL_RADIUS))
-    validate = training_validation(setup, config.validation_scenarios)
+    if args.demos is None:
+        demos = generate_experts(
+            args.experts, setup.shape, setup.density, setup.seed, args.progress
+        )
+        expert = irltp_expert(demos)  # none succeeded: InvalidInputError
+        inner = train_env(setup, log, goal_radius=GOAL_RADIUS)
+    else:  # the demonstrations' own worlds (--shape/--density/--experts do not apply)
+        demos = read_demonstrations(args.demos)
+        expert = irltp_expert(demos)
+        inner = scenario_train_env(setup, log, demo_scenarios(demos), goal_radius=GOAL_RADIUS)
+    env = CorridorObservation(inner)
     if ckpt is not None:
         trainer = IRLTP.from_state(ckpt.state, env, expert, where=f"checkpoint {ckpt_path}")
         if dataclasses.replace(trainer.config, outer_iterations=config.outer_iterations) != config:
@@ -420,7 +431,7 @@ def _train_irltp(args: argparse.Namespace) -> int:
     out.mkdir(parents=True, exist_ok=True)
     _remove_debris(out)
     if args.progress:
-        _announce_buffer(config.buffer_size, buffer_bytes)
+        _announce_buffer(config.sac.buffer_size, buffer_bytes)
     last_good = trainer.iteration if ckpt is not None else None
 
     def checkpoint(tr: IRLTP, _log: dict) -> None:
@@ -436,7 +447,7 @@ def _train_irltp(args: argparse.Namespace) -> int:
             last_good = tr.iteration
 
     try:
-        trainer.train(progress=args.progress, validate=validate, callback=checkpoint)
+        trainer.train(progress=args.progress, callback=checkpoint)
     except DivergenceError as err:
         where = None if last_good is None else f"outer iteration {last_good}"
         return _diverged(err, ckpt_path, where)
@@ -448,10 +459,13 @@ def _train_irltp(args: argparse.Namespace) -> int:
         "outer_iterations": config.outer_iterations,
         "iterations": trainer.iteration,
         "converged": trainer.converged,
+        "final_feature_gap": trainer.history[-1]["feature_gap"] if trainer.history else None,
+        "epsilon": config.epsilon,
         "selected_iteration": trainer.selected_iteration,
         "env_steps": agent.num_timesteps,
         "updates": agent.n_updates,
         "expert_transitions": len(expert),
+        "demonstrations": expert.n_episodes,
         "episodes": len(returns),
         "episode_returns": returns,
         "train_success": [bool(v) for v in log.success],
@@ -522,7 +536,22 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     i.add_argument("--shape", type=int, nargs=3, default=[6, 6, 4], metavar=("C", "R", "L"))
     i.add_argument("--density", type=_density, default="dense")
     i.add_argument("--max-steps", type=int, default=300, help="episode step limit")
-    i.add_argument("--validation", type=int, default=10, help="validation scenarios (0: off)")
+    i.add_argument(
+        "--demos",
+        default=None,
+        help="demonstrations: case files PATH[:LO-HI] (zip or folder) or an experts .npz; "
+        "training flies their worlds (default: expert flights of --experts generated worlds)",
+    )
+    i.add_argument(
+        "--selection",
+        choices=("likelihood", "feature_gap", "last"),
+        default="likelihood",
+        help="model selection: held-out demonstration likelihood, Eq. 14 gap, or last policy",
+    )
+    i.add_argument("--bc-weight", type=float, default=50.0, help="λ of the actor's BC term")
+    i.add_argument(
+        "--zero-reward", action="store_true", help="the r_θ ≡ 0 control (irltp_zero_reward)"
+    )
     i.add_argument("--hidden", default="128,128", help="SAC hidden layer widths")
     i.add_argument("--reward-hidden", default="64,64", help="r_θ's two widths, or 'linear'")
     i.add_argument("--lr", type=float, default=3e-4, help="SAC learning rate")
