@@ -4,7 +4,7 @@ Trains IRL-TP on ``n_scenarios`` expert demonstrations (`experts.generate_expert
 scenario seeds as the `TrainSetup`) and scores it with the one harness (`evaluate.evaluate`) on
 held-out ``dense`` scenarios; prints one JSON object on stdout (progress on stderr):
 
-* ``harness``: the summary metrics (success rate with its 95 % bootstrap interval,
+* ``harness``: the summary metrics (success rate with its 95 % Wilson interval,
   collisions/100, length, min distance, smoothness, ...);
 * ``convergence_episodes``: `metrics.convergence_episode` of the training log;
 * ``inference_ms``: `evaluate.inference_ms(agent.predict, obs)`, plus the corridor wrapper's
@@ -16,8 +16,8 @@ held-out ``dense`` scenarios; prints one JSON object on stdout (progress on stde
 Usage: ``irltp bench irltp [--quick] [--seed N] [--steps N] [--scenarios N] [--patience P]
 [--target-entropy H]`` (quick: 6x6x4 worlds, ~1 min; full: the setup of ``irltp reproduce
 --full``, 10x10x5 dense, 500 demonstrations, up to 60k env steps, ~5 min on a quiet 2-core
-machine, more when shared). Convergence is read on the training episodes behind the policy that
-was kept (`TrainLog.kept_success`).
+machine, more when shared). Convergence is `metrics.convergence_episode` of every logged training
+episode (absolute threshold; None when not converged).
 """
 
 from __future__ import annotations
@@ -25,6 +25,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
+import math
 import platform
 import sys
 import time
@@ -126,25 +127,18 @@ def main() -> None:
     obs, _ = corridor_policy_env(scenarios[0], eval_cfg).reset(seed=0)
     infer = inference_ms(trained.predict_one, obs)
     costs = step_costs(scenarios[0], eval_cfg)
-    conv = convergence_episode(trained.log.kept_success)
+    conv = convergence_episode(trained.log.success)  # None: not converged
     measured = {
         "success_rate": summary["success_rate"],
         "collisions_per_100": summary["collisions_per_100"],
-        "convergence_episodes": conv,
+        "convergence_episodes": math.inf if conv is None else conv,
         "inference_ms": infer,
     }
     met = {
         k: (measured[k] >= v if k == "success_rate" else measured[k] <= v)
         for k, v in TARGETS.items()
     }
-    # convergence_episode returns the episode count when the final moving success rate is 0,
-    # or when the rate was still short of 0.9 x its final value one episode before the end: a
-    # number, but no convergence within the run; it cannot meet the target then.
-    kept = trained.log.kept_success
-    converged_any = (len(kept) < 20 and all(kept)) or (
-        bool(np.any(kept[-20:])) and conv < len(kept)
-    )
-    met["convergence_episodes"] = met["convergence_episodes"] and converged_any
+    converged_any = conv is not None
     out = {
         "benchmark": "irltp",
         "quick": args.quick,

@@ -51,6 +51,11 @@ COLUMNS = (
 )
 
 
+def _nan_if_none(value: float | None) -> float:
+    """A table cell: NaN for a metric that is not defined (e.g. not converged)."""
+    return math.nan if value is None else value
+
+
 def _without(group: str) -> tuple[str, ...]:
     return tuple(g for g in ALL_GROUPS if g != group)
 
@@ -124,11 +129,7 @@ def run_ablation(
         row = {k: summary.get(k, float("nan")) for k in COLUMNS if k in summary}
         row.update(
             variant=name,
-            # metrics.convergence_episode returns the episode count when the final moving
-            # success rate is 0: no convergence then, so NaN.
-            convergence_episodes=(
-                convergence_episode(log.kept_success) if any(log.kept_success[-20:]) else math.nan
-            ),
+            convergence_episodes=_nan_if_none(convergence_episode(log.success)),
             train_episodes=log.episodes,
             train_success=float(sum(log.success) / max(log.episodes, 1)),
             outer_iterations=trainer.iteration,

@@ -38,7 +38,7 @@ class EvalConfig:
         shape: grid ``(cols, rows, levels)`` of the scenarios.
         density: obstacle preset or column density ρ (Eq. 16).
         episodes: number of held-out scenarios (one episode each).
-        seed: selects the held-out scenario set (and the bootstrap).
+        seed: selects the held-out scenario set.
         goal_radius: distance (m) to the goal that counts as arrival (half the default hex
             circumradius, as the environments' default).
         d_safe: clearance (cells, obstacles only) a corridor cell needs (Fig. 5).
@@ -273,7 +273,7 @@ def evaluate(
 
         scenarios = tqdm(scenarios, desc=f"eval {method.name}", leave=False)
     episodes = [method.episode(sc, cfg) for sc in scenarios]
-    return episodes, summarize(episodes, seed=cfg.seed)
+    return episodes, summarize(episodes)
 
 
 def inference_ms(

@@ -77,40 +77,148 @@ def smoothness(actions: np.ndarray) -> float:
     return float(np.linalg.norm(np.diff(actions, axis=0), axis=1).mean())
 
 
+CONVERGENCE_WINDOW = 20
+"""Episodes of the rolling success rate that convergence is read on."""
+
+CONVERGENCE_THRESHOLD = 0.9
+"""Rolling success rate (absolute) a converged learner stays at or above."""
+
+
 def convergence_episode(
-    successes: Sequence[bool], *, window: int = 20, fraction: float = 0.9
-) -> int:
-    """First training episode after which the ``window``-episode moving success rate stays at or
-    above ``fraction`` × its final value; ``len(successes)`` if it never settles.
+    successes: Sequence[bool],
+    *,
+    window: int = CONVERGENCE_WINDOW,
+    threshold: float = CONVERGENCE_THRESHOLD,
+) -> int | None:
+    """First training episode after which the ``window``-episode rolling success rate stays at
+    or above ``threshold`` (absolute) to the end of training; None if it never gets there.
+
+    The rolling rate after episode ``e`` (1-based) is the mean of episodes ``e − window + 1 … e``;
+    the answer is the smallest ``e ≥ window`` with every rolling rate from ``e`` on ≥ threshold.
 
     Args:
-        successes: ``(E,)`` per-episode success flags in training order.
+        successes: ``(E,)`` per-episode success flags in training order, every episode the
+            trainer logged (cloning rollouts and validation flights included).
+    Returns:
+        The episode number ``e``, or None ("not converged": fewer than ``window`` episodes, or
+        the last rolling rate is below ``threshold``).
     """
     s = np.asarray(successes, dtype=np.float64)
     if len(s) < window:
-        return int(len(s))
-    moving = np.convolve(
-        s, np.ones(window) / window, mode="valid"
-    )  # moving[k] ends at ep k+window-1
-    final = moving[-1]
-    if final <= 0:
-        return int(len(s))
-    below = np.flatnonzero(moving < fraction * final)
-    first_ok = 0 if len(below) == 0 else below[-1] + 1
-    return int(first_ok + window)
+        return None
+    rolling = np.convolve(s, np.ones(window), mode="valid") / window  # [k] ends at ep k+window
+    below = np.flatnonzero(rolling < threshold - 1e-12)
+    if len(below) and below[-1] == len(rolling) - 1:
+        return None
+    first_ok = 0 if len(below) == 0 else int(below[-1]) + 1
+    return first_ok + window
 
 
-def bootstrap_ci(
-    values: Sequence[float], *, level: float = 0.95, n_boot: int = 2000, seed: int = 0
-) -> tuple[float, float]:
-    """Percentile bootstrap interval of the mean of ``values`` (rates: pass 0/1 flags)."""
-    x = np.asarray(values, dtype=np.float64)
-    if len(x) == 0:
+def wilson_interval(successes: int, n: int, *, confidence: float = 0.95) -> tuple[float, float]:
+    """Wilson score interval of a binomial rate ``successes / n``.
+
+    With ``p = k/n`` and ``z`` the two-sided normal quantile of ``confidence``::
+
+        centre = (p + z²/2n) / (1 + z²/n)
+        half   = z / (1 + z²/n) · sqrt(p(1 − p)/n + z²/4n²)
+
+    Unlike the bootstrap or the normal approximation it never collapses to a point at 0/n or
+    n/n (20/20 gives 0.839–1.0 at 95 %).
+
+    Returns:
+        ``(low, high)`` in [0, 1]; ``(nan, nan)`` for ``n = 0``.
+    Raises:
+        InvalidInputError: ``successes`` outside ``[0, n]`` or ``confidence`` outside (0, 1).
+    """
+    from scipy.stats import norm
+
+    if n < 0 or not 0 <= successes <= n:
+        raise InvalidInputError(f"wilson_interval needs 0 <= successes <= n, got {successes}/{n}")
+    if not 0.0 < confidence < 1.0:
+        raise InvalidInputError(f"confidence must be in (0, 1), got {confidence}")
+    if n == 0:
         return (float("nan"), float("nan"))
-    rng = np.random.default_rng(seed)
-    means = x[rng.integers(0, len(x), (n_boot, len(x)))].mean(axis=1)
-    lo, hi = np.quantile(means, [(1 - level) / 2, (1 + level) / 2])
-    return float(lo), float(hi)
+    z = float(norm.ppf(0.5 + confidence / 2))
+    p, z2 = successes / n, z * z
+    denom = 1.0 + z2 / n
+    centre = (p + z2 / (2 * n)) / denom
+    half = z / denom * np.sqrt(p * (1 - p) / n + z2 / (4 * n * n))
+    return max(0.0, float(centre - half)), min(1.0, float(centre + half))
+
+
+@dataclass(frozen=True)
+class ProportionTest:
+    """A one- or two-sided comparison of two binomial rates ``k1/n1`` and ``k2/n2``."""
+
+    k1: int
+    n1: int
+    k2: int
+    n2: int
+    alternative: str
+    method: str
+    statistic: float
+    p_value: float
+
+
+def two_proportion_test(
+    k1: int,
+    n1: int,
+    k2: int,
+    n2: int,
+    *,
+    alternative: str = "greater",
+    method: str = "fisher",
+) -> ProportionTest:
+    """Test whether rate 1 (``k1/n1``) exceeds (``"greater"``), falls below (``"less"``) or
+    differs from (``"two-sided"``) rate 2.
+
+    Methods:
+        ``"fisher"`` (default): Fisher's exact test on the 2×2 table (`scipy.stats.fisher_exact`);
+        exact at any count, the right choice near 0 % or 100 %. ``statistic`` is the odds ratio.
+        ``"z"``: the pooled two-proportion z-test, ``z = (p1 − p2) / sqrt(p̂(1 − p̂)(1/n1 + 1/n2))``
+        with ``p̂ = (k1 + k2)/(n1 + n2)``; p from the normal tail. When ``p̂`` is 0 or 1 the rates
+        are equal and p is 1 (one-sided) or 1 (two-sided).
+
+    Raises:
+        InvalidInputError: counts outside ``[0, n]``, an empty sample, or an unknown
+            ``alternative``/``method``.
+    """
+    from scipy.stats import fisher_exact, norm
+
+    for k, n in ((k1, n1), (k2, n2)):
+        if n < 1 or not 0 <= k <= n:
+            raise InvalidInputError(f"two_proportion_test needs 0 <= k <= n, n >= 1; got {k}/{n}")
+    if alternative not in ("greater", "less", "two-sided"):
+        raise InvalidInputError(f"unknown alternative {alternative!r}: greater, less, two-sided")
+    if method == "fisher":
+        table = [[k1, n1 - k1], [k2, n2 - k2]]
+        statistic, p = fisher_exact(table, alternative=alternative)
+    elif method == "z":
+        pooled = (k1 + k2) / (n1 + n2)
+        se = np.sqrt(pooled * (1 - pooled) * (1 / n1 + 1 / n2))
+        if se == 0.0:
+            statistic, p = 0.0, 1.0
+        else:
+            statistic = (k1 / n1 - k2 / n2) / se
+            tail = {"greater": norm.sf(statistic), "less": norm.cdf(statistic)}
+            p = tail.get(alternative, 2 * norm.sf(abs(statistic)))
+    else:
+        raise InvalidInputError(f"unknown method {method!r}: fisher or z")
+    return ProportionTest(k1, n1, k2, n2, alternative, method, float(statistic), float(p))
+
+
+def improvement_ratio(mean_return: float, baseline_return: float, reference: float) -> float | None:
+    """``(mean_return − reference) / (baseline_return − reference)``: how many times the
+    baseline's gain over a fixed reference return (a random policy's) a method gains.
+
+    Returns:
+        The ratio, or None when the baseline gains nothing over the reference (the ratio then
+        says nothing; report it as dropped).
+    """
+    gain = baseline_return - reference
+    if not np.isfinite(gain) or gain <= 0:
+        return None
+    return float((mean_return - reference) / gain)
 
 
 def corridor_cells(
@@ -154,41 +262,58 @@ METRIC_NAMES = (
     "instability",
     "smoothness",
     "collisions_per_100",
+    "collisions_ci_low",
+    "collisions_ci_high",
     "energy",
     "flight_time",
     "corridor_time",
     "safe_area",
+    "safe_area_per_m",
 )
 
 
-def summarize(episodes: Sequence[Episode], *, seed: int = 0) -> dict[str, float]:
+def summarize(episodes: Sequence[Episode], *, confidence: float = 0.95) -> dict[str, float]:
     """Aggregate episodes into the table metrics (DESIGN.md §5).
 
-    Length, energy, flight time and instability average over successful episodes (NaN when none
-    succeeded); min distance, smoothness and the corridor figures over all episodes.
+    Success and collision rates come with Wilson intervals (`wilson_interval`; collisions per
+    100 episodes). Length, energy, flight time and instability average over successful episodes
+    (NaN when none succeeded); min distance, smoothness and the corridor figures over all
+    episodes. ``safe_area_per_m`` is each flight's safe corridor area over its length (m²/m),
+    averaged over the flights that moved.
     """
     if not episodes:
         raise InvalidInputError("summarize needs at least one episode")
-    success = np.array([e.success for e in episodes], dtype=np.float64)
+    n = len(episodes)
+    successes = sum(bool(e.success) for e in episodes)
+    collisions = sum(bool(e.collided) for e in episodes)
     ok = [e for e in episodes if e.success]
-    lo, hi = bootstrap_ci(success, seed=seed)
+    s_lo, s_hi = wilson_interval(successes, n, confidence=confidence)
+    c_lo, c_hi = wilson_interval(collisions, n, confidence=confidence)
+    lengths = [trajectory_length(e.positions) for e in episodes]
 
     def mean(values: list[float]) -> float:
         values = [v for v in values if np.isfinite(v)]
         return float(np.mean(values)) if values else float("nan")
 
     return {
-        "episodes": len(episodes),
-        "success_rate": float(success.mean()),
-        "success_ci_low": lo,
-        "success_ci_high": hi,
+        "episodes": n,
+        "successes": successes,
+        "collisions": collisions,
+        "success_rate": successes / n,
+        "success_ci_low": s_lo,
+        "success_ci_high": s_hi,
         "trajectory_length": mean([trajectory_length(e.positions) for e in ok]),
         "min_distance": mean([float(np.min(e.clearances)) for e in episodes]),
         "instability": mean([instability(e.positions) for e in ok]),
         "smoothness": mean([smoothness(e.actions) for e in episodes]),
-        "collisions_per_100": 100.0 * float(np.mean([e.collided for e in episodes])),
+        "collisions_per_100": 100.0 * collisions / n,
+        "collisions_ci_low": 100.0 * c_lo,
+        "collisions_ci_high": 100.0 * c_hi,
         "energy": mean([e.energy for e in ok]),
         "flight_time": mean([e.n_steps * e.dt for e in ok]),
         "corridor_time": mean([e.plan_seconds for e in episodes]),
         "safe_area": mean([e.corridor_area for e in episodes]),
+        "safe_area_per_m": mean(
+            [e.corridor_area / m for e, m in zip(episodes, lengths, strict=True) if m > 0]
+        ),
     }

@@ -6,13 +6,15 @@ import pytest
 from irltp_lite.errors import InvalidInputError
 from irltp_lite.metrics import (
     Episode,
-    bootstrap_ci,
     convergence_episode,
     corridor_cells,
+    improvement_ratio,
     instability,
     smoothness,
     summarize,
     trajectory_length,
+    two_proportion_test,
+    wilson_interval,
 )
 from irltp_lite.world import HexWorld
 
@@ -30,25 +32,68 @@ def test_length_instability_smoothness_by_hand():
     assert smoothness(acts) == pytest.approx(2 / 3)
 
 
-def test_convergence_episode():
+def test_convergence_episode_absolute_threshold():
     flags = np.r_[np.zeros(50), np.ones(100)]
-    # moving average over 20 reaches >= 0.9 once 18 of the last 20 succeed: ends at episode 68
+    # the rolling 20-episode rate reaches 0.9 once 18 of the last 20 succeed: after episode 68
     assert convergence_episode(flags) == 68
-    # a late dip below 90 % of the final rate moves the convergence point past it
+    # 5 failures then successes: the window ending at episode 23 holds 18 of 20
+    assert convergence_episode(np.r_[np.zeros(5), np.ones(20)]) == 23
+    assert convergence_episode(np.ones(20)) == 20  # a cloned start converges at the window
+    # a late dip: failures at episodes 121-123 (1-based) hold the rate below 0.9 until the
+    # window ending at episode 142 again has only 2 of them
     late = flags.copy()
-    late[120:125] = 0
-    assert convergence_episode(late) > 125
-    assert convergence_episode(np.zeros(40)) == 40  # never learns
-    assert convergence_episode([1, 1, 1]) == 3  # fewer episodes than the window
+    late[120:123] = 0
+    assert convergence_episode(late) == 141
+    # an absolute threshold: a flat 50 % learner never converges (the old relative rule said 20)
+    assert convergence_episode(np.tile([1, 0], 50)) is None
+    assert convergence_episode(np.zeros(40)) is None  # never learns
+    assert convergence_episode([1, 1, 1]) is None  # fewer episodes than the window
+    assert convergence_episode(np.r_[np.ones(30), np.zeros(3)]) is None  # ends below 0.9
 
 
-def test_bootstrap_interval():
-    rng = np.random.default_rng(0)
-    flags = rng.random(400) < 0.8
-    lo, hi = bootstrap_ci(flags)
-    assert lo < flags.mean() < hi
-    assert hi - lo == pytest.approx(2 * 1.96 * np.sqrt(0.8 * 0.2 / 400), rel=0.25)
-    assert bootstrap_ci(flags) == bootstrap_ci(flags)  # seeded
+def test_wilson_interval_hand_computed():
+    # 20/20, z = 1.959964: centre (1 + z²/40)/(1 + z²/20) = 0.91944, half 0.08056
+    lo, hi = wilson_interval(20, 20)
+    assert (lo, hi) == (pytest.approx(0.83887, abs=1e-5), 1.0)
+    # 8/10: centre 0.71674, half 0.22658
+    assert wilson_interval(8, 10) == (
+        pytest.approx(0.49016, abs=1e-4),
+        pytest.approx(0.94332, abs=1e-4),
+    )
+    lo, hi = wilson_interval(0, 50)  # centre = half = (z²/100)/(1 + z²/50) = 0.03567
+    assert lo == 0.0 and hi == pytest.approx(0.07135, abs=1e-5)
+    with pytest.raises(InvalidInputError):
+        wilson_interval(3, 2)
+
+
+def test_wilson_interval_matches_scipy():
+    from scipy.stats import binomtest
+
+    for k, n in ((0, 7), (3, 7), (97, 100), (293, 300)):
+        ci = binomtest(k, n).proportion_ci(method="wilson")
+        np.testing.assert_allclose(wilson_interval(k, n), (ci.low, ci.high), atol=1e-12)
+
+
+def test_two_proportion_test_hand_computed():
+    # Fisher: the only table at least as extreme as [[3, 0], [0, 3]] is itself: 1 / C(6, 3)
+    t = two_proportion_test(3, 3, 0, 3)
+    assert t.method == "fisher" and t.p_value == pytest.approx(1 / 20)
+    # [[2, 1], [0, 3]]: 2 successes in all, so P(X >= 2) = P(X = 2) = C(2,2)C(4,1)/C(6,3)
+    assert two_proportion_test(2, 3, 0, 3).p_value == pytest.approx(4 / 20)
+    # pooled z: 90/100 vs 80/100, p̂ = 0.85, se = sqrt(.85 × .15 × .02) = 0.050498, z = 1.98030
+    z = two_proportion_test(90, 100, 80, 100, method="z")
+    assert z.statistic == pytest.approx(1.98030, abs=1e-4)
+    assert z.p_value == pytest.approx(0.023835, abs=1e-5)
+    less = two_proportion_test(90, 100, 80, 100, method="z", alternative="less")
+    assert less.p_value == pytest.approx(1 - 0.023835, abs=1e-5)
+    assert two_proportion_test(5, 5, 7, 7, method="z").p_value == 1.0  # equal, no spread
+    with pytest.raises(InvalidInputError):
+        two_proportion_test(1, 0, 1, 1)
+
+
+def test_improvement_ratio():
+    assert improvement_ratio(-2.0, -6.0, -10.0) == pytest.approx(2.0)  # gains 8 vs 4
+    assert improvement_ratio(5.0, -10.0, -10.0) is None  # the baseline gains nothing: dropped
 
 
 def test_corridor_cells_brute_force():
@@ -90,5 +135,11 @@ def test_summarize_counts_success_and_collisions():
     assert s["flight_time"] == pytest.approx(0.6)
     assert s["energy"] == pytest.approx(60.0)
     assert s["min_distance"] == pytest.approx(2.0)
+    assert (s["success_ci_low"], s["success_ci_high"]) == wilson_interval(2, 4)
+    assert s["collisions_ci_low"] == pytest.approx(100 * wilson_interval(1, 4)[0])
+    assert np.isnan(s["safe_area_per_m"])  # corridor area not measured
+    measured = [_episode(True, False, 5)]
+    measured[0] = Episode(**{**measured[0].__dict__, "corridor_area": 20.0})
+    assert summarize(measured)["safe_area_per_m"] == pytest.approx(4.0)  # 20 m² over 5 m
     with pytest.raises(InvalidInputError):
         summarize([])
