@@ -4,8 +4,9 @@ The paper's state features include "the distance from the centre of the flight c
 (§3.2). A policy that senses only locally (goal vector, velocity, rays, cell features) cannot
 find its way through a dense world, so every continuous policy of the reproduction (IRL-TP and
 the RL/IL baselines) flies `HexNav3D-v0` wrapped in `CorridorObservation`: at each reset it
-plans the episode's corridor centre line on the episode's scenario with the safe-route planner
-(`experts.plan_expert_path`: clearance-weighted A* plus collision-margin smoothing), and appends
+plans the episode's corridor centre line on the episode's scenario with its ``source`` planner
+(`CORRIDOR_SOURCES`; default the safe-route planner `experts.plan_expert_path`: clearance-weighted
+A* plus collision-margin smoothing), and appends
 to the observation
 
 * ``corridor_x, corridor_y, corridor_z``: the vector from the UAV to the look-ahead point, the
@@ -38,6 +39,8 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
+
+from irltp_lite.errors import InvalidInputError
 
 CORRIDOR_FEATURE_NAMES: tuple[str, ...] = (
     "corridor_x",
@@ -115,15 +118,40 @@ class Corridor:
         return ax + t * sx, ay + t * sy, az + t * sz
 
 
-def plan_corridor(scenario) -> Corridor:
-    """The safe route from ``scenario.start`` to ``scenario.goal`` (`experts.plan_expert_path`).
+CORRIDOR_SOURCES = ("learned", "shortest", "expert")
+"""Where a corridor's centre line comes from (DESIGN.md §4b): ``learned`` (the method's own
+planner on its learned reward), ``shortest`` (unit-cost A*, open to every method), ``expert``
+(the expert's safe-route planner: an oracle, only in rows labelled as such)."""
+
+
+def plan_corridor(scenario, source: str = "expert", plan=None) -> Corridor:
+    """The corridor from ``scenario.start`` to ``scenario.goal`` planned by ``source``.
+
+    ``expert``: `experts.plan_expert_path`; ``shortest``: unit-cost `planners.astar` through cell
+    centres, then the same `experts.safe_smooth` as the expert's; ``learned``: ``plan(scenario)
+    -> waypoints (K, 3)``, the method's own planner.
 
     Raises:
         NoPathError: the goal is unreachable.
+        InvalidInputError: an unknown ``source``, or ``learned`` without ``plan``.
     """
-    from irltp_lite.experts import plan_expert_path
+    from irltp_lite.experts import ExpertConfig, plan_expert_path, safe_smooth
 
-    _, waypoints = plan_expert_path(scenario.world, scenario.start, scenario.goal)
+    if source == "expert":
+        _, waypoints = plan_expert_path(scenario.world, scenario.start, scenario.goal)
+    elif source == "shortest":
+        from irltp_lite.planners import astar
+
+        path = astar(scenario.world, scenario.start, scenario.goal)
+        waypoints = safe_smooth(scenario.world, path.points, margin=ExpertConfig().margin)
+    elif source == "learned" and plan is not None:
+        waypoints = plan(scenario)
+    else:
+        raise InvalidInputError(
+            f"corridor source {source!r} needs a planner; sources: {', '.join(CORRIDOR_SOURCES)}"
+            if source == "learned"
+            else f"unknown corridor source {source!r}; sources: {', '.join(CORRIDOR_SOURCES)}"
+        )
     return Corridor(waypoints)
 
 
@@ -143,10 +171,24 @@ class CorridorObservation(gym.ObservationWrapper):
         env: a `HexNav3DEnv` (or a wrapper of one) whose info carries ``position``.
         lookahead: metres ahead of the projection of the look-ahead point (default 5 m).
         cache_size: corridors kept (keyed by the world's occupancy, start and goal).
+        source: the corridor's planner (`CORRIDOR_SOURCES`, `plan_corridor`).
+        plan: ``plan(scenario) -> waypoints (K, 3)`` for ``source="learned"``.
     """
 
-    def __init__(self, env: gym.Env, lookahead: float = 5.0, cache_size: int = 1024):
+    def __init__(
+        self,
+        env: gym.Env,
+        lookahead: float = 5.0,
+        cache_size: int = 1024,
+        *,
+        source: str = "expert",
+        plan=None,
+    ):
         super().__init__(env)
+        if source not in CORRIDOR_SOURCES or (source == "learned" and plan is None):
+            plan_corridor(None, source, plan)  # raises the InvalidInputError naming it
+        self.source = source
+        self._plan = plan
         inner = env.observation_space
         low = np.concatenate([inner.low, [-1.0, -1.0, -1.0, 0.0, 0.0]]).astype(np.float32)
         high = np.concatenate([inner.high, [1.0, 1.0, 1.0, 1.0, 1.0]]).astype(np.float32)
@@ -176,7 +218,7 @@ class CorridorObservation(gym.ObservationWrapper):
         if hit is not None:
             self._cache.move_to_end(key)
             return hit
-        corridor = plan_corridor(scenario)
+        corridor = plan_corridor(scenario, self.source, self._plan)
         self._cache[key] = corridor
         if len(self._cache) > self._cache_size:
             self._cache.popitem(last=False)
