@@ -1,16 +1,23 @@
 """IRL-TP (paper §3.4, Algorithm 1) trained on the shared setup and wrapped for the harness.
 
-The policy flies `HexNav3D-v0` with the corridor observation (`envs.corridor`), in training and
-in evaluation. The training env's own reward stays the hand-made default, so the
-`baselines.base.EpisodeRecorder` logs the task return like every other learner's, while SAC
-learns from the reward network r_θ (`irl.irltp.IRLTP.sac_reward`).
+The learned reward has two parts over the same states s = Hex(p) (Eq. 1–2). Its cell-level part
+(the potential map over cells and moves, deep MaxEnt on the demonstrations' cell paths,
+Eq. 3–10; `irl.cell_reward`) plans the policy's corridor on every world, training or held-out
+(`irl.reward_planner`: soft value iteration, most likely path, smoothing); no expert planner is
+used. Its transition-level part r_θ(φ(s), a) (`irl.irltp`) trains SAC (Alg. 1 line 12) flying
+that corridor, whose distance and look-ahead features are part of φ(s). The policy flies
+`HexNav3D-v0` with that corridor observation (`envs.corridor`), in training and in evaluation,
+and the expert's flights are replayed with the same corridor (μ_E, cloning). The training env's
+own reward stays the hand-made default, so the `baselines.base.EpisodeRecorder` logs the task
+return like every other learner's, while SAC learns from r_θ (`IRLTP.sac_reward`).
 """
 
 from __future__ import annotations
 
 import math
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 
 import gymnasium as gym
 import numpy as np
@@ -27,7 +34,9 @@ from irltp_lite.envs.hexnav3d import HexNav3DEnv, ScenarioSource
 from irltp_lite.errors import InvalidInputError
 from irltp_lite.evaluate import EvalConfig, PolicyMethod, scenario_env
 from irltp_lite.experts import Demonstration
+from irltp_lite.irl.cell_reward import fit_cell_reward
 from irltp_lite.irl.irltp import IRLTP, IRLTPConfig
+from irltp_lite.irl.reward_planner import RewardPlanner
 from irltp_lite.transitions import Transitions, demo_env, expert_transitions
 from irltp_lite.world import Scenario
 
@@ -40,23 +49,59 @@ __all__ = [
     "GOAL_RADIUS",
     "DemoScenarios",
     "IRLTPConfig",
+    "PolicyCorridor",
     "corridor_policy_env",
     "demo_scenarios",
     "irltp_expert",
+    "policy_corridor",
+    "scenario_train_env",
     "train_irltp",
 ]
 
 
+@dataclass(frozen=True)
+class PolicyCorridor:
+    """The corridor a policy observes: a `CORRIDOR_SOURCES` name and, for ``"learned"``, the
+    method's planner ``plan(scenario) -> waypoints (K, 3)`` (`irl.reward_planner.RewardPlanner`).
+    """
+
+    source: str = "expert"
+    plan: Callable[[Scenario], np.ndarray] | None = None
+
+    def wrap(self, env: gym.Env) -> CorridorObservation:
+        """``env`` with this corridor appended to its observation."""
+        return CorridorObservation(env, source=self.source, planner=self.plan)
+
+    def policy_env(self, scenario: Scenario, cfg: EvalConfig) -> gym.Env:
+        """`evaluate.scenario_env` with this corridor (a `PolicyMethod.make_env`)."""
+        return self.wrap(scenario_env(scenario, cfg))
+
+
+def policy_corridor(demos: Sequence[Demonstration], config: IRLTPConfig) -> PolicyCorridor:
+    """IRL-TP's corridor: with ``corridor="learned"`` a cell reward is fitted on the successful
+    demonstrations' cell paths (`irl.cell_reward.fit_cell_reward`, ``config.cell_reward``,
+    seeded) and planned on (`RewardPlanner`); r_θ ≡ 0 gives the shortest route
+    (`IRLTPConfig.corridor_source`)."""
+    source = config.corridor_source
+    if source != "learned":
+        return PolicyCorridor(source)
+    good = [d for d in demos if d.success]
+    reward = fit_cell_reward(good, method=config.cell_reward, seed=config.seed)
+    return PolicyCorridor("learned", RewardPlanner(reward))
+
+
 def corridor_policy_env(scenario: Scenario, cfg: EvalConfig) -> gym.Env:
-    """`evaluate.scenario_env` wrapped in `CorridorObservation` (the policy's observation)."""
+    """`evaluate.scenario_env` wrapped in the expert-planner `CorridorObservation` (the oracle
+    corridor; IRL-TP's own is `PolicyCorridor.policy_env`)."""
     return CorridorObservation(scenario_env(scenario, cfg))
 
 
-def irltp_expert(demos: Sequence[Demonstration]) -> Transitions:
-    """The successful demonstrations replayed in the corridor-wrapped env (for μ_E, Eq. 6)."""
-    return expert_transitions(
-        demos, lambda d: CorridorObservation(demo_env(d, goal_radius=GOAL_RADIUS))
-    )
+def irltp_expert(
+    demos: Sequence[Demonstration], corridor: PolicyCorridor = PolicyCorridor()
+) -> Transitions:
+    """The successful demonstrations replayed in the env with the policy's ``corridor`` (for μ_E,
+    Eq. 6, and the expert-based initialisation)."""
+    return expert_transitions(demos, lambda d: corridor.wrap(demo_env(d, goal_radius=GOAL_RADIUS)))
 
 
 def demo_scenarios(demos: Sequence[Demonstration]) -> list[Scenario]:
@@ -124,8 +169,10 @@ def train_irltp(
     or on ``scenarios`` (e.g. `demo_scenarios` of demonstrations from case files).
 
     Returns:
-        A `TrainedMethod` whose method is ``PolicyMethod("irltp", family="irl")`` flying the
-        corridor-wrapped env; ``method.trainer`` is the `IRLTP` (reward network, history).
+        A `TrainedMethod` whose method is ``PolicyMethod("irltp", family="irl")`` (named
+        ``"irltp_zero_reward"`` with ``config.zero_reward``) flying its `PolicyCorridor`;
+        ``method.trainer`` is the `IRLTP` (reward network, history), ``method.corridor`` the
+        corridor (its planner holds the learned cell reward).
 
     Raises:
         InvalidInputError: no successful demonstration.
@@ -133,18 +180,21 @@ def train_irltp(
     """
     t0, log = time.perf_counter(), TrainLog()
     config = setup_config(setup, config)
-    expert = irltp_expert(demos)
+    corridor = policy_corridor(demos, config)
+    expert = irltp_expert(demos, corridor)
     if scenarios is None:
         inner = train_env(setup, log, goal_radius=GOAL_RADIUS)
     else:
         inner = scenario_train_env(setup, log, scenarios, goal_radius=GOAL_RADIUS)
-    env = CorridorObservation(inner)
+    env = corridor.wrap(inner)
     trainer = IRLTP(env, expert, config, goal_radius=GOAL_RADIUS).train(progress=progress)
     log.seconds = time.perf_counter() - t0
     if trainer.selected_iteration is not None:  # the episodes of the iterations before the kept
         log.kept_episodes = sum(
             h["episodes"] for h in trainer.history[: trainer.selected_iteration]
         )
-    method = PolicyMethod("irltp", trainer.predict, family="irl", make_env=corridor_policy_env)
+    name = "irltp_zero_reward" if config.zero_reward else "irltp"
+    method = PolicyMethod(name, trainer.predict, family="irl", make_env=corridor.policy_env)
     method.trainer = trainer
+    method.corridor = corridor
     return TrainedMethod(method, log, trainer.agent.predict)

@@ -282,6 +282,7 @@ def _irltp_run_spec(args: argparse.Namespace) -> dict:
         "experts": args.experts,
         "steps_per_iteration": args.steps_per_iteration,
         "selection": args.selection,
+        "corridor": args.corridor,
         "demos": args.demos,
         "seed": args.seed,
     }
@@ -332,6 +333,7 @@ def _irltp_setup(args: argparse.Namespace):
         bc_epochs=args.bc_epochs,
         selection=args.selection,
         zero_reward=args.zero_reward,
+        corridor=args.corridor,
         actor_warmup=args.actor_warmup,
         bc_weight=args.bc_weight,
         lr=args.lr,
@@ -364,11 +366,11 @@ def _train_irltp(args: argparse.Namespace) -> int:
         GOAL_RADIUS,
         demo_scenarios,
         irltp_expert,
+        policy_corridor,
         scenario_train_env,
     )
     from irltp_lite.checkpoint import load_checkpoint, restore_rng_states
     from irltp_lite.datasets.demonstrations import read_demonstrations
-    from irltp_lite.envs.corridor import CorridorObservation
     from irltp_lite.experts import generate_experts
     from irltp_lite.fileio import atomic_write_json
     from irltp_lite.irl.irltp import CHECKPOINT_KIND, IRLTP
@@ -396,13 +398,13 @@ def _train_irltp(args: argparse.Namespace) -> int:
         demos = generate_experts(
             args.experts, setup.shape, setup.density, setup.seed, args.progress
         )
-        expert = irltp_expert(demos)  # none succeeded: InvalidInputError
         inner = train_env(setup, log, goal_radius=GOAL_RADIUS)
     else:  # the demonstrations' own worlds (--shape/--density/--experts do not apply)
         demos = read_demonstrations(args.demos)
-        expert = irltp_expert(demos)
         inner = scenario_train_env(setup, log, demo_scenarios(demos), goal_radius=GOAL_RADIUS)
-    env = CorridorObservation(inner)
+    corridor = policy_corridor(demos, config)  # seeded: a resume plans the same corridors
+    expert = irltp_expert(demos, corridor)  # none succeeded: InvalidInputError
+    env = corridor.wrap(inner)
     if ckpt is not None:
         trainer = IRLTP.from_state(ckpt.state, env, expert, where=f"checkpoint {ckpt_path}")
         if dataclasses.replace(trainer.config, outer_iterations=config.outer_iterations) != config:
@@ -456,6 +458,7 @@ def _train_irltp(args: argparse.Namespace) -> int:
         "updates": agent.n_updates,
         "expert_transitions": len(expert),
         "demonstrations": expert.n_episodes,
+        "corridor_source": config.corridor_source,
         "episodes": len(returns),
         "episode_returns": returns,
         "train_success": [bool(v) for v in log.success],
@@ -546,6 +549,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     i.add_argument("--bc-weight", type=float, default=50.0, help="λ of the actor's BC term")
     i.add_argument(
         "--zero-reward", action="store_true", help="the r_θ ≡ 0 control (irltp_zero_reward)"
+    )
+    i.add_argument(
+        "--corridor",
+        choices=("learned", "shortest", "expert"),
+        default="learned",
+        help="the policy's corridor: planned on the learned cell reward, unit-cost A*, or the "
+        "expert's planner (an oracle)",
     )
     i.add_argument("--hidden", default="128,128", help="SAC hidden layer widths")
     i.add_argument("--reward-hidden", default="64,64", help="r_θ's two widths, or 'linear'")

@@ -8,6 +8,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
+from irltp_lite.envs.corridor import CORRIDOR_SOURCES
 from irltp_lite.errors import InvalidInputError
 from irltp_lite.irl.reward_net import ALL_GROUPS
 from irltp_lite.rl import SACConfig
@@ -64,6 +65,14 @@ class IRLTPConfig:
     """Reward gradient steps per outer iteration (on the same expert and agent samples)."""
     feature_groups: tuple[str, ...] = ALL_GROUPS
     """Reward-feature groups kept (`reward_net.ALL_GROUPS`; the ablations drop some)."""
+    corridor: str = "learned"
+    """The policy's corridor (`envs.corridor.CORRIDOR_SOURCES`): ``"learned"`` planned on IRL-TP's
+    own cell reward (deep MaxEnt on the demonstrations' cell paths, `cell_reward`) on every
+    world, training or held-out; ``"shortest"`` unit-cost A*; ``"expert"`` the expert's planner
+    (an oracle, only for rows labelled as such)."""
+    cell_reward: str = "deep"
+    """How the cell-level reward of the learned corridor is fitted: ``"deep"`` (Eq. 3–5) or
+    ``"tabular"`` (linear, Eq. 13) MaxEnt IRL (`irl.cell_reward.fit_cell_reward`)."""
     zero_reward: bool = False
     """The ``irltp_zero_reward`` control: f_θ ≡ 0 throughout (never updated), so SAC learns
     under the constant step reward with the same absorbing states, and the corridor is planned
@@ -115,6 +124,14 @@ class IRLTPConfig:
             )
         if self.terminal == "bounds" and not (self.reward_bound or 0) > 0:
             raise InvalidInputError('IRLTPConfig: terminal="bounds" needs a reward_bound > 0')
+        if self.corridor not in CORRIDOR_SOURCES:
+            raise InvalidInputError(
+                f"IRLTPConfig.corridor: {'|'.join(CORRIDOR_SOURCES)}, got {self.corridor!r}"
+            )
+        if self.cell_reward not in ("deep", "tabular"):
+            raise InvalidInputError(
+                f"IRLTPConfig.cell_reward: deep|tabular, got {self.cell_reward!r}"
+            )
         if self.selection not in SELECTIONS:
             raise InvalidInputError(
                 f"IRLTPConfig.selection: {'|'.join(SELECTIONS)}, got {self.selection!r}"
@@ -140,6 +157,12 @@ class IRLTPConfig:
     def gamma(self) -> float:
         """SAC's discount γ (``sac.gamma``), also the absorbing states' discount."""
         return self.sac.gamma
+
+    @property
+    def corridor_source(self) -> str:
+        """The corridor source actually flown: a corridor "learned" on r_θ ≡ 0 (`zero_reward`)
+        is its tie-breaking shortest route, ``"shortest"``."""
+        return "shortest" if self.zero_reward and self.corridor == "learned" else self.corridor
 
     def updated(self, **changes: Any) -> IRLTPConfig:
         """A copy with ``changes`` applied; names of `SACConfig` fields change ``sac``.
