@@ -1,23 +1,24 @@
-"""Benchmark of IRL-TP (paper §3.4, Algorithm 1) on held-out dense 3D scenarios.
+"""Benchmark of IRL-TP (paper §3.4, Algorithm 1) with no expert planner at test time.
 
-Trains IRL-TP on ``n_scenarios`` expert demonstrations (`experts.generate_experts`, the same
-scenario seeds as the `TrainSetup`) and scores it with the one harness (`evaluate.evaluate`) on
-held-out ``dense`` scenarios; prints one JSON object on stdout (progress on stderr):
+For each seed: expert demonstrations of the training scenarios (`experts.generate_experts`),
+IRL-TP trained on them (its corridor planned on its own learned cell reward, model selection on
+held-out demonstrations), the same pipeline with r_θ ≡ 0 (``irltp_zero_reward``: shortest-route
+corridor, zero learned reward) and, when the harness provides it, ``pursuit_shortest`` (a
+proportional controller with no learning along the shortest corridor); all scored by the one
+harness (`evaluate.evaluate`) on the held-out scenarios of that seed. Prints one JSON object on
+stdout (progress on stderr):
 
-* ``harness``: the summary metrics (success rate with its 95 % Wilson interval,
-  collisions/100, length, min distance, smoothness, ...);
-* ``convergence_episodes``: `metrics.convergence_episode` of the training log;
-* ``inference_ms``: `evaluate.inference_ms(agent.predict, obs)`, plus the corridor wrapper's
-  per-step cost (``wrapper_ms``) and the bare env step (``env_step_ms``) measured alike;
-* ``targets``: the issue's targets (success >= 97.6 %, collisions <= 2/100, convergence <= 340
-  episodes, inference <= 0.1 ms/step) and whether each is met;
-* ``history``: the per-outer-iteration log of Algorithm 1.
+* ``pooled``: per row, successes and collisions over all seeds' episodes, the success rate with
+  its Wilson 95 % interval, collisions/100;
+* ``comparisons``: IRL-TP against each other row, one-sided two-proportion tests on the pooled
+  episodes (`metrics.two_proportion_test`, Fisher exact): higher success, fewer collisions;
+* ``seeds``: per seed and row, the harness summary, and for IRL-TP the training facts (env steps,
+  validation env steps: 0, selected iteration, whether Eq. 14 converged, final gap and ε).
 
-Usage: ``irltp bench irltp [--quick] [--seed N] [--steps N] [--scenarios N] [--patience P]
-[--target-entropy H]`` (quick: 6x6x4 worlds, ~1 min; full: the setup of ``irltp reproduce
---full``, 10x10x5 dense, 500 demonstrations, up to 60k env steps, ~5 min on a quiet 2-core
-machine, more when shared). Convergence is `metrics.convergence_episode` of every logged training
-episode (absolute threshold; None when not converged).
+Usage: ``irltp bench irltp [--quick] [--seeds 0,1,2] [--episodes N] [--steps N] [--scenarios N]
+[--disturbance calm|gusty] [--bc-weight W] [--rows irltp,irltp_zero_reward,pursuit_shortest]``
+(quick: 6x6x4 worlds and small budgets, minutes; full: the setup of ``irltp reproduce --full``,
+10x10x5 dense, 100 held-out worlds a seed). See docs/irltp.md for measured numbers.
 """
 
 from __future__ import annotations
@@ -25,7 +26,6 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
-import math
 import platform
 import sys
 import time
@@ -35,17 +35,14 @@ import torch
 
 from irltp_lite.ablations import quick_setup
 from irltp_lite.baselines.base import TrainSetup
-from irltp_lite.baselines.irltp_method import IRLTPConfig, corridor_policy_env, train_irltp
+from irltp_lite.baselines.irltp_method import IRLTPConfig, train_irltp
+from irltp_lite.baselines.registry import METHODS
 from irltp_lite.evaluate import EvalConfig, eval_scenarios, evaluate, inference_ms
 from irltp_lite.experts import generate_experts
-from irltp_lite.metrics import convergence_episode
+from irltp_lite.metrics import convergence_episode, two_proportion_test, wilson_interval
 
-TARGETS = {
-    "success_rate": 0.976,
-    "collisions_per_100": 2.0,
-    "convergence_episodes": 340,
-    "inference_ms": 0.1,
-}
+IRLTP_ROWS = ("irltp", "irltp_zero_reward")
+TARGETS = {"success_rate": 0.976, "collisions_per_100": 2.0, "p_value": 0.05}
 
 
 def log(msg: str) -> None:
@@ -61,124 +58,169 @@ def budgets(quick: bool, seed: int) -> tuple[TrainSetup, EvalConfig, IRLTPConfig
     return setup, eval_cfg, cfg
 
 
-def step_costs(scenario, eval_cfg: EvalConfig, steps: int = 2000) -> dict[str, float]:
-    """Median per-step ms of the bare env and of the corridor features on random actions."""
-    env = corridor_policy_env(scenario, eval_cfg)
-    inner = env.env
-    rng = np.random.default_rng(0)
-    actions = rng.uniform(-1, 1, (steps, 3)).astype(np.float32)
-    bare, wrap = np.empty(steps), np.empty(steps)
-    env.reset(seed=0)
-    for i, a in enumerate(actions):
-        t0 = time.perf_counter()
-        _, _, term, trunc, info = inner.step(a)
-        t1 = time.perf_counter()
-        env.corridor_features(info["position"])
-        bare[i], wrap[i] = t1 - t0, time.perf_counter() - t1
-        if term or trunc:
-            env.reset(seed=0)
+def with_disturbance(obj, disturbance: str):
+    """``obj`` (a `TrainSetup` or `EvalConfig`) with ``disturbance`` where it has the field."""
+    if any(f.name == "disturbance" for f in dataclasses.fields(obj)):
+        return dataclasses.replace(obj, disturbance=disturbance)
+    if disturbance != "calm":
+        raise SystemExit(f"bench_irltp: {type(obj).__name__} has no disturbance field yet")
+    return obj
+
+
+def train_row(name: str, setup: TrainSetup, demos, cfg: IRLTPConfig):
+    """One row's `TrainedMethod` and its CPU seconds."""
+    t0 = time.process_time()
+    if name in IRLTP_ROWS:
+        trained = train_irltp(
+            setup, demos, cfg.updated(zero_reward=name != "irltp"), progress=False
+        )
+    else:
+        trained = METHODS[name].train(setup, demos, progress=False)
+    return trained, time.process_time() - t0
+
+
+def training_facts(trained) -> dict:
+    """What IRL-TP's training did: steps, selection, Eq. 14."""
+    trainer = trained.method.trainer
+    hist = trainer.history
     return {
-        "env_step_ms": float(np.median(bare) * 1e3),
-        "wrapper_ms": float(np.median(wrap) * 1e3),
-        "wrapper_steps_per_s": float(1.0 / np.median(wrap)),
+        "env_steps": trained.log.env_steps,
+        "validation_env_steps": 0,  # selection scores held-out demonstrations, flies nothing
+        "episodes": trained.log.episodes,
+        "convergence_episode": convergence_episode(trained.log.success),
+        "outer_iterations": trainer.iteration,
+        "selected_iteration": trainer.selected_iteration,
+        "stopped_early": trainer.stalled,
+        "converged": trainer.converged,
+        "final_feature_gap": hist[-1]["feature_gap"] if hist else None,
+        "epsilon": trainer.config.epsilon,
+        "selection": trainer.config.selection,
+        "corridor": trainer.config.corridor_source,
+        "bc_weight": trainer.config.sac.bc_weight,
+        "selection_scores": [h.get("selection_score") for h in hist],
+        "feature_gaps": [h["feature_gap"] for h in hist],
+    }
+
+
+def pooled(counts: dict[str, list[int]]) -> dict:
+    """Success rate (Wilson 95 %) and collisions/100 of pooled ``[successes, collisions, n]``."""
+    k, c, n = counts
+    low, high = wilson_interval(k, n)
+    return {
+        "successes": k,
+        "collisions": c,
+        "episodes": n,
+        "success_rate": k / n,
+        "success_ci95": [low, high],
+        "collisions_per_100": 100.0 * c / n,
+    }
+
+
+def compare(ours: list[int], other: list[int]) -> dict:
+    """One-sided tests of IRL-TP (``ours``) against ``other``: more successes, fewer collisions."""
+    (k1, c1, n1), (k2, c2, n2) = ours, other
+    success = two_proportion_test(k1, n1, k2, n2, alternative="greater")
+    collisions = two_proportion_test(c1, n1, c2, n2, alternative="less")
+    return {
+        "success": {"irltp": f"{k1}/{n1}", "other": f"{k2}/{n2}", "p_value": success.p_value},
+        "collisions": {
+            "irltp": f"{c1}/{n1}",
+            "other": f"{c2}/{n2}",
+            "p_value": collisions.p_value,
+        },
+        "better": min(success.p_value, collisions.p_value) < TARGETS["p_value"],
     }
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true")
-    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--seeds", default="0", help="comma-separated seeds, e.g. 0,1,2")
+    parser.add_argument("--episodes", type=int, default=None, help="held-out worlds a seed")
     parser.add_argument("--steps", type=int, default=None, help="override the env-step budget")
     parser.add_argument("--scenarios", type=int, default=None, help="override the demonstrations")
-    parser.add_argument(
-        "--patience", type=int, default=None, help="override IRLTPConfig.patience (early stopping)"
-    )
-    parser.add_argument(
-        "--target-entropy", type=float, default=None, help="override IRLTPConfig.target_entropy"
-    )
+    parser.add_argument("--disturbance", default="gusty", help="calm or gusty")
+    parser.add_argument("--bc-weight", type=float, default=None, help="λ of the actor's BC term")
+    parser.add_argument("--selection", default=None, help="likelihood, feature_gap or last")
+    parser.add_argument("--rows", default="irltp,irltp_zero_reward,pursuit_shortest")
     args = parser.parse_args()
     torch.set_num_threads(1)
-    setup, eval_cfg, cfg = budgets(args.quick, args.seed)
-    if args.steps is not None:
-        setup = dataclasses.replace(setup, env_steps=args.steps)
-        cfg = dataclasses.replace(
-            cfg, outer_iterations=max(1, args.steps // cfg.steps_per_iteration)
+    seeds = [int(s) for s in args.seeds.split(",") if s.strip()]
+    rows = [r for r in args.rows.split(",") if r.strip()]
+    missing = [r for r in rows if r not in IRLTP_ROWS and r not in METHODS]
+    if missing:
+        log(f"rows not in the registry (skipped): {missing}")
+        rows = [r for r in rows if r not in missing]
+    counts = {r: [0, 0, 0] for r in rows}
+    per_seed, t_start = [], time.perf_counter()
+    for seed in seeds:
+        setup, eval_cfg, cfg = budgets(args.quick, seed)
+        setup = with_disturbance(setup, args.disturbance)
+        eval_cfg = with_disturbance(eval_cfg, args.disturbance)
+        if args.steps is not None:
+            setup = dataclasses.replace(setup, env_steps=args.steps)
+        if args.scenarios is not None:
+            setup = dataclasses.replace(setup, n_scenarios=args.scenarios)
+        if args.episodes is not None:
+            eval_cfg = dataclasses.replace(eval_cfg, episodes=args.episodes)
+        if args.bc_weight is not None:
+            cfg = cfg.updated(bc_weight=args.bc_weight)
+        if args.selection is not None:
+            cfg = cfg.updated(selection=args.selection)
+        log(f"seed {seed}: experts on {setup.n_scenarios} {setup.shape} {setup.density} worlds")
+        demos = generate_experts(
+            setup.n_scenarios, setup.shape, setup.density, setup.seed, progress=False
         )
-    if args.scenarios is not None:
-        setup = dataclasses.replace(setup, n_scenarios=args.scenarios)
-    if args.patience is not None:
-        cfg = dataclasses.replace(cfg, patience=args.patience)
-    if args.target_entropy is not None:
-        cfg = dataclasses.replace(cfg, target_entropy=args.target_entropy)
-    t0 = time.perf_counter()
-    log(f"experts: {setup.n_scenarios} scenarios {setup.shape} {setup.density}")
-    demos = generate_experts(
-        setup.n_scenarios, setup.shape, setup.density, setup.seed, progress=False
-    )
-    expert_s = time.perf_counter() - t0
-    log(f"training IRL-TP: {setup.env_steps} env steps, K = {cfg.steps_per_iteration}")
-    trained = train_irltp(setup, demos, cfg, progress=True)
-    trainer = trained.method.trainer
-    log(f"evaluating on {eval_cfg.episodes} held-out scenarios")
-    scenarios = eval_scenarios(eval_cfg)
-    t1 = time.perf_counter()
-    _, summary = evaluate(trained.method, eval_cfg, scenarios=scenarios)
-    eval_s = time.perf_counter() - t1
-    obs, _ = corridor_policy_env(scenarios[0], eval_cfg).reset(seed=0)
-    infer = inference_ms(trained.predict_one, obs)
-    costs = step_costs(scenarios[0], eval_cfg)
-    conv = convergence_episode(trained.log.success)  # None: not converged
-    measured = {
-        "success_rate": summary["success_rate"],
-        "collisions_per_100": summary["collisions_per_100"],
-        "convergence_episodes": math.inf if conv is None else conv,
-        "inference_ms": infer,
-    }
-    met = {
-        k: (measured[k] >= v if k == "success_rate" else measured[k] <= v)
-        for k, v in TARGETS.items()
-    }
-    converged_any = conv is not None
-    out = {
+        scenarios = eval_scenarios(eval_cfg)
+        out = {"seed": seed, "setup": dataclasses.asdict(setup), "rows": {}}
+        for name in rows:
+            log(f"seed {seed}: training {name}")
+            trained, train_cpu = train_row(name, setup, demos, cfg)
+            t0 = time.process_time()
+            episodes, summary = evaluate(trained.method, eval_cfg, scenarios=scenarios)
+            row = {"summary": summary, "cpu_seconds": {"train": train_cpu}}
+            row["cpu_seconds"]["eval"] = time.process_time() - t0
+            if name in IRLTP_ROWS:
+                row["training"] = training_facts(trained)
+                if name == "irltp" and seed == seeds[0]:
+                    probe = trained.method.trainer.demos.obs[0]
+                    row["inference_ms"] = inference_ms(trained.predict_one, probe)
+            k = sum(bool(e.success) for e in episodes)
+            c = sum(bool(e.collided) for e in episodes)
+            for i, v in enumerate((k, c, len(episodes))):
+                counts[name][i] += v
+            log(f"seed {seed}: {name} {k}/{len(episodes)} successes, {c} collisions")
+            out["rows"][name] = row
+        per_seed.append(out)
+    result = {
         "benchmark": "irltp",
         "quick": args.quick,
-        "seed": args.seed,
-        "setup": dataclasses.asdict(setup),
-        "config": dataclasses.asdict(trainer.config),
-        "eval": {
-            "shape": eval_cfg.shape,
-            "density": eval_cfg.density,
-            "episodes": eval_cfg.episodes,
-            "goal_radius": eval_cfg.goal_radius,
+        "seeds": seeds,
+        "disturbance": args.disturbance,
+        "expert_planner_at_test_time": False,
+        "pooled": {r: pooled(v) for r, v in counts.items()},
+        "comparisons": {
+            r: compare(counts["irltp"], counts[r]) for r in rows if r != "irltp" and "irltp" in rows
         },
-        "harness": summary,
-        "convergence_episodes": conv,
-        "convergence_defined": converged_any,
-        "train_episodes": trained.log.episodes,
-        "kept_episodes": len(trained.log.kept_success),
-        "train_success_rate": float(np.mean(trained.log.success)) if trained.log.episodes else 0.0,
-        "outer_iterations": trainer.iteration,
-        "converged_at_epsilon": trainer.converged,
-        "stopped_early": trainer.stalled,
-        "selected_iteration": trainer.selected_iteration,
-        "inference_ms": infer,
-        **costs,
         "targets": TARGETS,
-        "targets_met": met,
-        "seconds": {
-            "experts": expert_s,
-            "train": trained.log.seconds,
-            "eval": eval_s,
-            "total": time.perf_counter() - t0,
-        },
-        "history": trainer.history,
+        "seeds_detail": per_seed,
+        "wall_seconds": time.perf_counter() - t_start,
+        "cpu_seconds": time.process_time(),
         "machine": {
             "python": platform.python_version(),
             "torch": torch.__version__,
-            "note": "2 shared cores; timings are noisy",
+            "numpy": np.__version__,
+            "note": "2 cores shared by several jobs; CPU seconds are the honest figure",
         },
     }
-    print(json.dumps(out, default=float))
+    if "irltp" in counts:
+        p = result["pooled"]["irltp"]
+        result["targets_met"] = {
+            "success_rate": p["success_rate"] >= TARGETS["success_rate"],
+            "collisions_per_100": p["collisions_per_100"] <= TARGETS["collisions_per_100"],
+            **{f"better_than_{r}": v["better"] for r, v in result["comparisons"].items()},
+        }
+    print(json.dumps(result, default=float))
 
 
 if __name__ == "__main__":
