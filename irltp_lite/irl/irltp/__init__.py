@@ -6,7 +6,13 @@ The package holds one concern a module: `config` (hyper-parameters, a nested `SA
 demonstration likelihood), `state` (checkpoint layout) and `trainer` (the `IRLTP` loop).
 """
 
-from irltp_lite.irl.irltp.config import SELECTIONS, TERMINALS, IRLTPConfig, default_sac
+from irltp_lite.irl.irltp.config import (
+    SELECTIONS,
+    TERMINALS,
+    IRLTPConfig,
+    config_from_dict,
+    default_sac,
+)
 from irltp_lite.irl.irltp.recorder import TrajectoryRecorder, env_rng_states, set_env_rng_states
 from irltp_lite.irl.irltp.reward import (
     STEP_SQUASH,
@@ -33,6 +39,7 @@ __all__ = [
     "TrajectoryRecorder",
     "ZeroReward",
     "bounded",
+    "config_from_dict",
     "default_sac",
     "demo_log_likelihood",
     "env_rng_states",

@@ -306,6 +306,11 @@ class IRLTP:
             return -float(log["feature_gap"])
         return None
 
+    @property
+    def best_score(self) -> float | None:
+        """The best `selection_score` so far (None before any), the kept policy's."""
+        return None if self._best is None else self._best[0]
+
     def _consider(self, score: float | None) -> None:
         """Keep the current actor if ``score`` is at least the best so far (ties: the later)."""
         if score is not None and (self._best is None or score >= self._best[0]):
