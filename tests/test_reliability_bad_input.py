@@ -126,7 +126,7 @@ class Cli:
 
 TRAIN = "train sac --steps 20 --shape 4 4 2 --hidden 8 --no-progress --out {OUT}/run"
 IRLTP = (
-    "train irltp --experts 2 --validation 0 --outer-iterations 1 --steps-per-iteration 10"
+    "train irltp --experts 2 --selection last --outer-iterations 1 --steps-per-iteration 10"
     " --shape 4 4 2 --hidden 8 --no-progress --out {OUT}/run"
 )
 CLI_CASES = [
@@ -249,7 +249,11 @@ CLI_CASES = [
     ),
     Cli("irltp-every", IRLTP + " --checkpoint-every 0", ("--checkpoint-every",)),
     Cli("irltp-experts", IRLTP.replace("--experts 2", "--experts 0"), ("--experts",)),
-    Cli("irltp-validation", IRLTP.replace("--validation 0", "--validation 3"), ("--validation 3",)),
+    Cli(
+        "irltp-selection",
+        IRLTP.replace("--selection last", "--selection success"),
+        ("--selection", "success"),
+    ),
     Cli("irltp-negative-lr", IRLTP + " --lr -1", ("lr", "-1")),
     Cli("irltp-empty-hidden", IRLTP.replace("--hidden 8", "--hidden ''"), ("hidden_sizes",)),
     Cli("irltp-bad-hidden", IRLTP.replace("--hidden 8", "--hidden a"), ("--hidden", "'a'")),

@@ -625,9 +625,9 @@ def test_irltp_cli_refuses_another_run_overwrite_and_foreign_kind(
 @pytest.mark.parametrize(
     ("flags", "words"),
     [
-        (["--outer-iterations", "0"], "--outer-iterations must be >= 1"),
-        (["--checkpoint-every", "0"], "--checkpoint-every must be >= 1"),
-        (["--experts", "0"], "--experts must be >= 1"),
+        (["--outer-iterations", "0"], "--outer-iterations: must lie in [1, inf]"),
+        (["--checkpoint-every", "0"], "--checkpoint-every: must lie in [1, inf]"),
+        (["--experts", "0"], "--experts: must lie in [1, inf]"),
         (["--bc-weight", "-1"], "bc_weight"),
         (["--reward-hidden", "8"], "--reward-hidden"),
         (["--lr", "-1"], "lr"),
@@ -635,7 +635,11 @@ def test_irltp_cli_refuses_another_run_overwrite_and_foreign_kind(
 )
 def test_irltp_cli_bad_flags_exit_2_and_write_nothing(tmp_path, capsys, flags, words):
     out = tmp_path / "run"
-    assert main(_train_irltp(out, 1, *flags)) == 2
+    try:  # argparse's own checks exit from parse_args, the others return 2
+        rc = main(_train_irltp(out, 1, *flags))
+    except SystemExit as stop:
+        rc = stop.code
+    assert rc == 2
     err = capsys.readouterr().err.strip()
     assert err.count("\n") == 0 and err.startswith("irltp: error: ") and words in err
     assert not out.exists()
