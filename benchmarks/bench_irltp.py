@@ -58,15 +58,6 @@ def budgets(quick: bool, seed: int) -> tuple[TrainSetup, EvalConfig, IRLTPConfig
     return setup, eval_cfg, cfg
 
 
-def with_disturbance(obj, disturbance: str):
-    """``obj`` (a `TrainSetup` or `EvalConfig`) with ``disturbance`` where it has the field."""
-    if any(f.name == "disturbance" for f in dataclasses.fields(obj)):
-        return dataclasses.replace(obj, disturbance=disturbance)
-    if disturbance != "calm":
-        raise SystemExit(f"bench_irltp: {type(obj).__name__} has no disturbance field yet")
-    return obj
-
-
 def train_row(name: str, setup: TrainSetup, demos, cfg: IRLTPConfig):
     """One row's `TrainedMethod` and its CPU seconds."""
     t0 = time.process_time()
@@ -155,8 +146,8 @@ def main() -> None:
     per_seed, t_start = [], time.perf_counter()
     for seed in seeds:
         setup, eval_cfg, cfg = budgets(args.quick, seed)
-        setup = with_disturbance(setup, args.disturbance)
-        eval_cfg = with_disturbance(eval_cfg, args.disturbance)
+        setup = dataclasses.replace(setup, disturbance=args.disturbance)
+        eval_cfg = dataclasses.replace(eval_cfg, disturbance=args.disturbance)
         if args.steps is not None:
             setup = dataclasses.replace(setup, env_steps=args.steps)
         if args.scenarios is not None:
@@ -169,7 +160,12 @@ def main() -> None:
             cfg = cfg.updated(selection=args.selection)
         log(f"seed {seed}: experts on {setup.n_scenarios} {setup.shape} {setup.density} worlds")
         demos = generate_experts(
-            setup.n_scenarios, setup.shape, setup.density, setup.seed, progress=False
+            setup.n_scenarios,
+            setup.shape,
+            setup.density,
+            setup.seed,
+            progress=False,
+            disturbance=setup.disturbance,
         )
         scenarios = eval_scenarios(eval_cfg)
         out = {"seed": seed, "setup": dataclasses.asdict(setup), "rows": {}}

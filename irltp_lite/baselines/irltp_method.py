@@ -133,7 +133,9 @@ class DemoScenarios(gym.Wrapper):
 def scenario_train_env(
     setup: TrainSetup, log: TrainLog, scenarios: Sequence[Scenario], **env_kwargs
 ) -> gym.Env:
-    """A `HexNav3DEnv` over ``scenarios`` (`DemoScenarios`), recording episodes into ``log``."""
+    """A `HexNav3DEnv` over ``scenarios`` (`DemoScenarios`), recording episodes into ``log``;
+    the setup's disturbance unless ``env_kwargs`` names one."""
+    env_kwargs.setdefault("disturbance", setup.disturbance)
     first = scenarios[0]
     env = HexNav3DEnv(
         world=first.world,

@@ -296,6 +296,7 @@ def _irltp_run_spec(args: argparse.Namespace) -> dict:
         "steps_per_iteration": args.steps_per_iteration,
         "selection": args.selection,
         "corridor": args.corridor,
+        "disturbance": args.disturbance,
         "demos": args.demos,
         "seed": args.seed,
     }
@@ -335,6 +336,7 @@ def _irltp_setup(args: argparse.Namespace):
         hidden_sizes=hidden,
         batch_size=args.batch_size,
         max_steps=args.max_steps,
+        disturbance=args.disturbance,
     )
     config = IRLTPConfig().updated(
         outer_iterations=args.outer_iterations,
@@ -591,6 +593,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="model selection: held-out demonstration likelihood, Eq. 14 gap, or last policy",
     )
     i.add_argument("--bc-weight", type=float, default=50.0, help="λ of the actor's BC term")
+    i.add_argument(
+        "--disturbance",
+        choices=("calm", "gusty"),
+        default="calm",
+        help="training flights' disturbance preset (envs.disturbances)",
+    )
     i.add_argument(
         "--zero-reward", action="store_true", help="the r_θ ≡ 0 control (irltp_zero_reward)"
     )

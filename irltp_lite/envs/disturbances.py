@@ -77,8 +77,8 @@ PRESETS: dict[str, DisturbanceConfig] = {
     "calm": DisturbanceConfig(),
     # Calibrated in docs/disturbances.md (benchmarks/bench_disturbances.py).
     "gusty": DisturbanceConfig(
-        gust_sigma=1.5,
-        gust_tau=1.0,
+        gust_sigma=1.75,
+        gust_tau=2.0,
         gust_vertical=0.3,
         position_noise=0.3,
         ray_noise=0.3,
@@ -87,14 +87,20 @@ PRESETS: dict[str, DisturbanceConfig] = {
 }
 
 
-def resolve_disturbance(value: str | DisturbanceConfig) -> DisturbanceConfig:
-    """A `DisturbanceConfig` from a preset name (``"calm"``, ``"gusty"``) or a config.
+def resolve_disturbance(value: str | DisturbanceConfig | dict) -> DisturbanceConfig:
+    """A `DisturbanceConfig` from a preset name (``"calm"``, ``"gusty"``), a config, or a dict
+    of its fields (as `dataclasses.asdict` writes it into a ``config.json``).
 
     Raises:
-        InvalidInputError: an unknown preset name or another type.
+        InvalidInputError: an unknown preset name or field, or another type.
     """
     if isinstance(value, DisturbanceConfig):
         return value
+    if isinstance(value, dict):
+        unknown = set(value) - {f.name for f in fields(DisturbanceConfig)}
+        if unknown:
+            raise InvalidInputError(f"unknown DisturbanceConfig fields {sorted(unknown)}")
+        return DisturbanceConfig(**value)
     if isinstance(value, str) and value in PRESETS:
         return PRESETS[value]
     raise InvalidInputError(
