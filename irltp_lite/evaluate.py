@@ -175,7 +175,7 @@ class Method(Protocol):
     """What the harness needs of a method: a name, a family, and one episode per scenario."""
 
     name: str
-    family: str  # "heuristic", "rl", "il" or "irl"
+    family: str  # "heuristic", "pursuit", "rl", "il" or "irl"
 
     def episode(self, scenario: Scenario, cfg: EvalConfig) -> Episode: ...
 

@@ -4,12 +4,19 @@
 same training scenarios with the same budget, scores every method with the one harness
 (`irltp_lite.evaluate`) on the same held-out scenarios, and writes:
 
-* ``table1.{md,csv,json}``: length, energy, flight time, instability, success (Table 1);
-* ``table2.{md,csv,json}``: success, length, min distance, smoothness, collisions/100,
-  convergence episodes, inference ms/step (Table 2);
-* ``fig4.png``: training curves of the task reward (Fig. 4) and ``reward_ratios.json``;
+* ``table1.{md,csv,json}``: length, energy, flight time, instability, success with its Wilson
+  95 % interval (Table 1);
+* ``table2.{md,csv,json}``: success, length, min distance, smoothness, collisions/100 (Wilson
+  intervals), convergence episode (absolute: rolling 20-episode success ≥ 0.9 to the end, or
+  "not converged"), env steps, inference ms/step, safe area per metre (Table 2);
+* ``fig4.png``: training curves of the task reward against env steps (Fig. 4) and
+  ``reward_ratios.json`` (against a random policy's return on the same first scenarios);
 * ``fig5.png`` and ``fig5.json``: corridor time and safe area at simple/medium/dense (Fig. 5);
-* ``config.json``: the configuration, seeds and package versions.
+* ``config.json``: the configuration, seeds, package versions and each method's corridor source.
+
+Beside the paper's rows stand the rows that show whether learning did anything (DESIGN.md §4b):
+a pursuit controller with no learning on the shortest, IRL-TP's and the expert's corridor (the
+last an oracle), and IRL-TP with r_θ ≡ 0.
 
 The paper's values stand beside ours in every table, labelled as the paper's; they come from a
 simulator that is not public, so only rankings and ratios are comparable.
@@ -34,7 +41,7 @@ from irltp_lite.baselines.base import TrainedMethod, TrainSetup
 from irltp_lite.errors import InvalidInputError
 from irltp_lite.evaluate import EvalConfig, eval_scenarios, eval_seeds, evaluate, inference_ms
 from irltp_lite.fileio import atomic_write, atomic_write_json, atomic_write_text
-from irltp_lite.metrics import convergence_episode
+from irltp_lite.metrics import convergence_episode, improvement_ratio
 from irltp_lite.sweep.cells import register_cell
 from irltp_lite.sweep.spec import expand as expand_cells
 
@@ -44,6 +51,9 @@ TABLE1_METHODS = (
     "rrt_star",
     "mip",
     "dp",
+    "pursuit_shortest",
+    "pursuit_learned",
+    "pursuit_expert",
     "qlearning",
     "dqn",
     "ppo",
@@ -53,9 +63,21 @@ TABLE1_METHODS = (
     "airl",
     "rrt_rl",
     "maxent",
+    "irltp_zero_reward",
     "irltp",
 )
-TABLE2_METHODS = ("dqn", "ppo", "sac", "bc", "gail", "irltp")
+TABLE2_METHODS = (
+    "pursuit_shortest",
+    "pursuit_learned",
+    "pursuit_expert",
+    "dqn",
+    "ppo",
+    "sac",
+    "bc",
+    "gail",
+    "irltp_zero_reward",
+    "irltp",
+)
 FIG5_METHODS = ("dqn", "ppo", "sac", "gail", "irltp")
 FIG5_DENSITIES = ("simple", "medium", "dense")
 RL_BASELINES = ("dqn", "ppo", "sac")  # the "RL baselines" of the abstract's reward ratios
@@ -123,22 +145,42 @@ class MethodResult:
     name: str
     family: str
     summary: dict[str, float]
-    convergence_episodes: float
+    convergence_episodes: int | None
+    """`metrics.convergence_episode` of every logged training episode (None: not converged)."""
     inference_ms: float
     train_seconds: float
     task_returns: list[float]
     fig5: dict[str, dict[str, float]] = field(default_factory=dict)
+    steps_at_end: list[int] = field(default_factory=list)
+    env_steps: int = 0
+    corridor: str = "own path"
+    """The corridor source its observation is built on (`baselines.base.corridor_of`)."""
+
+    @property
+    def trained(self) -> bool:
+        """Whether it has a training log (learners; not planners or pursuit controllers)."""
+        return bool(self.task_returns)
 
 
 def _score(
     name: str, tm: TrainedMethod, cfg: ReproduceConfig, scenarios, probe_obs
 ) -> MethodResult:
+    from irltp_lite.baselines.base import corridor_of
+
     _, summary = evaluate(tm.method, cfg.eval_config(), scenarios=scenarios)
     log = tm.log
-    conv = float(convergence_episode(log.kept_success)) if log.episodes else float("nan")
     infer = inference_ms(tm.predict_one, probe_obs) if tm.predict_one is not None else float("nan")
     return MethodResult(
-        name, tm.method.family, summary, conv, infer, log.seconds, list(log.task_return)
+        name,
+        tm.method.family,
+        summary,
+        convergence_episode(log.success),
+        infer,
+        log.seconds,
+        list(log.task_return),
+        steps_at_end=list(log.steps_at_end),
+        env_steps=log.env_steps,
+        corridor=corridor_of(tm)[0],
     )
 
 
@@ -152,36 +194,77 @@ def _fig5(result: MethodResult, tm: TrainedMethod, cfg: ReproduceConfig) -> None
         }
 
 
-def reward_ratios(results: dict[str, MethodResult], first: int) -> dict[str, float]:
-    """IRL-TP's mean task return over the first ``first`` training episodes and over the last
-    10 % of training, divided by the mean of the RL baselines' (the abstract's 1.6× and 1.3×).
+def reference_return(setup: TrainSetup, episodes: int) -> float:
+    """Mean task return of a uniform random policy (seeded by ``setup.seed``) over the first
+    ``episodes`` training episodes: the same scenario draws every learner starts with
+    (`baselines.base.TrainScenarios`), the fixed reference of `reward_ratios`."""
+    from irltp_lite.baselines.base import TrainLog, train_env
 
-    Returns are shifted by the lowest return of any method so that the ratio of two negative
-    means is still "higher is better"; the shift is reported.
+    log = TrainLog()
+    env = train_env(setup, log)
+    env.action_space.seed(setup.seed)
+    while log.episodes < episodes:
+        env.reset()
+        done = False
+        while not done:
+            _, _, terminated, truncated, _ = env.step(env.action_space.sample())
+            done = terminated or truncated
+    return float(np.mean(log.task_return))
+
+
+def reward_ratios(
+    results: dict[str, MethodResult], first: int, reference: float | None
+) -> dict[str, float | str | None]:
+    """IRL-TP's gain in mean task return over a fixed reference (a random policy's,
+    `reference_return`) divided by the RL baselines' mean gain (the abstract's 1.6× and 1.3×),
+    in the first ``first`` training episodes and the last 10 % of training
+    (`metrics.improvement_ratio`). A ratio the baselines' gain cannot support is None, with the
+    reason under ``dropped``.
     """
     have = [m for m in RL_BASELINES if m in results and results[m].task_returns]
     if "irltp" not in results or not results["irltp"].task_returns or not have:
-        return {}
-    everything = np.concatenate([results[m].task_returns for m in (*have, "irltp")])
-    shift = float(-min(0.0, everything.min()))
+        return {"dropped": "needs irltp and at least one of dqn, ppo, sac with training logs"}
+    if reference is None:
+        return {"dropped": "no reference return"}
 
     def window(returns: list[float], part: str) -> float:
-        r = np.asarray(returns, dtype=np.float64) + shift
+        r = np.asarray(returns, dtype=np.float64)
         return float(r[:first].mean() if part == "first" else r[-max(1, len(r) // 10) :].mean())
 
-    out = {"shift": shift}
+    out: dict[str, float | str | None] = {"reference_return": reference, "baselines": have}
+    dropped = []
     for part, key in (("first", "first_episodes"), ("last", "end_of_training")):
-        base = np.mean([window(results[m].task_returns, part) for m in have])
-        out[key] = window(results["irltp"].task_returns, part) / base if base > 0 else float("nan")
+        base = float(np.mean([window(results[m].task_returns, part) for m in have]))
+        out[key] = improvement_ratio(window(results["irltp"].task_returns, part), base, reference)
+        if out[key] is None:
+            dropped.append(
+                f"{key}: the RL baselines' mean return {base:.3g} does not exceed the "
+                f"random policy's {reference:.3g}"
+            )
+    if dropped:
+        out["dropped"] = "; ".join(dropped)
     return out
 
 
-def _rows(results: dict[str, MethodResult], table: int) -> list[dict]:
-    rows = []
+def _ci(low: float, high: float, scale: float = 100.0) -> str:
+    return f"{scale * low:.1f}–{scale * high:.1f}"
+
+
+def table_names(results: dict[str, MethodResult], table: int) -> list[str]:
+    """Rows of Table ``table``: its methods in table order; Table 1 also lists every other
+    method that was run (variants such as ``gail_init``) after them."""
     names = TABLE1_METHODS if table == 1 else TABLE2_METHODS
-    for name in names:
-        if name not in results:
-            continue
+    rows = [n for n in names if n in results]
+    if table == 1:
+        rows += [n for n in results if n not in TABLE1_METHODS and n not in TABLE2_METHODS]
+    return rows
+
+
+def _rows(results: dict[str, MethodResult], table: int) -> list[dict]:
+    from irltp_lite.baselines.registry import METHODS
+
+    rows = []
+    for name in table_names(results, table):
         r, s = results[name], results[name].summary
         if table == 1:
             ours = {
@@ -190,7 +273,7 @@ def _rows(results: dict[str, MethodResult], table: int) -> list[dict]:
                 "flight_time": s["flight_time"],
                 "instability": s["instability"],
                 "success_rate": 100 * s["success_rate"],
-                "success_ci95": f"{100 * s['success_ci_low']:.1f}–{100 * s['success_ci_high']:.1f}",
+                "success_ci95": _ci(s["success_ci_low"], s["success_ci_high"]),
             }
             theirs = dict(
                 zip(paper.PAPER_TABLE1_COLUMNS, paper.PAPER_TABLE1.get(name, ()), strict=False)
@@ -198,23 +281,32 @@ def _rows(results: dict[str, MethodResult], table: int) -> list[dict]:
         else:
             ours = {
                 "success_rate": 100 * s["success_rate"],
+                "success_ci95": _ci(s["success_ci_low"], s["success_ci_high"]),
                 "trajectory_length": s["trajectory_length"],
                 "min_distance": s["min_distance"],
                 "smoothness": s["smoothness"],
                 "collisions_per_100": s["collisions_per_100"],
-                "convergence_episodes": r.convergence_episodes,
+                "collisions_ci95": _ci(s["collisions_ci_low"], s["collisions_ci_high"], 1.0),
+                # None: trained but never converged; NaN: nothing trained (planners, pursuit)
+                "convergence_episodes": r.convergence_episodes if r.trained else float("nan"),
+                "env_steps": r.env_steps,
                 "inference_ms": r.inference_ms,
+                "safe_area_per_m": s.get("safe_area_per_m", float("nan")),
             }
             theirs = dict(
                 zip(paper.PAPER_TABLE2_COLUMNS, paper.PAPER_TABLE2.get(name, ()), strict=False)
             )
-        row = {"method": name, **{f"ours_{k}": v for k, v in ours.items()}}
+        spec = METHODS.get(name)
+        row = {"method": name, "label": spec.label if spec else name, "corridor": r.corridor}
+        row.update({f"ours_{k}": v for k, v in ours.items()})
         row.update({f"paper_{k}": v for k, v in theirs.items()})
         rows.append(row)
     return rows
 
 
 def _fmt(v) -> str:
+    if v is None:
+        return "not converged"
     if isinstance(v, float):
         return "–" if not np.isfinite(v) else f"{v:.3g}" if abs(v) < 1 else f"{v:.1f}"
     return str(v)
@@ -249,13 +341,21 @@ def _plot_fig4(out: Path, results: dict[str, MethodResult]) -> None:
 
     from irltp_lite.viz.mpl import plot_learning_curves
 
-    curves = {n: np.asarray(r.task_returns) for n, r in results.items() if len(r.task_returns) > 1}
+    curves = {n: r for n, r in results.items() if len(r.task_returns) > 1}
     if not curves:
         return
     fig = Figure(figsize=(7, 4))
-    ax = plot_learning_curves(
-        curves, window=10, ax=fig.subplots(), xlabel="training episode", ylabel="task reward (ours)"
-    )
+    ax = fig.subplots()
+    for name, r in curves.items():  # one smoothed curve per method, against its own env steps
+        x = np.asarray(r.steps_at_end) if len(r.steps_at_end) == len(r.task_returns) else None
+        plot_learning_curves(
+            {name: np.asarray(r.task_returns)},
+            x=x,
+            window=10,
+            ax=ax,
+            xlabel="environment steps",
+            ylabel="task reward (ours, 10-episode mean)",
+        )
     ax.set_title("Fig. 4 (ours): task reward during training")
     atomic_write(out / "fig4.png", lambda f: fig.savefig(f, format="png", dpi=100))
 
@@ -337,7 +437,10 @@ def reproduce_method(method: str, config: str) -> dict:
         "convergence_episodes": result.convergence_episodes,
         "inference_ms": result.inference_ms,
         "train_seconds": result.train_seconds,
+        "env_steps": result.env_steps,
+        "corridor": result.corridor,
         "task_returns_json": json.dumps(result.task_returns),
+        "steps_at_end_json": json.dumps(result.steps_at_end),
         "fig5_json": json.dumps(result.fig5),
     }
 
@@ -348,16 +451,18 @@ def _result_from_record(method: str, r: dict) -> MethodResult:
         for k, v in r.items()
         if k.startswith("summary_")
     }
-    nan = float("nan")
     return MethodResult(
         method,
         r["family"],
         summary,
-        nan if r["convergence_episodes"] is None else r["convergence_episodes"],
-        nan if r["inference_ms"] is None else r["inference_ms"],
+        r["convergence_episodes"],
+        float("nan") if r["inference_ms"] is None else r["inference_ms"],
         r["train_seconds"],
         json.loads(r["task_returns_json"]),
         json.loads(r["fig5_json"]),
+        steps_at_end=json.loads(r["steps_at_end_json"]),
+        env_steps=r["env_steps"],
+        corridor=r["corridor"],
     )
 
 
@@ -428,9 +533,13 @@ def reproduce(
         else:
             err = record.get("error") or {}
             log(f"method {cell.params['method']} failed: {err.get('type')}: {err.get('message')}")
-    _write_outputs(cfg, out, results)
+    reference = None
+    if "irltp" in results and any(m in results for m in RL_BASELINES):
+        reference = reference_return(cfg.setup, cfg.first_episodes)
+    _write_outputs(cfg, out, results, reference)
     config = {
         "config": asdict(cfg),
+        "corridor_sources": {n: r.corridor for n, r in results.items()},
         "train_seeds": cfg.setup.train_seeds().tolist(),
         "eval_seeds": eval_seeds(cfg.eval_config()).tolist(),  # the seeds, not the worlds
         "versions": _versions(),
@@ -442,7 +551,12 @@ def reproduce(
     return results
 
 
-def _write_outputs(cfg: ReproduceConfig, out: Path, results: dict[str, MethodResult]) -> None:
+def _write_outputs(
+    cfg: ReproduceConfig,
+    out: Path,
+    results: dict[str, MethodResult],
+    reference: float | None = None,
+) -> None:
     _write_table(out, "table1", _rows(results, 1), "Table 1: our measurements beside the paper's")
     _write_table(out, "table2", _rows(results, 2), "Table 2: our measurements beside the paper's")
     atomic_write_json(
@@ -450,7 +564,7 @@ def _write_outputs(cfg: ReproduceConfig, out: Path, results: dict[str, MethodRes
         {n: r.fig5 for n, r in results.items() if r.fig5}
         | {"paper_time": paper.PAPER_FIG5_TIME, "paper_area": paper.PAPER_FIG5_AREA},
     )
-    ratios = reward_ratios(results, cfg.first_episodes)
+    ratios = reward_ratios(results, cfg.first_episodes, reference)
     atomic_write_json(
         out / "reward_ratios.json", {"ours": ratios, "paper": paper.PAPER_REWARD_RATIO}
     )

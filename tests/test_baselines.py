@@ -58,11 +58,17 @@ def _trained(trained, demos, name):
 
 def test_the_registry_matches_the_papers_tables():
     assert table_methods(1) == [
-        "greedy", "astar", "rrt_star", "mip", "dp", "qlearning", "dqn", "ppo", "bc", "gail",
-        "rrt_rl", "irltp",
+        "greedy", "astar", "rrt_star", "mip", "dp", "pursuit_shortest", "pursuit_learned",
+        "pursuit_expert", "qlearning", "dqn", "ppo", "bc", "gail", "rrt_rl", "irltp",
+        "irltp_zero_reward",
     ]  # fmt: skip
-    assert table_methods(2) == ["dqn", "ppo", "sac", "bc", "gail", "irltp"]
-    assert {"airl", "maxent"} <= set(METHODS)
+    assert table_methods(2) == [
+        "pursuit_shortest", "pursuit_learned", "pursuit_expert", "dqn", "ppo", "sac", "bc",
+        "gail", "irltp", "irltp_zero_reward",
+    ]  # fmt: skip
+    assert {"airl", "maxent", "gail_init", "airl_init", "irltp_no_init"} <= set(METHODS)
+    assert "(oracle)" in METHODS["pursuit_expert"].label
+    assert all("oracle" not in spec.label for n, spec in METHODS.items() if n != "pursuit_expert")
     with pytest.raises(InvalidInputError, match="unknown method"):
         get("nope")
     with pytest.raises(InvalidInputError, match="demonstrations"):
@@ -81,11 +87,7 @@ def test_every_learner_runs_end_to_end(trained, demos, name):
         assert len(tm.log.task_return) == tm.log.episodes
         assert np.isfinite(tm.log.task_return).all()
     if tm.predict_one is not None:  # the call Table 2 times: one observation in, one action out
-        env = discrete_scenario_env(make_scenario(SHAPE, "dense", 5), CFG)
-        if name in ("dqn",):
-            obs, _ = env.reset()
-        else:
-            obs, _ = tm.method.make_env(make_scenario(SHAPE, "dense", 5), CFG).reset()
+        obs, _ = tm.method.make_env(make_scenario(SHAPE, "dense", 5), CFG).reset()
         action = np.asarray(tm.predict_one(obs))
         assert action.shape in ((3,), ()) and np.isfinite(action).all()
 

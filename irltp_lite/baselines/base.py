@@ -64,10 +64,13 @@ class TrainSetup:
 
 @dataclass
 class TrainLog:
-    """Per training episode: success and task return; plus totals."""
+    """Per training episode: success, task return and the env steps spent when it ended; plus
+    totals. Every env step a learner takes belongs here (validation flights included)."""
 
     success: list[bool] = field(default_factory=list)
     task_return: list[float] = field(default_factory=list)
+    steps_at_end: list[int] = field(default_factory=list)
+    """``env_steps`` when each episode ended (Fig. 4's x-axis)."""
     env_steps: int = 0
     seconds: float = 0.0
     kept_episodes: int | None = None
@@ -77,6 +80,14 @@ class TrainLog:
     @property
     def episodes(self) -> int:
         return len(self.success)
+
+    def record(self, success: bool, task_return: float, steps: int = 0) -> None:
+        """Log one finished episode of ``steps`` env steps not counted yet (0: the steps were
+        already counted step by step, as `EpisodeRecorder` does)."""
+        self.env_steps += int(steps)
+        self.success.append(bool(success))
+        self.task_return.append(float(task_return))
+        self.steps_at_end.append(self.env_steps)
 
     @property
     def kept_success(self) -> list[bool]:
@@ -119,8 +130,7 @@ class EpisodeRecorder(gym.Wrapper):
         self._return += float(info.get("task_reward", reward))
         self.log.env_steps += 1
         if terminated or truncated:
-            self.log.success.append(bool(info["success"]))
-            self.log.task_return.append(self._return)
+            self.log.record(info["success"], self._return)
             self._return = 0.0
         return obs, reward, terminated, truncated, info
 
@@ -138,8 +148,71 @@ def train_env(setup: TrainSetup, log: TrainLog, *, discrete: bool = False, **env
 @dataclass
 class TrainedMethod:
     """A trained learner as the harness sees it, with its training log and, for a control
-    policy, the single-observation inference call that Table 2 times."""
+    policy, the single-observation inference call that Table 2 times.
+
+    Attributes:
+        corridor_source: the corridor its observation is built on (`envs.corridor.
+            CORRIDOR_SOURCES`), ``"own path"`` for a method that flies the cell path it plans, or
+            None to read it off the method's evaluation env (`corridor_of`).
+        corridor_plan: for ``"learned"``, the method's planner ``plan(scenario) -> waypoints``.
+    """
 
     method: Method
     log: TrainLog
     predict_one: Callable[[np.ndarray], np.ndarray] | None = None
+    corridor_source: str | None = None
+    corridor_plan: Callable | None = None
+
+
+@dataclass(frozen=True)
+class ExpertInit:
+    """The expert-based initialisation any SAC-based imitation learner can take (IRL-TP's, as a
+    variant for GAIL and AIRL): behaviour cloning of the actor on the expert pairs, the expert
+    transitions in the replay buffer, then critic-only updates before the actor moves.
+
+    Attributes:
+        bc_epochs: behaviour-cloning epochs over the expert pairs (`SAC.pretrain_bc`).
+        bc_objective: ``"mse"`` (the deterministic action) or ``"nll"``.
+        actor_warmup: SAC updates that train only the critics (a random critic would undo the
+            cloned actor at once).
+    """
+
+    bc_epochs: int = 30
+    bc_objective: str = "mse"
+    actor_warmup: int = 1000
+
+    def sac_overrides(self) -> dict:
+        """`SACConfig` fields it sets: learn from the first step, critics first."""
+        return {"learning_starts": 0, "actor_warmup": self.actor_warmup}
+
+    def apply(self, agent, expert) -> list[float]:
+        """Clone ``expert`` (`transitions.Transitions`) into ``agent`` (a `rl.SAC` built with
+        `sac_overrides`) and put its transitions in the buffer; returns the BC losses."""
+        losses = agent.pretrain_bc(
+            expert.obs, expert.actions, self.bc_epochs, objective=self.bc_objective
+        )
+        agent.prefill(
+            {
+                "obs": expert.obs,
+                "action": expert.actions,
+                "next_obs": expert.next_obs,
+                "terminated": expert.terminated,
+            }
+        )
+        return losses
+
+
+def corridor_of(trained: TrainedMethod) -> tuple[str, Callable | None]:
+    """``(source, plan)`` of the corridor ``trained`` flies: its declared ``corridor_source``,
+    else the ``source`` of the `CorridorObservation` its evaluation env builds, else
+    ``"own path"`` (a planner or cell-path method)."""
+    if trained.corridor_source is not None:
+        return trained.corridor_source, trained.corridor_plan
+    make_env = getattr(trained.method, "make_env", None)  # PolicyMethod's; not in the protocol
+    if make_env is None:
+        return "own path", None
+    from irltp_lite.evaluate import EvalConfig
+    from irltp_lite.world import make_scenario
+
+    env = make_env(make_scenario((6, 6, 3), "simple", 0), EvalConfig(shape=(6, 6, 3)))
+    return getattr(env, "source", "none"), trained.corridor_plan

@@ -16,7 +16,7 @@ from __future__ import annotations
 import time
 from collections.abc import Sequence
 
-from irltp_lite.baselines.base import TrainedMethod, TrainLog, TrainSetup
+from irltp_lite.baselines.base import ExpertInit, TrainedMethod, TrainLog, TrainSetup
 from irltp_lite.baselines.rl import (
     GOAL_RADIUS,
     observation_wrapper,
@@ -93,7 +93,12 @@ def train_bc(
 
 
 def _train_adversarial(
-    kind: str, setup: TrainSetup, demos: Sequence[Demonstration], progress: bool, config
+    kind: str,
+    setup: TrainSetup,
+    demos: Sequence[Demonstration],
+    progress: bool,
+    config,
+    expert_init: ExpertInit | None = None,
 ) -> TrainedMethod:
     from irltp_lite.irl.adversarial import AdversarialConfig, AdversarialImitation
 
@@ -108,9 +113,13 @@ def _train_adversarial(
             "round_steps": min(base.round_steps, setup.env_steps),
         }
     )
+    expert = expert_pairs(demos)
+    overrides = expert_init.sac_overrides() if expert_init else {}
     learner = AdversarialImitation(
-        training_env(setup, log), expert_pairs(demos), cfg, sac_config(setup)
+        training_env(setup, log), expert, cfg, sac_config(setup, **overrides)
     )
+    if expert_init:
+        expert_init.apply(learner.agent, expert)
     learner.train(setup.env_steps, progress=progress)
     log.seconds = time.perf_counter() - t0
     method = PolicyMethod(kind, learner.predict, family="il", make_env=policy_env)
@@ -119,17 +128,29 @@ def _train_adversarial(
 
 
 def train_gail(
-    setup: TrainSetup, demos: Sequence[Demonstration], *, progress: bool = False, config=None
+    setup: TrainSetup,
+    demos: Sequence[Demonstration],
+    *,
+    progress: bool = False,
+    config=None,
+    expert_init: ExpertInit | None = None,
 ) -> TrainedMethod:
-    """GAIL with SAC as generator (Tables 1–2 "GAIL"); ``config`` an `AdversarialConfig`."""
-    return _train_adversarial("gail", setup, demos, progress, config)
+    """GAIL with SAC as generator (Tables 1–2 "GAIL"); ``config`` an `AdversarialConfig`;
+    ``expert_init`` the expert-based initialisation (`base.ExpertInit`; None: none)."""
+    return _train_adversarial("gail", setup, demos, progress, config, expert_init)
 
 
 def train_airl(
-    setup: TrainSetup, demos: Sequence[Demonstration], *, progress: bool = False, config=None
+    setup: TrainSetup,
+    demos: Sequence[Demonstration],
+    *,
+    progress: bool = False,
+    config=None,
+    expert_init: ExpertInit | None = None,
 ) -> TrainedMethod:
-    """AIRL with SAC as generator (tuned in the paper's §4 text, in neither table)."""
-    return _train_adversarial("airl", setup, demos, progress, config)
+    """AIRL with SAC as generator (tuned in the paper's §4 text, in neither table);
+    ``expert_init`` as `train_gail`'s."""
+    return _train_adversarial("airl", setup, demos, progress, config, expert_init)
 
 
 __all__ = ["expert_pairs", "train_airl", "train_bc", "train_gail"]

@@ -24,7 +24,8 @@ class MethodSpec:
 
     Attributes:
         name: registry key (also the method's ``name`` in the harness).
-        family: ``"heuristic"``, ``"rl"``, ``"il"`` or ``"irl"``.
+        family: ``"heuristic"``, ``"pursuit"`` (a controller with no learning on a corridor),
+            ``"rl"``, ``"il"`` or ``"irl"``.
         tables: the paper's tables it appears in (``(1,)``, ``(2,)``, ``(1, 2)``; ``()`` for
             methods the paper only names in its §4 text: AIRL, MaxEnt IRL).
         target: ``"module:function"`` of its train function.
@@ -94,8 +95,49 @@ def _train_dp(setup, demos=None, *, progress=False):
     return train_heuristic(setup, demos, name="dp")
 
 
+def _renamed(trained: TrainedMethod, name: str) -> TrainedMethod:
+    trained.method.name = name
+    return trained
+
+
+def _train_gail_init(setup, demos, *, progress=False):
+    from irltp_lite.baselines.base import ExpertInit
+    from irltp_lite.baselines.il import train_gail
+
+    return _renamed(
+        train_gail(setup, demos, progress=progress, expert_init=ExpertInit()), "gail_init"
+    )
+
+
+def _train_airl_init(setup, demos, *, progress=False):
+    from irltp_lite.baselines.base import ExpertInit
+    from irltp_lite.baselines.il import train_airl
+
+    return _renamed(
+        train_airl(setup, demos, progress=progress, expert_init=ExpertInit()), "airl_init"
+    )
+
+
+def _train_irltp_variant(setup, demos, name: str, progress: bool, **overrides):
+    from irltp_lite.baselines.irltp_method import IRLTPConfig, train_irltp
+
+    config = IRLTPConfig(**overrides)
+    return _renamed(train_irltp(setup, demos, config, progress=progress), name)
+
+
+def _train_irltp_zero_reward(setup, demos, *, progress=False):
+    """The whole IRL-TP pipeline with r_θ ≡ 0 (`IRLTPConfig.zero_reward`)."""
+    return _train_irltp_variant(setup, demos, "irltp_zero_reward", progress, zero_reward=True)
+
+
+def _train_irltp_no_init(setup, demos, *, progress=False):
+    """IRL-TP without its expert-based initialisation (`IRLTPConfig.expert_init`)."""
+    return _train_irltp_variant(setup, demos, "irltp_no_init", progress, expert_init=False)
+
+
 _RL = "irltp_lite.baselines.rl"
 _IL = "irltp_lite.baselines.il"
+_PURSUIT = "irltp_lite.baselines.pursuit"
 
 METHODS: dict[str, MethodSpec] = {
     spec.name: spec
@@ -105,6 +147,28 @@ METHODS: dict[str, MethodSpec] = {
         _heuristic("rrt_star", "RRT*"),
         _heuristic("mip", "MIP (offline)"),
         _heuristic("dp", "DP"),
+        MethodSpec(
+            "pursuit_shortest",
+            "pursuit",
+            (1, 2),
+            f"{_PURSUIT}:train_pursuit_shortest",
+            label="Pursuit, shortest corridor (no learning)",
+        ),
+        MethodSpec(
+            "pursuit_learned",
+            "pursuit",
+            (1, 2),
+            f"{_PURSUIT}:train_pursuit_learned",
+            uses_demos=True,
+            label="Pursuit, IRL-TP's corridor (no learning)",
+        ),
+        MethodSpec(
+            "pursuit_expert",
+            "pursuit",
+            (1, 2),
+            f"{_PURSUIT}:train_pursuit_expert",
+            label="Pursuit, expert's corridor (oracle)",
+        ),
         MethodSpec("qlearning", "rl", (1,), f"{_RL}:train_qlearning", label="Q-learning"),
         MethodSpec("dqn", "rl", (1, 2), f"{_RL}:train_dqn", label="DQN"),
         MethodSpec("ppo", "rl", (1, 2), f"{_RL}:train_ppo", label="PPO"),
@@ -112,6 +176,22 @@ METHODS: dict[str, MethodSpec] = {
         MethodSpec("bc", "il", (1, 2), f"{_IL}:train_bc", uses_demos=True, label="BC"),
         MethodSpec("gail", "il", (1, 2), f"{_IL}:train_gail", uses_demos=True, label="GAIL"),
         MethodSpec("airl", "il", (), f"{_IL}:train_airl", uses_demos=True, label="AIRL"),
+        MethodSpec(
+            "gail_init",
+            "il",
+            (),
+            f"{__name__}:_train_gail_init",
+            uses_demos=True,
+            label="GAIL, expert init.",
+        ),
+        MethodSpec(
+            "airl_init",
+            "il",
+            (),
+            f"{__name__}:_train_airl_init",
+            uses_demos=True,
+            label="AIRL, expert init.",
+        ),
         MethodSpec(
             "rrt_rl", "rl", (1,), "irltp_lite.baselines.rrt_rl:train_rrt_rl", label="RRT-RL"
         ),
@@ -131,9 +211,27 @@ METHODS: dict[str, MethodSpec] = {
             uses_demos=True,
             label="Proposed IRL-TP",
         ),
+        MethodSpec(
+            "irltp_zero_reward",
+            "irl",
+            (1, 2),
+            f"{__name__}:_train_irltp_zero_reward",
+            uses_demos=True,
+            label="IRL-TP, r_θ ≡ 0",
+        ),
+        MethodSpec(
+            "irltp_no_init",
+            "irl",
+            (),
+            f"{__name__}:_train_irltp_no_init",
+            uses_demos=True,
+            label="IRL-TP, no expert init.",
+        ),
     )
 }
-"""Every method by registry name, in the paper's table order (heuristics, RL, IL, IRL)."""
+"""Every method by registry name, in the paper's table order (heuristics, RL, IL, IRL), with the
+rows that show whether learning did anything (DESIGN.md §4b): pursuit controllers on each
+corridor source, IRL-TP with r_θ ≡ 0, and the expert-initialisation variants."""
 
 
 def table_methods(table: int) -> list[str]:

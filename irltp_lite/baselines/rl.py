@@ -1,18 +1,21 @@
 """Reinforcement-learning baselines of Tables 1–2 (IRL-TP paper §4): SAC, PPO, DQN, Q-learning.
 
-All of them optimise the hand-made reward (`envs.rewards.HandMadeReward`), the stand-in for the
-paper's "manually designed reward function":
+SAC, PPO and DQN optimise one hand-made reward, the stand-in for the paper's "manually designed
+reward function": progress along the corridor they observe plus success and collision terms
+(`envs.rewards.CorridorProgressReward`, what IRL-TP's r_θ sees); their training curves log the
+env's own task reward (`envs.rewards.HandMadeReward`) like every other learner's:
 
 * **SAC** (Haarnoja 2018): our `irltp_lite.rl.SAC`, a control policy on `HexNav3D-v0`;
 * **PPO** (Schulman 2017): stable-baselines3, a control policy on `HexNav3D-v0`;
-* **DQN** (Mnih 2015): stable-baselines3 on `HexNav3DDiscrete-v0`; its greedy cell path on the
-  evaluation scenario is flown by the tracking controller (a cell-path method);
+* **DQN** (Mnih 2015): stable-baselines3 on `HexNav3DDiscrete-v0` with the same corridor
+  features appended (`discrete_policy_env`); its greedy cell path on the evaluation scenario is
+  flown by the tracking controller (a cell-path method);
 * **Q-learning** (Watkins 1992): tabular, state = cell; a table cannot generalise across worlds,
   so it learns each evaluation scenario from scratch with a fixed episode budget
   (`irltp_lite.rl.qlearning`), then its greedy cell path is flown.
 
-Every continuous policy sees the same observation (`observation_wrapper`) in training and
-evaluation. This module also holds what the other baseline modules share: `CellPathMethod`,
+Every learned policy sees the same observation (`observation_wrapper`: the shortest corridor,
+since none of these learns a reward usable on cells) in training and evaluation. This module also holds what the other baseline modules share: `CellPathMethod`,
 `policy_env`, `TqdmCallback`.
 """
 
@@ -40,13 +43,17 @@ GOAL_RADIUS = EvalConfig().goal_radius
 half a hex circumradius), so training and evaluation agree."""
 
 
-def observation_wrapper(env: gym.Env) -> gym.Env:
-    """The observation every continuous policy sees, in training and in evaluation alike:
-    `envs.corridor.CorridorObservation` (the raw observation plus the vector to a look-ahead
-    point on a unit-cost A* corridor), as IRL-TP's."""
+CORRIDOR_SOURCE = "shortest"
+"""The corridor of every baseline that learns no reward usable on cells (DESIGN.md §4b)."""
+
+
+def observation_wrapper(env: gym.Env, source: str = CORRIDOR_SOURCE) -> gym.Env:
+    """The observation every learned policy sees, in training and in evaluation alike:
+    `envs.corridor.CorridorObservation` of ``source`` (the raw observation plus the vector to a
+    look-ahead point on the corridor); the continuous and the discrete env alike."""
     from irltp_lite.envs.corridor import CorridorObservation
 
-    return CorridorObservation(env)
+    return CorridorObservation(env, source=source)
 
 
 def policy_env(scenario: Scenario, cfg: EvalConfig, **env_kwargs) -> gym.Env:
@@ -59,6 +66,16 @@ def training_env(setup: TrainSetup, log: TrainLog, **env_kwargs) -> gym.Env:
     `GOAL_RADIUS`) with `observation_wrapper`."""
     env_kwargs.setdefault("goal_radius", GOAL_RADIUS)
     return observation_wrapper(train_env(setup, log, **env_kwargs))
+
+
+def rl_training_env(setup: TrainSetup, log: TrainLog, *, discrete: bool = False) -> gym.Env:
+    """The env of every RL learner: `training_env` (or its discrete twin) rewarded by
+    `envs.rewards.CorridorProgressReward` on its corridor."""
+    from irltp_lite.envs.rewards import CorridorProgressReward
+
+    if discrete:
+        return CorridorProgressReward(observation_wrapper(train_env(setup, log, discrete=True)))
+    return CorridorProgressReward(training_env(setup, log))
 
 
 @dataclass
@@ -75,6 +92,8 @@ class CellPathMethod:
     name: str
     plan: Callable[[Scenario, EvalConfig], tuple[np.ndarray, bool]]
     family: str = "rl"
+    make_env: Callable[[Scenario, EvalConfig], gym.Env] | None = None
+    """The discrete env the policy's rollout flies (None: a method with no policy network)."""
 
     def episode(self, scenario: Scenario, cfg: EvalConfig) -> Episode:
         t0 = time.perf_counter()
@@ -126,6 +145,12 @@ def discrete_scenario_env(scenario: Scenario, cfg: EvalConfig, **env_kwargs) -> 
         max_steps=max_moves_of(scenario),
         **env_kwargs,
     )
+
+
+def discrete_policy_env(scenario: Scenario, cfg: EvalConfig, **env_kwargs) -> gym.Env:
+    """`discrete_scenario_env` with the corridor features (`observation_wrapper`), as DQN's
+    training env."""
+    return observation_wrapper(discrete_scenario_env(scenario, cfg, **env_kwargs))
 
 
 def max_moves_of(scenario: Scenario) -> int:
@@ -188,15 +213,15 @@ def sac_config(setup: TrainSetup, **overrides: Any):
 def train_sac(
     setup: TrainSetup, demos: Sequence | None = None, *, progress: bool = False
 ) -> TrainedMethod:
-    """SAC with the hand-made reward (Table 2 "SAC"): ``setup.env_steps`` env steps over the
-    training scenarios; the demonstrations are not used."""
+    """SAC with the corridor-progress reward (Table 2 "SAC"): ``setup.env_steps`` env steps over
+    the training scenarios; the demonstrations are not used."""
     from irltp_lite.rl import SAC
 
     t0, log = time.perf_counter(), TrainLog()
-    agent = SAC(training_env(setup, log), sac_config(setup))
+    agent = SAC(rl_training_env(setup, log), sac_config(setup))
     agent.learn(setup.env_steps, progress=progress)
     method = PolicyMethod("sac", agent.predict, family="rl", make_env=policy_env)
-    return TrainedMethod(method, _finish(log, t0), agent.predict)
+    return TrainedMethod(method, _finish(log, t0), agent.predict, corridor_source=CORRIDOR_SOURCE)
 
 
 # --- PPO (stable-baselines3) ----------------------------------------------------------------
@@ -236,7 +261,7 @@ def sb3_predict_one(policy) -> Callable[[np.ndarray], np.ndarray]:
 def train_ppo(
     setup: TrainSetup, demos: Sequence | None = None, *, progress: bool = False
 ) -> TrainedMethod:
-    """PPO (stable-baselines3, continuous actions) with the hand-made reward (Tables 1–2)."""
+    """PPO (stable-baselines3, continuous actions) with the corridor-progress reward (Tables 1–2)."""
     import torch
     from stable_baselines3 import PPO
 
@@ -247,7 +272,7 @@ def train_ppo(
     model = sb3_quiet(
         PPO(
             "MlpPolicy",
-            training_env(setup, log),
+            rl_training_env(setup, log),
             n_steps=n_steps,
             batch_size=batch,
             n_epochs=5,
@@ -261,7 +286,7 @@ def train_ppo(
         return np.clip(predict(obs), -1.0, 1.0)
 
     method = PolicyMethod("ppo", act, family="rl", make_env=policy_env)
-    return TrainedMethod(method, _finish(log, t0), predict)
+    return TrainedMethod(method, _finish(log, t0), predict, corridor_source=CORRIDOR_SOURCE)
 
 
 # --- DQN (stable-baselines3, discrete moves) --------------------------------------------------
@@ -270,8 +295,9 @@ def train_ppo(
 def train_dqn(
     setup: TrainSetup, demos: Sequence | None = None, *, progress: bool = False
 ) -> TrainedMethod:
-    """DQN (stable-baselines3) on `HexNav3DDiscrete-v0` with the hand-made reward; evaluated as a
-    cell-path method (greedy moves on the evaluation scenario, then flown)."""
+    """DQN (stable-baselines3) on `HexNav3DDiscrete-v0` with the corridor features and the
+    corridor-progress reward; evaluated as a cell-path method (greedy moves on the evaluation
+    scenario, then flown)."""
     import torch
     from stable_baselines3 import DQN
 
@@ -281,7 +307,7 @@ def train_dqn(
     model = sb3_quiet(
         DQN(
             "MlpPolicy",
-            train_env(setup, log, discrete=True),
+            rl_training_env(setup, log, discrete=True),
             learning_rate=1e-3,
             buffer_size=max(steps, 1000),
             learning_starts=min(1000, max(steps // 10, setup.batch_size)),
@@ -297,10 +323,11 @@ def train_dqn(
     predict = sb3_predict_one(model.policy)
 
     def plan(scenario: Scenario, cfg: EvalConfig) -> tuple[np.ndarray, bool]:
-        env = discrete_scenario_env(scenario, cfg)
+        env = discrete_policy_env(scenario, cfg)
         return discrete_rollout(env, predict, max_moves=max_moves_of(scenario))
 
-    return TrainedMethod(CellPathMethod("dqn", plan, family="rl"), _finish(log, t0), predict)
+    method = CellPathMethod("dqn", plan, family="rl", make_env=discrete_policy_env)
+    return TrainedMethod(method, _finish(log, t0), predict, corridor_source=CORRIDOR_SOURCE)
 
 
 # --- tabular Q-learning, one scenario at a time ------------------------------------------------
@@ -360,15 +387,18 @@ def train_qlearning(
         )
 
     method = CellPathMethod("qlearning", plan, family="rl")
-    return TrainedMethod(method, _finish(log, t0), None)
+    return TrainedMethod(method, _finish(log, t0), None, corridor_source="own path")
 
 
 __all__ = [
+    "CORRIDOR_SOURCE",
     "CellPathMethod",
     "TqdmCallback",
+    "discrete_policy_env",
     "discrete_rollout",
     "observation_wrapper",
     "policy_env",
+    "rl_training_env",
     "sac_config",
     "sb3_predict_one",
     "train_dqn",

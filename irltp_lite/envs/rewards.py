@@ -8,6 +8,9 @@ environment's ``reward`` callable.
 Every reward callable has the signature ``reward(obs, action, next_obs, info) -> float``, where
 ``info`` is the dictionary the environment's ``step`` returns (keys ``progress``, ``success``,
 ``collision``, ``clearance``, …; see the environments' docstrings).
+
+`CorridorProgressReward` is the reward every RL baseline trains on (one fair setting): progress
+along its own corridor, the quantity r_θ sees, with the same success and collision terms.
 """
 
 from __future__ import annotations
@@ -15,6 +18,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Protocol
 
+import gymnasium as gym
 import numpy as np
 
 
@@ -73,3 +77,63 @@ class HandMadeReward:
 
 default_reward = HandMadeReward()
 """The default reward of every environment (`HandMadeReward` with its default weights)."""
+
+
+@dataclass(frozen=True)
+class CorridorRewardWeights:
+    """Weights of `CorridorProgressReward` (the `HandMadeReward` defaults for the shared terms).
+
+    Attributes:
+        progress_weight: reward per hex circumradius of corridor arc length gained.
+        step_cost: cost paid every step.
+        goal_bonus: added once when the goal is reached.
+        collision_penalty: subtracted once on a collision (or an invalid discrete move).
+    """
+
+    progress_weight: float = 1.0
+    step_cost: float = 0.01
+    goal_bonus: float = 10.0
+    collision_penalty: float = 10.0
+
+
+class CorridorProgressReward(gym.Wrapper):
+    """The one hand-made reward of every RL learner: progress along the episode's corridor (the
+    quantity the IRL-TP reward r_θ sees) plus success and collision terms::
+
+        r = progress_weight · (s_{t+1} − s_t) / size − step_cost
+            + goal_bonus · [success] − collision_penalty · [collision]
+
+    ``s_t`` is the arc length (m) of the UAV's projection on the corridor centre line
+    (`envs.corridor.Corridor.project`) and ``size`` the hex circumradius, so the progress terms
+    of an episode sum to ``(s_T − s_0) / size`` whatever the flight: potential-based shaping.
+
+    Wraps a `CorridorObservation` (or a wrapper of one, whose ``corridor`` attribute is the
+    episode's corridor); ``info["task_reward"]`` (the env's own reward, what training curves
+    log) is left as it is.
+    """
+
+    def __init__(self, env: gym.Env, weights: CorridorRewardWeights = CorridorRewardWeights()):
+        super().__init__(env)
+        self.weights = weights
+        self._arc = 0.0
+
+    def _arc_of(self, info: dict[str, Any]) -> float:
+        return self.env.get_wrapper_attr("corridor").project(np.asarray(info["position"]))[1]
+
+    def reset(self, **kwargs):
+        obs, info = self.env.reset(**kwargs)
+        self._arc = self._arc_of(info)
+        return obs, info
+
+    def step(self, action):
+        obs, _, terminated, truncated, info = self.env.step(action)
+        arc = self._arc_of(info)
+        w = self.weights
+        reward = (
+            w.progress_weight * (arc - self._arc) / self.env.unwrapped.layout.size - w.step_cost
+        )
+        reward += w.goal_bonus * bool(info["success"]) - w.collision_penalty * bool(
+            info["collision"]
+        )
+        self._arc = arc
+        return obs, float(reward), terminated, truncated, info

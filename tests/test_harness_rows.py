@@ -1,0 +1,213 @@
+"""The rows that show whether learning did anything, and the one fair setting (DESIGN.md §4b):
+the pursuit controller, the corridor sources each learner sees, the shared corridor reward, and
+the new rows end to end through `reproduce` on a tiny budget."""
+
+import json
+
+import numpy as np
+import pytest
+
+from irltp_lite.baselines.base import TrainLog, TrainSetup
+from irltp_lite.baselines.pursuit import PursuitMethod, pursuit_action
+from irltp_lite.baselines.registry import METHODS
+from irltp_lite.baselines.rl import (
+    CORRIDOR_SOURCE,
+    discrete_policy_env,
+    policy_env,
+    rl_training_env,
+)
+from irltp_lite.envs.corridor import CORRIDOR_FEATURE_NAMES, CorridorObservation
+from irltp_lite.errors import InvalidInputError
+from irltp_lite.evaluate import EvalConfig, evaluate, scenario_env
+from irltp_lite.reproduce import MethodResult, ReproduceConfig, reproduce, reward_ratios
+from irltp_lite.uav import UAVParams
+from irltp_lite.world import make_scenario
+
+TINY = TrainSetup(
+    shape=(4, 4, 2),
+    n_scenarios=3,
+    seed=0,
+    env_steps=200,
+    hidden_sizes=(16, 16),
+    batch_size=16,
+    max_steps=60,
+)
+
+
+def test_pursuit_action_by_hand():
+    p = UAVParams()  # max_accel 4, max_speed 5, drag 0.1
+    # at rest, far from the goal: v_des = 3 m/s along x, a = k_v · 3 = 6 m/s², clipped to 1
+    a = pursuit_action(np.array([5.0, 0, 0]), np.zeros(3), 100.0, p)
+    np.testing.assert_allclose(a, [1.0, 0, 0])
+    # cruising at 3 m/s along the look-ahead: only drag to cancel, 0.1 · 3 / 4
+    a = pursuit_action(np.array([0, 5.0, 0]), np.array([0, 3.0, 0]), 100.0, p)
+    np.testing.assert_allclose(a, [0, 0.075, 0])
+    # 0.25 m left: the braking profile caps the speed at sqrt(2 · 0.5 · 4 · 0.25) = 1 m/s
+    a = pursuit_action(np.array([0, 0, 2.0]), np.array([0, 0, 3.0]), 0.25, p)
+    np.testing.assert_allclose(a, [0, 0, (2.0 * (1.0 - 3.0) + 0.3) / 4.0])
+
+
+def test_pursuit_on_the_shortest_corridor_flies_calm_simple_worlds():
+    cfg = EvalConfig(shape=(6, 6, 4), density="simple", episodes=10, seed=0)
+    episodes, s = evaluate(PursuitMethod("pursuit_shortest", "shortest"), cfg)
+    assert s["success_rate"] == 1.0 and s["collisions"] == 0  # 10 of 10 at rest at the goal
+    # a controller steering the wrong way along the same corridor reaches none of them
+    flipped = PursuitMethod("broken", "shortest")
+    _, flipped_s = evaluate(
+        _Negated(flipped), EvalConfig(shape=(6, 6, 4), density="simple", episodes=3, seed=0)
+    )
+    assert flipped_s["success_rate"] == 0.0
+
+
+class _Negated:
+    """The pursuit controller with its command negated (a broken controller)."""
+
+    def __init__(self, inner: PursuitMethod):
+        self.inner, self.name, self.family = inner, inner.name, inner.family
+
+    def episode(self, scenario, cfg):
+        from irltp_lite.baselines.pursuit import corridor_env
+        from irltp_lite.evaluate import rollout
+
+        env = corridor_env(scenario, cfg, "shortest")
+        reach = env.lookahead + env.size
+        p = cfg.params
+
+        def act(obs):
+            v = np.asarray(obs[3:6], float) * p.max_speed
+            return -pursuit_action(np.asarray(obs[-5:-2], float) * reach, v, 100.0, p)
+
+        return rollout(env, act, cfg)
+
+
+def test_corridor_sources_and_the_observation_rule():
+    sc = make_scenario((6, 6, 3), "dense", 1)
+    cfg = EvalConfig(shape=(6, 6, 3))
+    assert CORRIDOR_SOURCE == "shortest"
+    assert policy_env(sc, cfg).source == "shortest"
+    shortest = CorridorObservation(scenario_env(sc, cfg), source="shortest")
+    expert = CorridorObservation(scenario_env(sc, cfg), source="expert")
+    shortest.reset(seed=0), expert.reset(seed=0)
+    assert not np.array_equal(shortest.corridor.points, expert.corridor.points)
+    with pytest.raises(InvalidInputError, match="corridor source"):
+        CorridorObservation(scenario_env(sc, cfg), source="oracle")
+    with pytest.raises(InvalidInputError, match="needs a planner"):
+        CorridorObservation(scenario_env(sc, cfg), source="learned")
+    learned = CorridorObservation(
+        scenario_env(sc, cfg), source="learned", plan=lambda s: expert.corridor.points
+    )
+    learned.reset(seed=0)
+    np.testing.assert_array_equal(learned.corridor.points, expert.corridor.points)
+
+
+def test_dqn_observes_the_corridor_features():
+    sc = make_scenario((6, 6, 3), "dense", 2)
+    env = discrete_policy_env(sc, EvalConfig(shape=(6, 6, 3)))
+    obs, info = env.reset(seed=0)
+    assert env.observation_names[-5:] == CORRIDOR_FEATURE_NAMES and env.source == "shortest"
+    np.testing.assert_allclose(obs[-5:], env.corridor_features(np.asarray(info["position"])))
+    assert np.linalg.norm(obs[-5:-2]) > 0.1  # the look-ahead point is somewhere ahead
+    obs, *_ = env.step(int(env.action_space.sample()))
+    assert env.observation_space.contains(obs)
+    train = rl_training_env(TINY, TrainLog(), discrete=True)
+    assert train.observation_space.shape == env.observation_space.shape
+
+
+def test_corridor_progress_reward_by_hand():
+    env = rl_training_env(TINY, TrainLog())
+    _, info = env.reset(seed=0)
+    corridor = env.get_wrapper_attr("corridor")
+    size = env.unwrapped.layout.size
+    arc = corridor.project(np.asarray(info["position"]))[1]
+    for _ in range(5):
+        _, reward, terminated, truncated, info = env.step(np.array([0.5, 0.5, 0.0]))
+        new = corridor.project(np.asarray(info["position"]))[1]
+        expected = (new - arc) / size - 0.01 + 10.0 * info["success"] - 10.0 * info["collision"]
+        assert reward == pytest.approx(expected)
+        assert info["task_reward"] != pytest.approx(reward)  # the logged task reward is the env's
+        arc = new
+        if terminated or truncated:
+            break
+
+
+def _result(name, returns):
+    return MethodResult(name, "rl", {}, None, float("nan"), 0.0, list(returns))
+
+
+def test_reward_ratios_against_a_random_reference():
+    results = {"sac": _result("sac", [-6.0] * 10), "irltp": _result("irltp", [-2.0] * 10)}
+    ratios = reward_ratios(results, 5, reference=-10.0)
+    assert ratios["first_episodes"] == pytest.approx(2.0)  # gains 8 vs 4 over −10
+    assert ratios["end_of_training"] == pytest.approx(2.0)
+    dropped = reward_ratios(results, 5, reference=-6.0)  # SAC gains nothing over random
+    assert dropped["first_episodes"] is None and "does not exceed" in dropped["dropped"]
+    assert "dropped" in reward_ratios({"sac": results["sac"]}, 5, reference=-10.0)
+
+
+def test_new_rows_are_registered_with_their_corridor():
+    for name, source in (("pursuit_shortest", "shortest"), ("pursuit_expert", "expert")):
+        tm = METHODS[name].train(TINY)
+        assert tm.corridor_source == source and tm.method.name == name
+        assert tm.log.episodes == 0  # no learning
+
+
+@pytest.mark.slow
+def test_new_rows_run_end_to_end_through_reproduce(tmp_path):
+    cfg = ReproduceConfig(
+        setup=TINY,
+        eval_episodes=2,
+        seed=0,
+        methods=("pursuit_shortest", "pursuit_expert", "bc", "dqn"),
+        first_episodes=2,
+    )
+    results = reproduce(cfg, tmp_path, progress=False, workers=1, log=lambda _m: None)
+    assert set(results) == set(cfg.methods)
+    config = json.loads((tmp_path / "config.json").read_text())
+    assert config["corridor_sources"] == {
+        "pursuit_shortest": "shortest",
+        "pursuit_expert": "expert",
+        "bc": "shortest",
+        "dqn": "shortest",
+    }
+    table2 = {r["method"]: r for r in json.loads((tmp_path / "table2.json").read_text())}
+    assert "(oracle)" in table2["pursuit_expert"]["label"]
+    assert np.isnan(table2["pursuit_shortest"]["ours_convergence_episodes"])  # nothing trained
+    assert table2["bc"]["ours_env_steps"] == results["bc"].env_steps > 0
+    assert "–" in table2["bc"]["ours_success_ci95"]
+    md = (tmp_path / "table2.md").read_text()
+    assert "| pursuit_expert | Pursuit, expert's corridor (oracle) | expert |" in md
+    assert (tmp_path / "fig4.png").stat().st_size > 0
+
+
+def _has_zero_reward() -> bool:
+    import dataclasses
+
+    from irltp_lite.baselines.irltp_method import IRLTPConfig
+
+    return "zero_reward" in {f.name for f in dataclasses.fields(IRLTPConfig)}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    "name",
+    [
+        "gail_init",
+        "pursuit_learned",
+        pytest.param(
+            "irltp_zero_reward",
+            marks=pytest.mark.skipif(
+                not _has_zero_reward(), reason="IRLTPConfig has no zero_reward switch yet"
+            ),
+        ),
+    ],
+)
+def test_learning_rows_run_at_a_tiny_budget(name):
+    from irltp_lite.experts import generate_experts
+
+    demos = generate_experts(TINY.n_scenarios, TINY.shape, TINY.density, 0, progress=False)
+    tm = METHODS[name].train(TINY, demos)
+    assert tm.method.name == name
+    cfg = EvalConfig(shape=TINY.shape, episodes=2, seed=0)
+    episodes, _ = evaluate(tm.method, cfg)
+    assert len(episodes) == 2
+    assert tm.log.env_steps > 0
