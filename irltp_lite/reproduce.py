@@ -246,6 +246,16 @@ def reward_ratios(
     return out
 
 
+NOT_CONVERGED = "not converged"
+
+
+def _convergence_cell(r: MethodResult) -> int | float | str:
+    """Table 2's convergence cell: the episode, `NOT_CONVERGED`, or NaN (nothing trained)."""
+    if not r.trained:
+        return float("nan")
+    return NOT_CONVERGED if r.convergence_episodes is None else r.convergence_episodes
+
+
 def _ci(low: float, high: float, scale: float = 100.0) -> str:
     return f"{scale * low:.1f}–{scale * high:.1f}"
 
@@ -287,8 +297,7 @@ def _rows(results: dict[str, MethodResult], table: int) -> list[dict]:
                 "smoothness": s["smoothness"],
                 "collisions_per_100": s["collisions_per_100"],
                 "collisions_ci95": _ci(s["collisions_ci_low"], s["collisions_ci_high"], 1.0),
-                # None: trained but never converged; NaN: nothing trained (planners, pursuit)
-                "convergence_episodes": r.convergence_episodes if r.trained else float("nan"),
+                "convergence_episodes": _convergence_cell(r),
                 "env_steps": r.env_steps,
                 "inference_ms": r.inference_ms,
                 "safe_area_per_m": s.get("safe_area_per_m", float("nan")),
@@ -305,8 +314,6 @@ def _rows(results: dict[str, MethodResult], table: int) -> list[dict]:
 
 
 def _fmt(v) -> str:
-    if v is None:
-        return "not converged"
     if isinstance(v, float):
         return "–" if not np.isfinite(v) else f"{v:.3g}" if abs(v) < 1 else f"{v:.1f}"
     return str(v)

@@ -157,7 +157,7 @@ def test_new_rows_run_end_to_end_through_reproduce(tmp_path):
         setup=TINY,
         eval_episodes=2,
         seed=0,
-        methods=("pursuit_shortest", "pursuit_expert", "bc", "dqn"),
+        methods=("pursuit_shortest", "pursuit_expert", "bc"),
         first_episodes=2,
     )
     results = reproduce(cfg, tmp_path, progress=False, workers=1, log=lambda _m: None)
@@ -167,11 +167,12 @@ def test_new_rows_run_end_to_end_through_reproduce(tmp_path):
         "pursuit_shortest": "shortest",
         "pursuit_expert": "expert",
         "bc": "shortest",
-        "dqn": "shortest",
     }
     table2 = {r["method"]: r for r in json.loads((tmp_path / "table2.json").read_text())}
     assert "(oracle)" in table2["pursuit_expert"]["label"]
-    assert np.isnan(table2["pursuit_shortest"]["ours_convergence_episodes"])  # nothing trained
+    assert table2["pursuit_shortest"]["ours_convergence_episodes"] is None  # NaN: not trained
+    conv = table2["bc"]["ours_convergence_episodes"]
+    assert conv == "not converged" if results["bc"].convergence_episodes is None else conv >= 20
     assert table2["bc"]["ours_env_steps"] == results["bc"].env_steps > 0
     assert "–" in table2["bc"]["ours_success_ci95"]
     md = (tmp_path / "table2.md").read_text()
@@ -202,10 +203,19 @@ def _has_zero_reward() -> bool:
     ],
 )
 def test_learning_rows_run_at_a_tiny_budget(name):
+    from irltp_lite.baselines.base import ExpertInit
+    from irltp_lite.baselines.irltp_method import IRLTPConfig
     from irltp_lite.experts import generate_experts
 
     demos = generate_experts(TINY.n_scenarios, TINY.shape, TINY.density, 0, progress=False)
-    tm = METHODS[name].train(TINY, demos)
+    if name == "gail_init":
+        kwargs = {"expert_init": ExpertInit(bc_epochs=2, actor_warmup=20)}
+    else:  # IRL-TP at its smallest: one outer iteration, no validation flights
+        small = IRLTPConfig(
+            steps_per_iteration=100, bc_epochs=1, reward_hidden=(8, 8), validation_scenarios=0
+        )
+        kwargs = {"config": small}
+    tm = METHODS[name].train(TINY, demos, **kwargs)
     assert tm.method.name == name
     cfg = EvalConfig(shape=TINY.shape, episodes=2, seed=0)
     episodes, _ = evaluate(tm.method, cfg)

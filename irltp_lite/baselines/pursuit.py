@@ -140,14 +140,15 @@ def train_pursuit_expert(setup, demos=None, *, progress=False) -> TrainedMethod:
     return train_pursuit(setup, demos, source="expert")
 
 
-def train_pursuit_learned(setup, demos, *, progress=False) -> TrainedMethod:
+def train_pursuit_learned(setup, demos, *, progress=False, config=None) -> TrainedMethod:
     """``pursuit_learned``: the controller on IRL-TP's own corridor. Trains IRL-TP on the setup
-    (same seed, so the same learned reward as the ``irltp`` row) for its corridor planner; the
-    training log and time are IRL-TP's, the row learns nothing itself."""
-    from irltp_lite.baselines.irltp_method import train_irltp
+    (same seed and ``config``, default `IRLTPConfig()`, so the same learned reward as the
+    ``irltp`` row) for its corridor planner; the env steps and time are IRL-TP's, the row
+    learns nothing itself (an empty episode log)."""
+    from irltp_lite.baselines.irltp_method import IRLTPConfig, train_irltp
 
     t0 = time.perf_counter()
-    trained = train_irltp(setup, demos, progress=progress)
+    trained = train_irltp(setup, demos, config or IRLTPConfig(), progress=progress)
     source, plan = corridor_of(trained)  # "expert" until IRL-TP plans its own corridor
     method = PursuitMethod("pursuit_learned", source, plan)
     log = TrainLog(env_steps=trained.log.env_steps, seconds=time.perf_counter() - t0)

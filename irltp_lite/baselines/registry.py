@@ -100,39 +100,43 @@ def _renamed(trained: TrainedMethod, name: str) -> TrainedMethod:
     return trained
 
 
-def _train_gail_init(setup, demos, *, progress=False):
+def _train_gail_init(setup, demos, *, progress=False, expert_init=None):
+    """GAIL with the expert-based initialisation (`base.ExpertInit`, default values)."""
     from irltp_lite.baselines.base import ExpertInit
     from irltp_lite.baselines.il import train_gail
 
-    return _renamed(
-        train_gail(setup, demos, progress=progress, expert_init=ExpertInit()), "gail_init"
-    )
+    init = expert_init or ExpertInit()
+    return _renamed(train_gail(setup, demos, progress=progress, expert_init=init), "gail_init")
 
 
-def _train_airl_init(setup, demos, *, progress=False):
+def _train_airl_init(setup, demos, *, progress=False, expert_init=None):
+    """AIRL with the expert-based initialisation (`base.ExpertInit`, default values)."""
     from irltp_lite.baselines.base import ExpertInit
     from irltp_lite.baselines.il import train_airl
 
-    return _renamed(
-        train_airl(setup, demos, progress=progress, expert_init=ExpertInit()), "airl_init"
-    )
+    init = expert_init or ExpertInit()
+    return _renamed(train_airl(setup, demos, progress=progress, expert_init=init), "airl_init")
 
 
-def _train_irltp_variant(setup, demos, name: str, progress: bool, **overrides):
+def _train_irltp_variant(setup, demos, name: str, progress: bool, config, **overrides):
+    import dataclasses
+
     from irltp_lite.baselines.irltp_method import IRLTPConfig, train_irltp
 
-    config = IRLTPConfig(**overrides)
+    config = dataclasses.replace(config or IRLTPConfig(), **overrides)
     return _renamed(train_irltp(setup, demos, config, progress=progress), name)
 
 
-def _train_irltp_zero_reward(setup, demos, *, progress=False):
+def _train_irltp_zero_reward(setup, demos, *, progress=False, config=None):
     """The whole IRL-TP pipeline with r_θ ≡ 0 (`IRLTPConfig.zero_reward`)."""
-    return _train_irltp_variant(setup, demos, "irltp_zero_reward", progress, zero_reward=True)
+    return _train_irltp_variant(
+        setup, demos, "irltp_zero_reward", progress, config, zero_reward=True
+    )
 
 
-def _train_irltp_no_init(setup, demos, *, progress=False):
+def _train_irltp_no_init(setup, demos, *, progress=False, config=None):
     """IRL-TP without its expert-based initialisation (`IRLTPConfig.expert_init`)."""
-    return _train_irltp_variant(setup, demos, "irltp_no_init", progress, expert_init=False)
+    return _train_irltp_variant(setup, demos, "irltp_no_init", progress, config, expert_init=False)
 
 
 _RL = "irltp_lite.baselines.rl"
