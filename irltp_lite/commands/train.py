@@ -1,10 +1,11 @@
 """`irltp train sac …`: a resumable SAC run (IRL-TP §3.3, Alg. 1's inner loop) with checkpoints.
 
-The run is cut into chunks of ``--checkpoint-every`` env steps. Each chunk starts a fresh
-episode (``SAC.learn(reset_env=True)``: the reset seed comes from the agent's own RNG) and ends
-with an atomic checkpoint (`irltp_lite.checkpoint`) holding the agent (weights, optimisers,
-replay buffer, RNG states, counters), so a run killed anywhere and resumed with ``--resume``
-finishes bit-identical to an uninterrupted run with the same ``--checkpoint-every``.
+The run is cut into chunks of ``--checkpoint-every`` env steps; each chunk continues the
+episode in progress (``SAC.learn``) and ends with an atomic checkpoint (`irltp_lite.checkpoint`)
+holding the agent (weights, optimisers, replay buffer, RNG states, counters and the episode in
+progress, which `SAC.load_state_dict` replays on the env). So checkpoints never change the run:
+``result.json`` is bit-identical for any ``--checkpoint-every``, and a run killed anywhere and
+resumed with ``--resume`` finishes bit-identical to one never interrupted.
 
 Files in ``--out``: ``checkpoint.pt`` (the last good one; replaced atomically) and, at the end,
 ``result.json`` (episode returns, steps, SHA-256 of the final weights). Exit status: 0 done,
@@ -13,7 +14,7 @@ quantity and the step; ``checkpoint.pt`` still holds the last good state).
 
 `irltp train irltp …` runs IRL-TP (Algorithm 1) the way `baselines.irltp_method.train_irltp`
 does (expert demonstrations of the training scenarios, corridor-wrapped `HexNav3D-v0`,
-validation on training scenarios), with a checkpoint (`IRLTP.save_checkpoint`) after every
+model selection on held-out demonstrations), with a checkpoint (`IRLTP.save_checkpoint`) after every
 ``--checkpoint-every`` outer iterations. The checkpoint holds the episode in progress too, so
 a resumed run is bit-identical to one never interrupted, whatever ``--checkpoint-every``;
 ``--outer-iterations`` may be raised on ``--resume`` to extend a finished run. Same files and
@@ -68,13 +69,13 @@ def modules_sha256(modules) -> str:
 
 
 def _run_spec(args: argparse.Namespace) -> dict:
-    """What must match between a run and the checkpoint it resumes (everything but --steps)."""
+    """What must match between a run and the checkpoint it resumes (everything but --steps and
+    --checkpoint-every, which does not change the run)."""
     return {
         "env": args.env,
         "shape": list(args.shape),
         "density": args.density,
         "max_steps": args.max_steps,
-        "checkpoint_every": args.checkpoint_every,
     }
 
 
@@ -96,17 +97,6 @@ def _config(args: argparse.Namespace):
         learning_starts=args.learning_starts,
         seed=args.seed,
     )
-
-
-def _agent_state(agent, folder: Path) -> dict:
-    """The agent as `SAC.save` writes it (one format for the agent: SAC's own, schema-checked)."""
-    import tempfile
-
-    import torch
-
-    with tempfile.TemporaryDirectory(dir=folder, prefix=".sac-") as tmp:
-        agent.save(Path(tmp) / "agent.pt")
-        return torch.load(Path(tmp) / "agent.pt", map_location="cpu", weights_only=True)
 
 
 def _agent_from_state(state: dict, env, path: Path):
@@ -138,9 +128,22 @@ def _save(agent, out: Path, run: dict) -> Path:
                 )
     return save_checkpoint(
         out / CHECKPOINT,
-        {"run": run, "sac": _agent_state(agent, out), "step": agent.num_timesteps},
+        {"run": run, "sac": agent.state_dict(), "step": agent.num_timesteps},
         kind=KIND,
     )
+
+
+def _check_resume(args: argparse.Namespace, ckpt_path: Path) -> None:
+    """A fresh run must not clobber a checkpoint; --resume must find one (or be told it may
+    start afresh with --fresh-if-missing)."""
+    if args.fresh_if_missing and not args.resume:
+        raise InvalidInputError("--fresh-if-missing only goes with --resume")
+    if ckpt_path.exists() and not args.resume:
+        raise InvalidInputError(f"{ckpt_path} exists: pass --resume, or choose another --out")
+    if args.resume and not ckpt_path.exists() and not args.fresh_if_missing:
+        raise InvalidInputError(
+            f"--resume: no checkpoint {ckpt_path}; pass --fresh-if-missing to start a new run"
+        )
 
 
 def _diverged(err: Exception, ckpt_path: Path, last_good: str | None) -> int:
@@ -167,14 +170,11 @@ def _announce_buffer(capacity: int, nbytes: int) -> None:
 
 def _remove_debris(out: Path) -> None:
     """Temporary files a SIGKILL left mid-write (an exception would have removed them)."""
-    import shutil
 
     for p in out.glob(f".{CHECKPOINT}.*.tmp"):
         p.unlink(missing_ok=True)
     for p in out.glob(f".{RESULT}.*.tmp"):
         p.unlink(missing_ok=True)
-    for p in out.glob(".sac-*"):
-        shutil.rmtree(p, ignore_errors=True)
 
 
 def _train_sac(args: argparse.Namespace) -> int:
@@ -182,20 +182,20 @@ def _train_sac(args: argparse.Namespace) -> int:
 
     from irltp_lite.checkpoint import load_checkpoint
     from irltp_lite.fileio import atomic_write_json
-    from irltp_lite.resources import check_sac_memory
+    from irltp_lite.resources import check_grid, check_sac_memory
     from irltp_lite.rl import SAC
 
     if args.steps < 1:
         raise InvalidInputError(f"--steps must be >= 1, got {args.steps}")
-    if args.checkpoint_every < 1:
-        raise InvalidInputError(f"--checkpoint-every must be >= 1, got {args.checkpoint_every}")
+    if args.checkpoint_every < 0:
+        raise InvalidInputError(f"--checkpoint-every must be >= 0, got {args.checkpoint_every}")
     out, run = Path(args.out), _run_spec(args)
     ckpt_path = out / CHECKPOINT
     if out.exists() and not out.is_dir():
         raise InvalidInputError(f"--out {out} is a file, need a folder")
-    if ckpt_path.exists() and not args.resume:
-        raise InvalidInputError(f"{ckpt_path} exists: pass --resume, or choose another --out")
+    _check_resume(args, ckpt_path)
     config = _config(args)  # bad hyper-parameters fail here, before anything is written
+    check_grid(args.shape, "--shape")
     env = make_env(args.env, tuple(args.shape), args.density, args.max_steps)
     env.reset(seed=args.seed)  # a bad grid or density fails here, before the folder exists
     buffer_bytes = check_sac_memory(
@@ -219,7 +219,8 @@ def _train_sac(args: argparse.Namespace) -> int:
     _remove_debris(out)
     if args.progress:
         _announce_buffer(config.buffer_size, buffer_bytes)
-    every, last_good = args.checkpoint_every, agent.num_timesteps if ckpt_path.exists() else None
+    every = args.checkpoint_every or args.steps  # 0: one chunk, no checkpoint
+    last_good = agent.num_timesteps if ckpt_path.exists() else None
     bar = tqdm(
         total=args.steps,
         initial=min(agent.num_timesteps, args.steps),
@@ -237,7 +238,9 @@ def _train_sac(args: argparse.Namespace) -> int:
     try:
         while agent.num_timesteps < args.steps:
             n = min(every - agent.num_timesteps % every, args.steps - agent.num_timesteps)
-            agent.learn(n, callback=tick, progress=False, reset_env=True)
+            agent.learn(n, callback=tick, progress=False)
+            if args.checkpoint_every == 0:
+                continue
             _save(agent, out, run)
             last_good = agent.num_timesteps
             bar.set_postfix(checkpoint=last_good, refresh=False)
@@ -291,7 +294,9 @@ def _irltp_run_spec(args: argparse.Namespace) -> dict:
         "max_steps": args.max_steps,
         "experts": args.experts,
         "steps_per_iteration": args.steps_per_iteration,
-        "validation": args.validation,
+        "selection": args.selection,
+        "corridor": args.corridor,
+        "demos": args.demos,
         "seed": args.seed,
     }
 
@@ -308,14 +313,9 @@ def _irltp_setup(args: argparse.Namespace):
         ("--steps-per-iteration", args.steps_per_iteration, 1),
         ("--checkpoint-every", args.checkpoint_every, 1),
         ("--experts", args.experts, 1),
-        ("--validation", args.validation, 0),
     ):
         if value < low:
             raise InvalidInputError(f"{flag} must be >= {low}, got {value}")
-    if args.validation > args.experts:
-        raise InvalidInputError(
-            f"--validation {args.validation}: at most --experts ({args.experts}) scenarios"
-        )
     hidden = _widths(args.hidden, "--hidden")
     if args.reward_hidden.strip().lower() == "linear":
         reward_hidden = None
@@ -336,7 +336,7 @@ def _irltp_setup(args: argparse.Namespace):
         batch_size=args.batch_size,
         max_steps=args.max_steps,
     )
-    config = IRLTPConfig(
+    config = IRLTPConfig().updated(
         outer_iterations=args.outer_iterations,
         steps_per_iteration=args.steps_per_iteration,
         epsilon=args.epsilon,
@@ -344,8 +344,11 @@ def _irltp_setup(args: argparse.Namespace):
         reward_lr=args.reward_lr,
         expert_init=args.expert_init,
         bc_epochs=args.bc_epochs,
+        selection=args.selection,
+        zero_reward=args.zero_reward,
+        corridor=args.corridor,
         actor_warmup=args.actor_warmup,
-        validation_scenarios=args.validation,
+        bc_weight=args.bc_weight,
         lr=args.lr,
         buffer_size=args.buffer_size,
     )
@@ -360,7 +363,9 @@ def _check_world(args: argparse.Namespace) -> int:
     training env's RNGs stay untouched); returns the policy's observation size."""
     from irltp_lite.envs.corridor import CorridorObservation
     from irltp_lite.envs.hexnav3d import HexNav3DEnv
+    from irltp_lite.resources import check_grid
 
+    check_grid(args.shape, "--shape")
     env = CorridorObservation(
         HexNav3DEnv(tuple(args.shape), args.density, max_steps=args.max_steps)
     )
@@ -372,9 +377,15 @@ def _train_irltp(args: argparse.Namespace) -> int:
     import dataclasses
 
     from irltp_lite.baselines.base import TrainLog, train_env
-    from irltp_lite.baselines.irltp_method import GOAL_RADIUS, irltp_expert, training_validation
+    from irltp_lite.baselines.irltp_method import (
+        GOAL_RADIUS,
+        demo_scenarios,
+        irltp_expert,
+        policy_corridor,
+        scenario_train_env,
+    )
     from irltp_lite.checkpoint import load_checkpoint, restore_rng_states
-    from irltp_lite.envs.corridor import CorridorObservation
+    from irltp_lite.datasets.demonstrations import read_demonstrations
     from irltp_lite.experts import generate_experts
     from irltp_lite.fileio import atomic_write_json
     from irltp_lite.irl.irltp import CHECKPOINT_KIND, IRLTP
@@ -385,8 +396,7 @@ def _train_irltp(args: argparse.Namespace) -> int:
     setup, config = _irltp_setup(args)  # bad hyper-parameters fail here, before anything runs
     if out.exists() and not out.is_dir():
         raise InvalidInputError(f"--out {out} is a file, need a folder")
-    if ckpt_path.exists() and not args.resume:
-        raise InvalidInputError(f"{ckpt_path} exists: pass --resume, or choose another --out")
+    _check_resume(args, ckpt_path)
     ckpt = None
     if args.resume and ckpt_path.exists():  # a foreign or broken checkpoint fails early
         ckpt = load_checkpoint(ckpt_path, kind=CHECKPOINT_KIND)
@@ -397,11 +407,18 @@ def _train_irltp(args: argparse.Namespace) -> int:
             )
     obs_dim = _check_world(args)
     buffer_bytes = check_sac_memory(config.sac_config(), obs_dim, 3)
-    demos = generate_experts(args.experts, setup.shape, setup.density, setup.seed, args.progress)
-    expert = irltp_expert(demos)  # none succeeded: InvalidInputError
     log = TrainLog()
-    env = CorridorObservation(train_env(setup, log, goal_radius=GOAL_RADIUS))
-    validate = training_validation(setup, config.validation_scenarios)
+    if args.demos is None:
+        demos = generate_experts(
+            args.experts, setup.shape, setup.density, setup.seed, args.progress
+        )
+        inner = train_env(setup, log, goal_radius=GOAL_RADIUS)
+    else:  # the demonstrations' own worlds (--shape/--density/--experts do not apply)
+        demos = read_demonstrations(args.demos)
+        inner = scenario_train_env(setup, log, demo_scenarios(demos), goal_radius=GOAL_RADIUS)
+    corridor = policy_corridor(demos, config)  # seeded: a resume plans the same corridors
+    expert = irltp_expert(demos, corridor)  # none succeeded: InvalidInputError
+    env = corridor.wrap(inner)
     if ckpt is not None:
         trainer = IRLTP.from_state(ckpt.state, env, expert, where=f"checkpoint {ckpt_path}")
         if dataclasses.replace(trainer.config, outer_iterations=config.outer_iterations) != config:
@@ -420,7 +437,7 @@ def _train_irltp(args: argparse.Namespace) -> int:
     out.mkdir(parents=True, exist_ok=True)
     _remove_debris(out)
     if args.progress:
-        _announce_buffer(config.buffer_size, buffer_bytes)
+        _announce_buffer(config.sac.buffer_size, buffer_bytes)
     last_good = trainer.iteration if ckpt is not None else None
 
     def checkpoint(tr: IRLTP, _log: dict) -> None:
@@ -436,7 +453,7 @@ def _train_irltp(args: argparse.Namespace) -> int:
             last_good = tr.iteration
 
     try:
-        trainer.train(progress=args.progress, validate=validate, callback=checkpoint)
+        trainer.train(progress=args.progress, callback=checkpoint)
     except DivergenceError as err:
         where = None if last_good is None else f"outer iteration {last_good}"
         return _diverged(err, ckpt_path, where)
@@ -448,10 +465,14 @@ def _train_irltp(args: argparse.Namespace) -> int:
         "outer_iterations": config.outer_iterations,
         "iterations": trainer.iteration,
         "converged": trainer.converged,
+        "final_feature_gap": trainer.history[-1]["feature_gap"] if trainer.history else None,
+        "epsilon": config.epsilon,
         "selected_iteration": trainer.selected_iteration,
         "env_steps": agent.num_timesteps,
         "updates": agent.n_updates,
         "expert_transitions": len(expert),
+        "demonstrations": expert.n_episodes,
+        "corridor_source": config.corridor_source,
         "episodes": len(returns),
         "episode_returns": returns,
         "train_success": [bool(v) for v in log.success],
@@ -473,71 +494,151 @@ def _train_irltp(args: argparse.Namespace) -> int:
     return 0
 
 
-def _density(text: str) -> str | float:
-    try:
-        return float(text)
-    except ValueError:
-        return text
+RESUME_HINT = "the last checkpoint in --out is kept: rerun the same command with --resume"
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
+    from irltp_lite import cliargs as ca
+    from irltp_lite.cli import writes
+
     p = subparsers.add_parser("train", help="resumable training runs with atomic checkpoints")
     sub = p.add_subparsers(dest="train_command", metavar="METHOD", required=True)
     s = sub.add_parser(
         "sac",
         help="SAC on a continuous hex env",
-        description="Exit 0 done, 2 bad input, 3 diverged (NaN/inf; last good checkpoint kept).",
+        description="Exit 0 done, 2 bad input, 3 diverged (NaN/inf; last good checkpoint kept), "
+        "130 interrupted.",
     )
     s.add_argument("--env", default="irltp_lite/HexNav3D-v0", help="a continuous env id")
-    s.add_argument("--steps", type=int, required=True, help="total env steps")
-    s.add_argument("--seed", type=int, default=0)
+    s.add_argument("--steps", type=ca.positive, required=True, help="total env steps")
+    s.add_argument("--seed", type=ca.seed, default=0, help="network, exploration and env seed")
     s.add_argument("--out", required=True, help="folder for checkpoint.pt and result.json")
-    s.add_argument("--checkpoint-every", type=int, default=1000, help="env steps per checkpoint")
-    s.add_argument("--resume", action="store_true", help="continue from OUT/checkpoint.pt")
-    s.add_argument("--shape", type=int, nargs=3, default=[6, 6, 4], metavar=("C", "R", "L"))
-    s.add_argument("--density", type=_density, default="dense")
-    s.add_argument("--max-steps", type=int, default=300, help="episode step limit")
+    s.add_argument(
+        "--checkpoint-every",
+        type=ca.non_negative,
+        default=1000,
+        help="env steps per checkpoint (0: none; the result is the same for any value)",
+    )
+    _resume_flags(s)
+    s.add_argument(
+        "--shape",
+        type=int,
+        nargs=3,
+        default=[6, 6, 4],
+        metavar=("C", "R", "L"),
+        help="grid columns, rows, levels",
+    )
+    s.add_argument("--density", type=ca.density, default="dense", help=DENSITY_HELP)
+    s.add_argument("--max-steps", type=ca.positive, default=300, help="episode step limit")
     s.add_argument("--hidden", default="64,64", help="hidden layer widths, e.g. 64,64")
-    s.add_argument("--lr", type=float, default=3e-4)
-    s.add_argument("--gamma", type=float, default=0.99)
-    s.add_argument("--batch-size", type=int, default=64)
-    s.add_argument("--buffer-size", type=int, default=100_000)
-    s.add_argument("--learning-starts", type=int, default=100)
-    s.add_argument("--no-progress", dest="progress", action="store_false")
+    s.add_argument("--lr", type=ca.positive_number, default=3e-4, help="Adam learning rate")
+    s.add_argument("--gamma", type=ca.number(0.0, 1.0), default=0.99, help="discount factor")
+    s.add_argument("--batch-size", type=ca.positive, default=64, help="mini-batch size")
+    s.add_argument(
+        "--buffer-size", type=ca.positive, default=100_000, help="replay buffer transitions"
+    )
+    s.add_argument(
+        "--learning-starts",
+        type=ca.non_negative,
+        default=100,
+        help="random-action env steps before the first update",
+    )
+    s.add_argument("--no-progress", dest="progress", action="store_false", help="no progress bar")
     s.add_argument("--json", action="store_true", help="print result.json on stdout")
-    s.set_defaults(func=_train_sac)
+    s.set_defaults(func=_train_sac, resume_hint=RESUME_HINT, **writes("out"))
 
     i = sub.add_parser(
         "irltp",
         help="IRL-TP (Algorithm 1) on corridor-wrapped HexNav3D",
-        description="Exit 0 done, 2 bad input, 3 diverged (NaN/inf; last good checkpoint kept).",
+        description="Exit 0 done, 2 bad input, 3 diverged (NaN/inf; last good checkpoint kept), "
+        "130 interrupted.",
     )
     i.add_argument("--out", required=True, help="folder for checkpoint.pt and result.json")
-    i.add_argument("--seed", type=int, default=0, help="scenarios, experts, agent and reward")
-    i.add_argument("--outer-iterations", type=int, default=20, help="IRL iterations (budget)")
-    i.add_argument("--steps-per-iteration", type=int, default=1000, help="K: SAC env steps each")
-    i.add_argument("--checkpoint-every", type=int, default=1, help="outer iterations per save")
-    i.add_argument("--resume", action="store_true", help="continue from OUT/checkpoint.pt")
-    i.add_argument("--experts", type=int, default=100, help="training scenarios = demonstrations")
-    i.add_argument("--shape", type=int, nargs=3, default=[6, 6, 4], metavar=("C", "R", "L"))
-    i.add_argument("--density", type=_density, default="dense")
-    i.add_argument("--max-steps", type=int, default=300, help="episode step limit")
-    i.add_argument("--validation", type=int, default=10, help="validation scenarios (0: off)")
+    i.add_argument("--seed", type=ca.seed, default=0, help="scenarios, experts, agent and reward")
+    i.add_argument(
+        "--outer-iterations", type=ca.positive, default=20, help="IRL iterations (budget)"
+    )
+    i.add_argument(
+        "--steps-per-iteration", type=ca.positive, default=1000, help="K: SAC env steps each"
+    )
+    i.add_argument(
+        "--checkpoint-every", type=ca.positive, default=1, help="outer iterations per save"
+    )
+    _resume_flags(i)
+    i.add_argument(
+        "--experts", type=ca.positive, default=100, help="training scenarios = demonstrations"
+    )
+    i.add_argument(
+        "--shape",
+        type=int,
+        nargs=3,
+        default=[6, 6, 4],
+        metavar=("C", "R", "L"),
+        help="grid columns, rows, levels",
+    )
+    i.add_argument("--density", type=ca.density, default="dense", help=DENSITY_HELP)
+    i.add_argument("--max-steps", type=ca.positive, default=300, help="episode step limit")
+    i.add_argument(
+        "--demos",
+        default=None,
+        help="demonstrations: case files PATH[:LO-HI] (zip or folder) or an experts .npz; "
+        "training flies their worlds (default: expert flights of --experts generated worlds)",
+    )
+    i.add_argument(
+        "--selection",
+        choices=("likelihood", "feature_gap", "last"),
+        default="likelihood",
+        help="model selection: held-out demonstration likelihood, Eq. 14 gap, or last policy",
+    )
+    i.add_argument("--bc-weight", type=float, default=50.0, help="λ of the actor's BC term")
+    i.add_argument(
+        "--zero-reward", action="store_true", help="the r_θ ≡ 0 control (irltp_zero_reward)"
+    )
+    i.add_argument(
+        "--corridor",
+        choices=("learned", "shortest", "expert"),
+        default="learned",
+        help="the policy's corridor: planned on the learned cell reward, unit-cost A*, or the "
+        "expert's planner (an oracle)",
+    )
     i.add_argument("--hidden", default="128,128", help="SAC hidden layer widths")
     i.add_argument("--reward-hidden", default="64,64", help="r_θ's two widths, or 'linear'")
-    i.add_argument("--lr", type=float, default=3e-4, help="SAC learning rate")
-    i.add_argument("--reward-lr", type=float, default=3e-3)
-    i.add_argument("--epsilon", type=float, default=0.05, help="ε of the stopping test (Eq. 14)")
-    i.add_argument("--batch-size", type=int, default=128)
-    i.add_argument("--buffer-size", type=int, default=200_000)
-    i.add_argument("--bc-epochs", type=int, default=30, help="behaviour-cloning epochs")
-    i.add_argument("--actor-warmup", type=int, default=1000, help="critic-only SAC steps")
+    i.add_argument("--lr", type=ca.positive_number, default=3e-4, help="SAC learning rate")
+    i.add_argument(
+        "--reward-lr", type=ca.positive_number, default=3e-3, help="r_θ's Adam learning rate"
+    )
+    i.add_argument(
+        "--epsilon",
+        type=ca.number(0.0),
+        default=0.05,
+        help="ε of the stopping test (Eq. 14)",
+    )
+    i.add_argument("--batch-size", type=ca.positive, default=128, help="SAC mini-batch size")
+    i.add_argument(
+        "--buffer-size", type=ca.positive, default=200_000, help="replay buffer transitions"
+    )
+    i.add_argument("--bc-epochs", type=ca.non_negative, default=30, help="behaviour-cloning epochs")
+    i.add_argument(
+        "--actor-warmup", type=ca.non_negative, default=1000, help="critic-only SAC steps"
+    )
     i.add_argument(
         "--no-expert-init",
         dest="expert_init",
         action="store_false",
         help="no behaviour cloning or expert transitions in the replay buffer",
     )
-    i.add_argument("--no-progress", dest="progress", action="store_false")
+    i.add_argument("--no-progress", dest="progress", action="store_false", help="no progress bar")
     i.add_argument("--json", action="store_true", help="print result.json on stdout")
-    i.set_defaults(func=_train_irltp)
+    i.set_defaults(func=_train_irltp, resume_hint=RESUME_HINT, **writes("out"))
+
+
+DENSITY_HELP = "obstacle density: simple, medium, dense or a number rho in [0, 1]"
+
+
+def _resume_flags(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--resume", action="store_true", help="continue from OUT/checkpoint.pt")
+    parser.add_argument(
+        "--fresh-if-missing",
+        action="store_true",
+        help="with --resume: start a new run when OUT holds no checkpoint (else exit 2)",
+    )
