@@ -169,7 +169,12 @@ def main() -> None:
             cfg = cfg.updated(selection=args.selection)
         log(f"seed {seed}: experts on {setup.n_scenarios} {setup.shape} {setup.density} worlds")
         demos = generate_experts(
-            setup.n_scenarios, setup.shape, setup.density, setup.seed, progress=False
+            setup.n_scenarios,
+            setup.shape,
+            setup.density,
+            setup.seed,
+            progress=False,
+            disturbance=setup.disturbance,
         )
         scenarios = eval_scenarios(eval_cfg)
         out = {"seed": seed, "setup": dataclasses.asdict(setup), "rows": {}}

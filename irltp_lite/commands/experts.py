@@ -6,6 +6,7 @@ import argparse
 import json
 
 from irltp_lite import cliargs
+from irltp_lite.envs.disturbances import PRESETS
 from irltp_lite.errors import InvalidInputError
 
 
@@ -41,7 +42,12 @@ def _generate(args: argparse.Namespace) -> int:
         raise InvalidInputError(f"--out {args.out}: output folder does not exist")
     t0 = time.perf_counter()
     demos = generate_experts(
-        args.n, tuple(args.shape), args.density, args.seed, progress=not args.no_progress
+        args.n,
+        tuple(args.shape),
+        args.density,
+        args.seed,
+        progress=not args.no_progress,
+        disturbance=args.disturbance,
     )
     if args.augment:
         from irltp_lite.augment import random_augmentations
@@ -50,7 +56,11 @@ def _generate(args: argparse.Namespace) -> int:
         demos = demos + [a for d in demos if d.success for a in random_augmentations(d, rng)]
     save_demonstrations(args.out, demos)
     summary = summarize_demonstrations(demos)
-    summary.update(out=str(args.out), seconds=round(time.perf_counter() - t0, 2))
+    summary.update(
+        out=str(args.out),
+        disturbance=args.disturbance,
+        seconds=round(time.perf_counter() - t0, 2),
+    )
     _print_summary(summary, args.json, f" -> {args.out}")
     return 0
 
@@ -86,6 +96,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         default=[10, 10, 5],
         metavar=("COLS", "ROWS", "LEVELS"),
         help="grid shape",
+    )
+    g.add_argument(
+        "--disturbance",
+        choices=sorted(PRESETS),
+        default="calm",
+        help="fly under this disturbance preset (default calm; docs/disturbances.md)",
     )
     g.add_argument("--out", required=True, help="output .npz file")
     g.add_argument(
