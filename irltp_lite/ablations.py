@@ -124,9 +124,7 @@ def run_ablation(
     scenarios = eval_scenarios(eval_cfg)
     rows = []
     for name, overrides in chosen.items():
-        trained = train_irltp(
-            setup, demos, base.updated(**overrides), progress=progress
-        )
+        trained = train_irltp(setup, demos, base.updated(**overrides), progress=progress)
         _, summary = evaluate(trained.method, eval_cfg, scenarios=scenarios)
         trainer, log = trained.method.trainer, trained.log
         row = {k: summary.get(k, float("nan")) for k in COLUMNS if k in summary}

@@ -183,7 +183,7 @@ def _score(
         list(log.task_return),
         steps_at_end=list(log.steps_at_end),
         env_steps=log.env_steps,
-        corridor=corridor_of(tm)[0],
+        corridor=corridor_of(tm),
     )
 
 

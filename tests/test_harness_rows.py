@@ -7,7 +7,7 @@ import json
 import numpy as np
 import pytest
 
-from irltp_lite.baselines.base import TrainLog, TrainSetup
+from irltp_lite.baselines.base import TrainLog, TrainSetup, corridor_of
 from irltp_lite.baselines.pursuit import PursuitMethod, pursuit_action
 from irltp_lite.baselines.registry import METHODS
 from irltp_lite.baselines.rl import (
@@ -48,7 +48,7 @@ def test_pursuit_action_by_hand():
 
 
 def test_pursuit_on_the_shortest_corridor_flies_calm_simple_worlds():
-    cfg = EvalConfig(shape=(6, 6, 4), density="simple", episodes=10, seed=0)
+    cfg = EvalConfig(shape=(6, 6, 4), density="simple", episodes=10, seed=0, disturbance="calm")
     episodes, s = evaluate(PursuitMethod("pursuit_shortest", "shortest"), cfg)
     assert s["success_rate"] == 1.0 and s["collisions"] == 0  # 10 of 10 at rest at the goal
     # a controller steering the wrong way along the same corridor reaches none of them
@@ -91,13 +91,6 @@ def test_corridor_sources_and_the_observation_rule():
     assert not np.array_equal(shortest.corridor.points, expert.corridor.points)
     with pytest.raises(InvalidInputError, match="corridor source"):
         CorridorObservation(scenario_env(sc, cfg), source="oracle")
-    with pytest.raises(InvalidInputError, match="needs a planner"):
-        CorridorObservation(scenario_env(sc, cfg), source="learned")
-    learned = CorridorObservation(
-        scenario_env(sc, cfg), source="learned", plan=lambda s: expert.corridor.points
-    )
-    learned.reset(seed=0)
-    np.testing.assert_array_equal(learned.corridor.points, expert.corridor.points)
 
 
 def test_dqn_observes_the_corridor_features():
@@ -180,28 +173,8 @@ def test_new_rows_run_end_to_end_through_reproduce(tmp_path):
     assert (tmp_path / "fig4.png").stat().st_size > 0
 
 
-def _has_zero_reward() -> bool:
-    import dataclasses
-
-    from irltp_lite.baselines.irltp_method import IRLTPConfig
-
-    return "zero_reward" in {f.name for f in dataclasses.fields(IRLTPConfig)}
-
-
 @pytest.mark.slow
-@pytest.mark.parametrize(
-    "name",
-    [
-        "gail_init",
-        "pursuit_learned",
-        pytest.param(
-            "irltp_zero_reward",
-            marks=pytest.mark.skipif(
-                not _has_zero_reward(), reason="IRLTPConfig has no zero_reward switch yet"
-            ),
-        ),
-    ],
-)
+@pytest.mark.parametrize("name", ["gail_init", "pursuit_learned", "irltp_zero_reward"])
 def test_learning_rows_run_at_a_tiny_budget(name):
     from irltp_lite.baselines.base import ExpertInit
     from irltp_lite.baselines.irltp_method import IRLTPConfig
@@ -210,14 +183,18 @@ def test_learning_rows_run_at_a_tiny_budget(name):
     demos = generate_experts(TINY.n_scenarios, TINY.shape, TINY.density, 0, progress=False)
     if name == "gail_init":
         kwargs = {"expert_init": ExpertInit(bc_epochs=2, actor_warmup=20)}
-    else:  # IRL-TP at its smallest: one outer iteration, no validation flights
-        small = IRLTPConfig(
-            steps_per_iteration=100, bc_epochs=1, reward_hidden=(8, 8), validation_scenarios=0
-        )
+    else:  # IRL-TP at its smallest: one outer iteration
+        small = IRLTPConfig().updated(steps_per_iteration=100, bc_epochs=1, reward_hidden=(8, 8))
         kwargs = {"config": small}
     tm = METHODS[name].train(TINY, demos, **kwargs)
     assert tm.method.name == name
     cfg = EvalConfig(shape=TINY.shape, episodes=2, seed=0)
     episodes, _ = evaluate(tm.method, cfg)
     assert len(episodes) == 2
-    assert tm.log.env_steps > 0
+    # the observation rule: IRL-TP's corridor is learned; r_θ ≡ 0 leaves the shortest route
+    expected = {"gail_init": "shortest", "pursuit_learned": "learned"}
+    assert corridor_of(tm) == expected.get(name, "shortest")
+    if name == "pursuit_learned":  # fitting the cell reward takes no env step, nor does pursuit
+        assert tm.log.env_steps == 0 and tm.log.episodes == 0
+    else:
+        assert tm.log.env_steps > 0 and tm.log.episodes == len(tm.log.steps_at_end)

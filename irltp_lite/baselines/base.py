@@ -164,14 +164,12 @@ class TrainedMethod:
         corridor_source: the corridor its observation is built on (`envs.corridor.
             CORRIDOR_SOURCES`), ``"own path"`` for a method that flies the cell path it plans, or
             None to read it off the method's evaluation env (`corridor_of`).
-        corridor_plan: for ``"learned"``, the method's planner ``plan(scenario) -> waypoints``.
     """
 
     method: Method
     log: TrainLog
     predict_one: Callable[[np.ndarray], np.ndarray] | None = None
     corridor_source: str | None = None
-    corridor_plan: Callable | None = None
 
 
 @dataclass(frozen=True)
@@ -212,17 +210,17 @@ class ExpertInit:
         return losses
 
 
-def corridor_of(trained: TrainedMethod) -> tuple[str, Callable | None]:
-    """``(source, plan)`` of the corridor ``trained`` flies: its declared ``corridor_source``,
-    else the ``source`` of the `CorridorObservation` its evaluation env builds, else
-    ``"own path"`` (a planner or cell-path method)."""
+def corridor_of(trained: TrainedMethod) -> str:
+    """The corridor source ``trained`` flies: its declared ``corridor_source``, else the
+    ``source`` of the `CorridorObservation` its evaluation env builds, else ``"own path"`` (a
+    planner or cell-path method)."""
     if trained.corridor_source is not None:
-        return trained.corridor_source, trained.corridor_plan
+        return trained.corridor_source
     make_env = getattr(trained.method, "make_env", None)  # PolicyMethod's; not in the protocol
     if make_env is None:
-        return "own path", None
+        return "own path"
     from irltp_lite.evaluate import EvalConfig
     from irltp_lite.world import make_scenario
 
     env = make_env(make_scenario((6, 6, 3), "simple", 0), EvalConfig(shape=(6, 6, 3)))
-    return getattr(env, "source", "none"), trained.corridor_plan
+    return getattr(env, "source", "none")

@@ -20,13 +20,13 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import gymnasium as gym
 import numpy as np
 
-from irltp_lite.baselines.base import TrainedMethod, TrainLog, TrainSetup, corridor_of
+from irltp_lite.baselines.base import TrainedMethod, TrainLog, TrainSetup
 from irltp_lite.evaluate import EvalConfig, rollout, scenario_env
 from irltp_lite.metrics import Episode
 from irltp_lite.uav import TrackingGains, UAVParams
@@ -76,32 +76,37 @@ def pursuit_action(
     return np.clip(accel / params.max_accel, -1.0, 1.0)
 
 
-def corridor_env(scenario: Scenario, cfg: EvalConfig, source: str, plan=None) -> gym.Env:
-    """`evaluate.scenario_env` in a `CorridorObservation` of ``source`` (``plan`` for learned)."""
+def corridor_env(scenario: Scenario, cfg: EvalConfig, source: str) -> gym.Env:
+    """`evaluate.scenario_env` in a `CorridorObservation` of a planner-free ``source``
+    (``"shortest"`` or ``"expert"``)."""
     from irltp_lite.envs.corridor import CorridorObservation
 
-    return CorridorObservation(scenario_env(scenario, cfg), source=source, plan=plan)
+    return CorridorObservation(scenario_env(scenario, cfg), source=source)
 
 
 @dataclass
 class PursuitMethod:
-    """The pursuit controller flying the corridor of ``source`` on every scenario.
+    """The pursuit controller flying a corridor on every scenario.
 
     Attributes:
         name: the row's name.
         source: corridor source (`envs.corridor.CORRIDOR_SOURCES`).
-        plan: the learned planner ``plan(scenario) -> waypoints`` for ``source="learned"``.
+        make_env: ``make_env(scenario, cfg)`` of the corridor-wrapped env to fly; default
+            `corridor_env` of ``source`` (a learned corridor brings its method's own).
         gains: controller gains.
     """
 
     name: str
     source: str
-    plan: object = None
+    make_env: Callable[[Scenario, EvalConfig], gym.Env] | None = None
     gains: PursuitGains = field(default_factory=PursuitGains)
     family: str = "pursuit"
 
     def episode(self, scenario: Scenario, cfg: EvalConfig) -> Episode:
-        env = corridor_env(scenario, cfg, self.source, self.plan)
+        if self.make_env is None:
+            env = corridor_env(scenario, cfg, self.source)
+        else:
+            env = self.make_env(scenario, cfg)
         low, high = scenario.world.bounds
         diag = float(np.linalg.norm(high - low))
         reach = env.lookahead + env.size  # the look-ahead vector's normalisation
@@ -117,17 +122,11 @@ class PursuitMethod:
 
 
 def train_pursuit(
-    setup: TrainSetup,
-    demos: Sequence | None = None,
-    *,
-    progress: bool = False,
-    source: str = "shortest",
-    plan=None,
-    name: str | None = None,
+    setup: TrainSetup, demos: Sequence | None = None, *, progress: bool = False, source: str
 ) -> TrainedMethod:
-    """The pursuit row of ``source`` as a `TrainedMethod` (nothing to learn: an empty log)."""
-    method = PursuitMethod(name or f"pursuit_{source}", source, plan)
-    return TrainedMethod(method, TrainLog(), None, corridor_source=source, corridor_plan=plan)
+    """The pursuit row on a planner-free corridor ``source`` (nothing to learn: an empty log)."""
+    method = PursuitMethod(f"pursuit_{source}", source)
+    return TrainedMethod(method, TrainLog(), None, corridor_source=source)
 
 
 def train_pursuit_shortest(setup, demos=None, *, progress=False) -> TrainedMethod:
@@ -141,15 +140,14 @@ def train_pursuit_expert(setup, demos=None, *, progress=False) -> TrainedMethod:
 
 
 def train_pursuit_learned(setup, demos, *, progress=False, config=None) -> TrainedMethod:
-    """``pursuit_learned``: the controller on IRL-TP's own corridor. Trains IRL-TP on the setup
-    (same seed and ``config``, default `IRLTPConfig()`, so the same learned reward as the
-    ``irltp`` row) for its corridor planner; the env steps and time are IRL-TP's, the row
-    learns nothing itself (an empty episode log)."""
-    from irltp_lite.baselines.irltp_method import IRLTPConfig, train_irltp
+    """``pursuit_learned``: the controller on IRL-TP's own corridor, planned on the cell reward
+    IRL-TP fits from ``demos`` (`baselines.irltp_method.policy_corridor` with the setup's seed and
+    ``config``, default `IRLTPConfig()`: the corridor of the ``irltp`` row). Fitting that reward
+    takes no env step; the row learns no policy (an empty log)."""
+    from irltp_lite.baselines.irltp_method import IRLTPConfig, policy_corridor, setup_config
 
     t0 = time.perf_counter()
-    trained = train_irltp(setup, demos, config or IRLTPConfig(), progress=progress)
-    source, plan = corridor_of(trained)  # "expert" until IRL-TP plans its own corridor
-    method = PursuitMethod("pursuit_learned", source, plan)
-    log = TrainLog(env_steps=trained.log.env_steps, seconds=time.perf_counter() - t0)
-    return TrainedMethod(method, log, None, corridor_source=source, corridor_plan=plan)
+    corridor = policy_corridor(demos, setup_config(setup, config or IRLTPConfig()))
+    method = PursuitMethod("pursuit_learned", corridor.source, make_env=corridor.policy_env)
+    log = TrainLog(seconds=time.perf_counter() - t0)
+    return TrainedMethod(method, log, None, corridor_source=corridor.source)

@@ -119,11 +119,9 @@ def _train_airl_init(setup, demos, *, progress=False, expert_init=None):
 
 
 def _train_irltp_variant(setup, demos, name: str, progress: bool, config, **overrides):
-    import dataclasses
-
     from irltp_lite.baselines.irltp_method import IRLTPConfig, train_irltp
 
-    config = dataclasses.replace(config or IRLTPConfig(), **overrides)
+    config = (config or IRLTPConfig()).updated(**overrides)
     return _renamed(train_irltp(setup, demos, config, progress=progress), name)
 
 
