@@ -133,6 +133,9 @@ def main() -> None:
     parser.add_argument("--disturbance", default="gusty", help="calm or gusty")
     parser.add_argument("--bc-weight", type=float, default=None, help="λ of the actor's BC term")
     parser.add_argument("--selection", default=None, help="likelihood, feature_gap or last")
+    parser.add_argument(
+        "--corridor", default=None, help="irltp's corridor: learned (default), shortest"
+    )
     parser.add_argument("--rows", default="irltp,irltp_zero_reward,pursuit_shortest")
     args = parser.parse_args()
     torch.set_num_threads(1)
@@ -158,6 +161,8 @@ def main() -> None:
             cfg = cfg.updated(bc_weight=args.bc_weight)
         if args.selection is not None:
             cfg = cfg.updated(selection=args.selection)
+        if args.corridor is not None:
+            cfg = cfg.updated(corridor=args.corridor)
         log(f"seed {seed}: experts on {setup.n_scenarios} {setup.shape} {setup.density} worlds")
         demos = generate_experts(
             setup.n_scenarios,
