@@ -17,6 +17,9 @@ Algorithm 1 (SAC with its replay buffer and RNGs, r_θ and its Adam, history, mo
 atomically (`irltp_lite.checkpoint`); `IRLTP.load_checkpoint` continues bit-identically to a run
 never interrupted. The env's episode in progress is not cut: the `TrajectoryRecorder` keeps the
 env RNG states at that episode's reset and its actions, and the load replays them.
+
+The module stays whole (~500 lines) because `IRLTP.state_dict` / `IRLTP.from_state` must see
+every attribute the loop sets; the maths, config, recorder and selection live beside it.
 """
 
 from __future__ import annotations
