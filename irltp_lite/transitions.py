@@ -45,13 +45,30 @@ class Transitions:
         return int(self.episode.max()) + 1 if len(self) else 0
 
 
-def replay(env, demo: Demonstration) -> Transitions:
+REPLAY_TOLERANCE = 0.5
+"""Largest distance (m) between a replayed and the demonstrated position that `replay` accepts
+with ``strict`` (a flight flown under gusts does not replay in a calm env)."""
+
+
+def replay(env, demo: Demonstration, *, strict: bool = False) -> Transitions:
     """Replay ``demo.actions`` in ``env`` (a `HexNav3DEnv` fixed to the demo's scenario, or a
-    wrapper of one), stopping when the environment ends the episode."""
+    wrapper of one), stopping when the environment ends the episode.
+
+    Raises:
+        InvalidInputError: with ``strict``, the replayed flight leaves the demonstrated one by
+            more than `REPLAY_TOLERANCE` (e.g. a demonstration flown under a disturbance).
+    """
     obs, _ = env.reset(seed=0)
     rows_obs, rows_next, rows_act, rows_term = [], [], [], []
-    for action in np.asarray(demo.actions, dtype=np.float32):
-        next_obs, _, terminated, truncated, _ = env.step(action)
+    for t, action in enumerate(np.asarray(demo.actions, dtype=np.float32)):
+        next_obs, _, terminated, truncated, info = env.step(action)
+        gap = float(np.linalg.norm(np.asarray(info["position"]) - demo.positions[t + 1]))
+        if strict and gap > REPLAY_TOLERANCE:
+            raise InvalidInputError(
+                f"replaying demonstration (seed {demo.seed}) leaves its flight by {gap:.2f} m at "
+                f"step {t}: demonstrations must be flown calm to be replayed (experts "
+                "generate --disturbance calm)"
+            )
         rows_obs.append(obs), rows_next.append(next_obs), rows_act.append(action)
         rows_term.append(terminated)
         obs = next_obs
@@ -85,10 +102,14 @@ def concatenate(parts: Sequence[Transitions]) -> Transitions:
 
 
 def expert_transitions(
-    demos: Sequence[Demonstration], make_env: Callable[[Demonstration], object]
+    demos: Sequence[Demonstration],
+    make_env: Callable[[Demonstration], object],
+    *,
+    strict: bool = False,
 ) -> Transitions:
-    """Transitions of every successful demonstration, each replayed in ``make_env(demo)``."""
-    parts = [replay(make_env(d), d) for d in demos if d.success]
+    """Transitions of every successful demonstration, each replayed in ``make_env(demo)``
+    (`replay`, with ``strict``)."""
+    parts = [replay(make_env(d), d, strict=strict) for d in demos if d.success]
     if not parts:
         raise InvalidInputError("none of the demonstrations succeeded: no expert transitions")
     return concatenate(parts)

@@ -100,8 +100,14 @@ def irltp_expert(
     demos: Sequence[Demonstration], corridor: PolicyCorridor = PolicyCorridor()
 ) -> Transitions:
     """The successful demonstrations replayed in the env with the policy's ``corridor`` (for μ_E,
-    Eq. 6, and the expert-based initialisation)."""
-    return expert_transitions(demos, lambda d: corridor.wrap(demo_env(d, goal_radius=GOAL_RADIUS)))
+    Eq. 6, and the expert-based initialisation).
+
+    Raises:
+        InvalidInputError: none succeeded, or one does not replay (flown under a disturbance).
+    """
+    return expert_transitions(
+        demos, lambda d: corridor.wrap(demo_env(d, goal_radius=GOAL_RADIUS)), strict=True
+    )
 
 
 def demo_scenarios(demos: Sequence[Demonstration]) -> list[Scenario]:
