@@ -203,3 +203,44 @@ def test_cli_train_irltp_takes_published_cases(dataset_path, tmp_path, capsys):
     bad = [*argv[:4], "--demos", str(tmp_path / "missing.zip"), *argv[6:]]
     assert main([*bad[:3], str(tmp_path / "bad"), *bad[4:]]) == 2
     assert "missing.zip" in capsys.readouterr().err and not (tmp_path / "bad").exists()
+
+
+# --- the r_θ ≡ 0 control ----------------------------------------------------------------------
+
+
+def _random_flights(env, n: int, seed: int):
+    """``(obs, action, next_obs)`` of ``n`` uniformly random steps in ``env``."""
+    rng = np.random.default_rng(seed)
+    obs, _ = env.reset(seed=seed)
+    rows = []
+    for _ in range(n):
+        action = rng.uniform(-1, 1, 3).astype(np.float32)
+        nxt, _, terminated, truncated, _ = env.step(action)
+        rows.append((obs, action, nxt))
+        obs = nxt if not (terminated or truncated) else env.reset()[0]
+    return [np.stack(c) for c in zip(*rows, strict=True)]
+
+
+@pytest.mark.slow
+def test_zero_reward_cannot_tell_held_out_experts_from_random_flight(demos):
+    """Learned r_θ ranks held-out expert transitions (never fitted) above random flight; with
+    r_θ ≡ 0 every step gets the same −B, the corridor is the shortest route, nothing is learned."""
+    setup = _setup(240)
+    cfg = TINY.updated(outer_iterations=4, patience=None, corridor="shortest")
+    margins = {}
+    for zero in (False, True):
+        trained = train_irltp(setup, demos, cfg.updated(zero_reward=zero), progress=False)
+        trainer = trained.method.trainer
+        held = trainer.heldout
+        env = trained.method.corridor.wrap(
+            HexNav3DEnv(setup.shape, setup.density, max_steps=40, goal_radius=GOAL_RADIUS)
+        )
+        obs, act, nxt = _random_flights(env, 200, seed=3)
+        expert_r = trainer.reward(held.obs, held.actions, held.next_obs)
+        margins[zero] = float(expert_r.mean() - trainer.reward(obs, act, nxt).mean())
+        if zero:
+            assert trained.method.name == "irltp_zero_reward"
+            assert np.all(expert_r == -trainer.config.reward_bound)  # B (0.98 tanh 0 − 1)
+            assert not list(trainer.reward_net.parameters())
+    assert margins[True] == 0.0
+    assert margins[False] > 0.05, margins  # the learned reward prefers the held-out expert
