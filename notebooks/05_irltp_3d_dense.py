@@ -119,7 +119,7 @@ axes[1].plot(hist["iteration"], hist["r_crash"], "o-", label="r_θ(crash)", colo
 axes[1].set(xlabel="outer iteration", ylabel="reward", title="absorbing states")
 axes[1].legend()
 axes[2].plot(hist["iteration"], hist["alpha"], "o-", label="α", color="#6a3d9a")
-axes[2].plot(hist["iteration"], hist["terminal_success"], "s--", label="goal share of endings")
+axes[2].plot(hist["iteration"], hist["terminal_at_goal"], "s--", label="goal share of endings")
 axes[2].set(xlabel="outer iteration", title="temperature and success while training")
 axes[2].legend()
 for ax in axes:
