@@ -66,10 +66,10 @@ class _Negated:
         self.inner, self.name, self.family = inner, inner.name, inner.family
 
     def episode(self, scenario, cfg):
-        from irltp_lite.baselines.pursuit import corridor_env
+        from irltp_lite.baselines.pursuit import source_env
         from irltp_lite.evaluate import rollout
 
-        env = corridor_env(scenario, cfg, "shortest")
+        env = source_env(scenario, cfg, "shortest")
         reach = env.lookahead + env.size
         p = cfg.params
 

@@ -76,7 +76,7 @@ def pursuit_action(
     return np.clip(accel / params.max_accel, -1.0, 1.0)
 
 
-def corridor_env(scenario: Scenario, cfg: EvalConfig, source: str) -> gym.Env:
+def source_env(scenario: Scenario, cfg: EvalConfig, source: str) -> gym.Env:
     """`evaluate.scenario_env` in a `CorridorObservation` of a planner-free ``source``
     (``"shortest"`` or ``"expert"``)."""
     from irltp_lite.envs.corridor import CorridorObservation
@@ -92,7 +92,7 @@ class PursuitMethod:
         name: the row's name.
         source: corridor source (`envs.corridor.CORRIDOR_SOURCES`).
         make_env: ``make_env(scenario, cfg)`` of the corridor-wrapped env to fly; default
-            `corridor_env` of ``source`` (a learned corridor brings its method's own).
+            `source_env` of ``source`` (a learned corridor brings its method's own).
         gains: controller gains.
     """
 
@@ -104,7 +104,7 @@ class PursuitMethod:
 
     def episode(self, scenario: Scenario, cfg: EvalConfig) -> Episode:
         if self.make_env is None:
-            env = corridor_env(scenario, cfg, self.source)
+            env = source_env(scenario, cfg, self.source)
         else:
             env = self.make_env(scenario, cfg)
         low, high = scenario.world.bounds
