@@ -52,7 +52,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     mode.add_argument("--full", action="store_true", help="the full run, <= 3 h on 2 cores")
     p.add_argument("--out", required=True, help="output folder (created if needed)")
     p.add_argument("--seed", type=cliargs.seed, default=0, help="master seed")
-    p.add_argument("--methods", default="", help="comma-separated subset, e.g. astar,sac,irltp")
+    p.add_argument(
+        "--methods",
+        default="",
+        help="comma-separated methods (default: Tables 1-2 with the pursuit and r=0 rows), "
+        "e.g. astar,pursuit_shortest,irltp or a variant such as gail_init",
+    )
     add_backend_flags(p, "methods")
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
     p.set_defaults(func=_run, resume_hint=RESUME_HINT, **writes("out"))
