@@ -170,7 +170,7 @@ def main() -> None:
             setup.density,
             setup.seed,
             progress=False,
-            disturbance="calm",  # replayable: the demonstrated flights, flown calm
+            disturbance=setup.disturbance,  # replayed along their states (transitions.replay)
         )
         scenarios = eval_scenarios(eval_cfg)
         out = {"seed": seed, "setup": dataclasses.asdict(setup), "rows": {}}

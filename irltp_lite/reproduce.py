@@ -419,10 +419,9 @@ def _demonstrations(setup: TrainSetup):
     from irltp_lite.experts import generate_experts
 
     s = setup
-    # Flown calm: learners replay the demonstrated actions in the env (`transitions.replay`), and
-    # a flight flown under gusts does not replay (its gusts are not the env's); the learners
-    # themselves train and are scored under ``setup.disturbance``.
-    return generate_experts(s.n_scenarios, s.shape, s.density, s.seed, progress=False)
+    return generate_experts(
+        s.n_scenarios, s.shape, s.density, s.seed, progress=False, disturbance=s.disturbance
+    )
 
 
 @register_cell("reproduce_method")
