@@ -14,7 +14,6 @@ metrics plus the convergence episode (`metrics.convergence_episode` of the train
 from __future__ import annotations
 
 import csv
-import dataclasses
 import io
 import json
 import math
@@ -32,7 +31,7 @@ from irltp_lite.irl.reward_net import ALL_GROUPS
 from irltp_lite.metrics import convergence_episode
 from irltp_lite.provenance import run_provenance
 
-KINDS = ("entropy", "features", "init")
+KINDS = ("entropy", "features", "init", "bc_weight")
 COLUMNS = (
     "variant",
     "success_rate",
@@ -50,6 +49,11 @@ COLUMNS = (
     "final_feature_gap",
     "train_seconds",
 )
+
+
+def _nan_if_none(value: float | None) -> float:
+    """A table cell: NaN for a metric that is not defined (e.g. not converged)."""
+    return math.nan if value is None else value
 
 
 def _without(group: str) -> tuple[str, ...]:
@@ -74,6 +78,10 @@ def variants(kind: str) -> dict[str, dict[str, Any]]:
         "init": {
             "expert_init": {"expert_init": True},
             "no_init": {"expert_init": False},
+        },
+        "bc_weight": {  # λ of the actor's behaviour-cloning term (expert-based initialisation)
+            "bc_50": {"bc_weight": 50.0},
+            "bc_0": {"bc_weight": 0.0},
         },
     }
     if kind not in table:
@@ -122,19 +130,13 @@ def run_ablation(
     scenarios = eval_scenarios(eval_cfg)
     rows = []
     for name, overrides in chosen.items():
-        trained = train_irltp(
-            setup, demos, dataclasses.replace(base, **overrides), progress=progress
-        )
+        trained = train_irltp(setup, demos, base.updated(**overrides), progress=progress)
         _, summary = evaluate(trained.method, eval_cfg, scenarios=scenarios)
         trainer, log = trained.method.trainer, trained.log
         row = {k: summary.get(k, float("nan")) for k in COLUMNS if k in summary}
         row.update(
             variant=name,
-            # metrics.convergence_episode returns the episode count when the final moving
-            # success rate is 0: no convergence then, so NaN.
-            convergence_episodes=(
-                convergence_episode(log.kept_success) if any(log.kept_success[-20:]) else math.nan
-            ),
+            convergence_episodes=_nan_if_none(convergence_episode(log.success)),
             train_episodes=log.episodes,
             train_success=float(sum(log.success) / max(log.episodes, 1)),
             outer_iterations=trainer.iteration,

@@ -1,4 +1,4 @@
-"""`irltp ablate entropy|features|init [--quick] [--seed N] --out DIR`: IRL-TP ablation tables."""
+"""`irltp ablate entropy|features|init|bc_weight [--quick] [--seed N] --out DIR`: IRL-TP ablation tables."""
 
 from __future__ import annotations
 
@@ -65,8 +65,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     from irltp_lite.cli import writes
     from irltp_lite.commands.sweep import RESUME_HINT, add_backend_flags
 
-    p = subparsers.add_parser("ablate", help="IRL-TP ablations (entropy, features, init)")
-    p.add_argument("kind", choices=("entropy", "features", "init"), help="what to ablate")
+    p = subparsers.add_parser(
+        "ablate", help="IRL-TP ablations (entropy, features, init, bc_weight)"
+    )
+    p.add_argument(
+        "kind", choices=("entropy", "features", "init", "bc_weight"), help="what to ablate"
+    )
     p.add_argument("--quick", action="store_true", help="small worlds and budgets (minutes)")
     p.add_argument(
         "--seed", type=cliargs.seed, default=0, help="scenario, network and evaluation seed"
