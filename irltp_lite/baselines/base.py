@@ -213,7 +213,7 @@ class ExpertInit:
 def corridor_of(trained: TrainedMethod) -> str:
     """The corridor source ``trained`` flies: its declared ``corridor_source``, else the
     ``source`` of the `CorridorObservation` its evaluation env builds, else ``"own path"`` (a
-    planner or cell-path method)."""
+    planner, a cell-path method, or RRT-RL flying its own waypoints)."""
     if trained.corridor_source is not None:
         return trained.corridor_source
     make_env = getattr(trained.method, "make_env", None)  # PolicyMethod's; not in the protocol
@@ -223,4 +223,4 @@ def corridor_of(trained: TrainedMethod) -> str:
     from irltp_lite.world import make_scenario
 
     env = make_env(make_scenario((6, 6, 3), "simple", 0), EvalConfig(shape=(6, 6, 3)))
-    return getattr(env, "source", "none")
+    return getattr(env, "source", "own path")
