@@ -19,7 +19,13 @@ from irltp_lite.baselines.rl import (
 from irltp_lite.envs.corridor import CORRIDOR_FEATURE_NAMES, CorridorObservation
 from irltp_lite.errors import InvalidInputError
 from irltp_lite.evaluate import EvalConfig, evaluate, scenario_env
-from irltp_lite.reproduce import MethodResult, ReproduceConfig, reproduce, reward_ratios
+from irltp_lite.reproduce import (
+    MethodResult,
+    ReproduceConfig,
+    reference_return,
+    reproduce,
+    reward_ratios,
+)
 from irltp_lite.uav import UAVParams
 from irltp_lite.world import make_scenario
 
@@ -135,6 +141,15 @@ def test_reward_ratios_against_a_random_reference():
     dropped = reward_ratios(results, 5, reference=-6.0)  # SAC gains nothing over random
     assert dropped["first_episodes"] is None and "does not exceed" in dropped["dropped"]
     assert "dropped" in reward_ratios({"sac": results["sac"]}, 5, reference=-10.0)
+
+
+def test_reference_return_is_a_seeded_random_policy_on_the_first_scenarios():
+    first = reference_return(TINY, 3)
+    assert np.isfinite(first) and first == reference_return(TINY, 3)
+    # the random policy closes little distance and mostly crashes: well below a goal bonus
+    assert first < 5.0
+    other = reference_return(TrainSetup(**{**TINY.__dict__, "seed": 1}), 3)
+    assert other != first
 
 
 def test_new_rows_are_registered_with_their_corridor():
