@@ -14,7 +14,7 @@ same training scenarios with the same budget, scores every method with the one h
 * ``fig5.png`` and ``fig5.json``: corridor time and safe area at simple/medium/dense (Fig. 5);
 * ``config.json``: the configuration, seeds, package versions and each method's corridor source.
 
-Beside the paper's rows stand the rows that show whether learning did anything (DESIGN.md §4b):
+Beside the paper's rows stand the rows that show whether learning did anything (the protocol, docs/architecture.md):
 a pursuit controller with no learning on the shortest, IRL-TP's and the expert's corridor (the
 last an oracle), and IRL-TP with r_θ ≡ 0.
 

@@ -9,7 +9,6 @@ step by step and yields exactly the observations a policy would have seen.
 
 from __future__ import annotations
 
-import dataclasses
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
@@ -17,7 +16,6 @@ import numpy as np
 
 from irltp_lite.errors import InvalidInputError
 from irltp_lite.experts import Demonstration
-from irltp_lite.uav import UAVParams
 
 
 @dataclass(frozen=True, eq=False)
@@ -47,51 +45,30 @@ class Transitions:
         return int(self.episode.max()) + 1 if len(self) else 0
 
 
-REPLAY_ACCEL_HEADROOM = 3.0
-"""`demo_env`'s ``max_accel`` factor: the replay env only re-creates the demonstrated states
-(observations do not depend on ``max_accel``), and a gust plus a saturated command needs more
-than ±1 of the flight's own range."""
 REPLAY_TOLERANCE = 0.5
 """Largest distance (m) between a replayed and the demonstrated position that `replay` accepts
 with ``strict``."""
 
 
-def realising_actions(demo: Demonstration, params: UAVParams) -> np.ndarray:
-    """Calm-physics commands ``(N, 3)`` that realise the demonstrated velocities.
-
-    Inverts `uav.step_point_mass` without a gust: ``u = ((v' − v)/dt + drag·v) / max_accel``.
-    For a calm flight they are the flown actions (up to rounding); for one flown under gusts and
-    actuation lag they add what the gust and the lag did, so a calm env with these ``params``
-    re-flies it exactly (`demo_env` gives the replay env `REPLAY_ACCEL_HEADROOM` times the
-    acceleration, so the gust's share fits in ±1).
-    """
-    v = np.asarray(demo.velocities, dtype=np.float64)
-    return ((v[1:] - v[:-1]) / params.dt + params.drag * v[:-1]) / params.max_accel
-
-
 def replay(env, demo: Demonstration, *, strict: bool = False) -> Transitions:
-    """Re-fly ``demo`` in ``env`` (a calm `HexNav3DEnv` fixed to the demo's scenario, or a
-    wrapper of one) and record the expert's own commands ``demo.actions`` beside the observations
-    of the states it passed through; stops when the environment ends the episode.
-
-    The env is driven by `realising_actions`, so a demonstration flown under a disturbance (the
-    expert rejecting gusts) is replayed along its true states; its recorded action stays the
-    command the expert gave there.
+    """Replay ``demo.actions`` in ``env`` (a `HexNav3DEnv` fixed to the demo's scenario and
+    disturbance, or a wrapper of one, e.g. `demo_env`), reset with the seed the demonstration's
+    disturbances were drawn from, so the gusts, lag and sensing noise are the ones the expert
+    met and the observations are what it sensed; stops when the environment ends the episode.
 
     Raises:
         InvalidInputError: with ``strict``, the replayed flight leaves the demonstrated one by
-            more than `REPLAY_TOLERANCE` (a disturbed env, or a command beyond ±1).
+            more than `REPLAY_TOLERANCE` (another env, disturbance or seed than the flight's).
     """
-    obs, _ = env.reset(seed=0)
-    drive = realising_actions(demo, env.unwrapped.params).astype(np.float32)
+    obs, _ = env.reset(seed=max(demo.seed, 0))
     rows_obs, rows_next, rows_act, rows_term = [], [], [], []
     for t, action in enumerate(np.asarray(demo.actions, dtype=np.float32)):
-        next_obs, _, terminated, truncated, info = env.step(drive[t])
+        next_obs, _, terminated, truncated, info = env.step(action)
         gap = float(np.linalg.norm(np.asarray(info["position"]) - demo.positions[t + 1]))
         if strict and gap > REPLAY_TOLERANCE:
             raise InvalidInputError(
                 f"replaying demonstration (seed {demo.seed}) leaves its flight by {gap:.2f} m at "
-                f"step {t} (a disturbed replay env, or a realising command beyond ±1)"
+                f"step {t} (another env, disturbance or seed than the flight's)"
             )
         rows_obs.append(obs), rows_next.append(next_obs), rows_act.append(action)
         rows_term.append(terminated)
@@ -140,14 +117,9 @@ def expert_transitions(
 
 
 def demo_env(demo: Demonstration, **env_kwargs):
-    """A calm `HexNav3DEnv` fixed to the demonstration's world, start and goal, for `replay`: its
-    ``max_accel`` is `REPLAY_ACCEL_HEADROOM` times the flight's (`realising_actions`)."""
+    """A `HexNav3DEnv` fixed to the demonstration's world, start, goal and disturbance."""
     from irltp_lite.envs.hexnav3d import HexNav3DEnv
 
-    base = UAVParams(dt=demo.dt)
-    env_kwargs.setdefault(
-        "params", dataclasses.replace(base, max_accel=REPLAY_ACCEL_HEADROOM * base.max_accel)
-    )
     env_kwargs.setdefault("max_steps", len(demo.actions) + 1)
     env_kwargs.setdefault("disturbance", demo.disturbance)
     return HexNav3DEnv(world=demo.world, start=demo.start, goal=demo.goal, **env_kwargs)

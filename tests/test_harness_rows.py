@@ -1,4 +1,4 @@
-"""The rows that show whether learning did anything, and the one fair setting (DESIGN.md §4b):
+"""The rows that show whether learning did anything, and the one fair setting (the protocol, docs/architecture.md):
 the pursuit controller, the corridor sources each learner sees, the shared corridor reward, and
 the new rows end to end through `reproduce` on a tiny budget."""
 

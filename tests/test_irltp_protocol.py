@@ -30,8 +30,7 @@ from irltp_lite.errors import InvalidInputError
 from irltp_lite.experts import generate_experts, save_demonstrations
 from irltp_lite.irl.irltp import IRLTP, IRLTPConfig, config_from_dict
 from irltp_lite.rl import SACConfig
-from irltp_lite.transitions import demo_env, realising_actions, replay, split_heldout
-from irltp_lite.uav import UAVParams
+from irltp_lite.transitions import demo_env, replay, split_heldout
 
 SHAPE = (5, 5, 3)
 TINY = IRLTPConfig().updated(
@@ -248,8 +247,8 @@ def test_zero_reward_cannot_tell_held_out_experts_from_random_flight(demos):
 
 
 def test_gusty_demonstrations_replay_along_their_own_states():
-    """A flight flown under gusts and lag re-flies exactly in the calm replay env (realising
-    commands), and the recorded actions are the expert's own commands."""
+    """A flight flown under gusts and lag retraces its own states when replayed in its own
+    disturbance and seed, and the recorded actions are the expert's own commands."""
     gusty = [
         d for d in generate_experts(3, SHAPE, "medium", 0, progress=False, disturbance="gusty")
     ]
@@ -257,5 +256,5 @@ def test_gusty_demonstrations_replay_along_their_own_states():
         tr = replay(demo_env(demo, goal_radius=GOAL_RADIUS), demo, strict=True)
         assert len(tr) == len(demo.actions) and tr.terminated[-1]
         np.testing.assert_array_equal(tr.actions, demo.actions.astype(np.float32))
-        drive = realising_actions(demo, UAVParams())
-        assert np.abs(drive - demo.actions).max() > 0.05  # the gusts are in the drive, not the data
+        calm = replay(demo_env(demo, goal_radius=GOAL_RADIUS, disturbance="calm"), demo)
+        assert len(calm) < len(tr) or not np.allclose(calm.obs, tr.obs, atol=0.05)

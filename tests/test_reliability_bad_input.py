@@ -385,7 +385,7 @@ FLAG_FAMILIES = [
     ("irltp", IRLTP, "--steps-per-iteration", ("-1", "nan")),
     ("irltp", IRLTP, "--checkpoint-every", ("-1",)),
     ("irltp", IRLTP, "--experts", ("-1", "nan")),
-    ("irltp", IRLTP, "--validation", ("-1",)),
+    ("irltp", IRLTP, "--bc-weight", ("-1", "nan")),
     ("irltp", IRLTP, "--lr", ("nan", "inf")),
     ("irltp", IRLTP, "--reward-lr", ("nan", "-1")),
     ("irltp", IRLTP, "--epsilon", ("nan", "-1")),

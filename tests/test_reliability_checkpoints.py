@@ -628,7 +628,7 @@ def test_irltp_cli_refuses_another_run_overwrite_and_foreign_kind(
         (["--outer-iterations", "0"], "--outer-iterations: must lie in [1, inf]"),
         (["--checkpoint-every", "0"], "--checkpoint-every: must lie in [1, inf]"),
         (["--experts", "0"], "--experts: must lie in [1, inf]"),
-        (["--bc-weight", "-1"], "bc_weight"),
+        (["--bc-weight", "-1"], "--bc-weight: must lie in [0, inf]"),
         (["--reward-hidden", "8"], "--reward-hidden"),
         (["--lr", "-1"], "lr"),
     ],

@@ -37,7 +37,7 @@ def _train(kind: str, out, log_dir) -> dict:
         args += ["--learning-starts", "100", "--checkpoint-every", "400", *small]
     else:
         args = ["train", "irltp", "--out", str(out), "--outer-iterations", "2"]
-        args += ["--steps-per-iteration", "120", "--experts", "3", "--validation", "1"]
+        args += ["--steps-per-iteration", "120", "--experts", "3"]
         args += ["--hidden", "16,16", "--reward-hidden", "8,8", "--bc-epochs", "2"]
         args += ["--actor-warmup", "40", *small]
     assert main(args) == 0
@@ -61,7 +61,7 @@ def test_train_irltp_log_dir_writes_feature_gap_and_reward_range(tmp_path):
     result = _train("irltp", tmp_path / "run", tmp_path / "logs")
     series = read_scalars(tmp_path / "logs")
     steps = [h["env_steps"] for h in result["history"]]
-    for name in ("feature_gap", "reward_loss", "r_goal", "r_crash", "alpha", "validation"):
+    for name in ("feature_gap", "reward_loss", "r_goal", "r_crash", "alpha", "selection_score"):
         assert series[name][0] == steps, name
     assert series["feature_gap"][1] == pytest.approx([h["feature_gap"] for h in result["history"]])
 

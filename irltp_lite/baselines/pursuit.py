@@ -1,4 +1,4 @@
-"""Pursuit rows: a proportional controller with no learning that flies a corridor (DESIGN.md §4b).
+"""Pursuit rows: a proportional controller with no learning that flies a corridor (the protocol, docs/architecture.md).
 
 Beside every learned method stands the controller that could beat it: it reads the corridor
 observation (`envs.corridor.CorridorObservation`) and steers at its look-ahead point,

@@ -232,7 +232,7 @@ METHODS: dict[str, MethodSpec] = {
     )
 }
 """Every method by registry name, in the paper's table order (heuristics, RL, IL, IRL), with the
-rows that show whether learning did anything (DESIGN.md §4b): pursuit controllers on each
+rows that show whether learning did anything (the protocol, docs/architecture.md): pursuit controllers on each
 corridor source, IRL-TP with r_θ ≡ 0, and the expert-initialisation variants."""
 
 

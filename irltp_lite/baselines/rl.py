@@ -44,7 +44,7 @@ half a hex circumradius), so training and evaluation agree."""
 
 
 CORRIDOR_SOURCE = "shortest"
-"""The corridor of every baseline that learns no reward usable on cells (DESIGN.md §4b)."""
+"""The corridor of every baseline that learns no reward usable on cells (the protocol, docs/architecture.md)."""
 
 
 def observation_wrapper(env: gym.Env, source: str = CORRIDOR_SOURCE) -> gym.Env:

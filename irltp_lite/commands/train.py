@@ -628,7 +628,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         default="likelihood",
         help="model selection: held-out demonstration likelihood, Eq. 14 gap, or last policy",
     )
-    i.add_argument("--bc-weight", type=float, default=50.0, help="λ of the actor's BC term")
+    i.add_argument("--bc-weight", type=ca.number(0), default=50.0, help="λ of the actor's BC term")
     i.add_argument(
         "--disturbance",
         choices=("calm", "gusty"),

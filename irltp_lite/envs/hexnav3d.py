@@ -643,6 +643,7 @@ class HexNav3DDiscreteEnv(_HexNavBase):
             "success": success,
             "clearance": self.tables.clearance(*pos, self.index),
             "position": kin[0],
+            "sensed_position": kin[0],  # cell to cell, nothing to disturb: sensed = true
             "velocity": kin[1],
             "acceleration": kin[2],
             "cell": self._cells[self.index].copy(),
