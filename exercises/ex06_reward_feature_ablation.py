@@ -1,50 +1,54 @@
-"""Exercise 6: the reward-feature ablation, what the clearance/risk features of φ(s) buy.
+"""Exercise 6: the reward-feature ablation, learned by MaxEnt IRL (IRL-TP §3.2, Eqs. 3–6).
 
-IRL-TP §3.2 builds the reward from state features φ(s) (Eq. 3), among them the clearance to the
-nearest obstacle and a risk level that peaks next to obstacles. Remove them and the planner no
-longer keeps its distance. Measure it: plan with the soft-optimal (MaxEnt) policy of a linear
-cell reward ``r(s) = φ(s) · w − step_cost`` with all features, then with the ``DROPPED`` columns'
-weights set to 0, fly both on the same held-out scenarios with the one evaluation harness, and
-compare clearance and collisions. (The full-size version is ``irltp ablate features``.)
-Fill in the YOUR CODE HERE box, then check with
+IRL-TP learns its reward from demonstrations: r_θ(s, a) on features φ(s, a) (Eq. 3), fitted by
+maximising the demonstrations' MaxEnt likelihood (Eqs. 4–6). What does the reward lose if φ
+has no clearance/risk features? An expert that keeps its distance from obstacles demonstrates
+paths; learn its reward twice, with all features and without ``clearance`` and ``risk``, plan
+a corridor on each learned reward on held-out worlds, fly the corridors with the harness's
+tracking controller, and compare. Fill in the YOUR CODE HERE box, then check with
 
     python -m irltp_lite.exercises exercises/ex06_reward_feature_ablation.py
 
-Protocol (the checker re-measures both variants):
+Protocol (the checker re-measures both variants, so follow it exactly):
 
-1. Weights: ``w[k] = FEATURE_WEIGHTS.get(name_k, 0)`` over ``CELL_FEATURE_NAMES`` (in that
-   order), with ``w[k] = 0`` for the names in ``DROPPED`` in the ``"no_clearance"`` variant.
-2. ``plan(world, start, goal)``: ``reward = cell_features(world, goal) @ w - config.step_cost``;
-   ``cells = soft_greedy_path(world, start, goal, reward, config.temperature)``; return the cell
-   centres ``world.layout.cell_to_point(cells)``. Record the mean obstacle-only clearance of the
-   path's cells, ``clearance(world, include_boundary=False)[world.index(cells)].mean()``.
-3. ``episodes, summary = evaluate(PlannerMethod(name, plan), config.eval)``.
-   Report ``summary["min_distance"]`` (closest approach to an obstacle surface in m, averaged
-   over flights), ``summary["collisions_per_100"]``, and ``path_clearance`` = the mean of the
-   recorded per-path clearances.
+1. Demonstrations: ``preference_cases("clearance", train_seeds(config), config.shape,
+   config.density)``.
+2. For each ``variant, group`` in ``FEATURE_VARIANTS.items()``: ``reward = fit_cell_reward(demos,
+   config=FitConfig(candidates=((group, "lbfgs"),), seed=config.seed))``.
+3. ``corridors, summary = fly_learned_plans(variant, reward, config)``: a corridor per
+   held-out world (``plan_on_reward``), flown by ``evaluate.evaluate``.
+4. With ``experts = expert_reference(config)`` (the expert's own paths on those worlds):
+   ``path_clearance = mean_clearance(experts, [c.cells for c in corridors])``;
+   ``route_agreement`` = the mean of ``route_agreement(c.cells, e.path)`` over the worlds;
+   ``min_distance`` and ``collisions_per_100`` from ``summary``.
+
+The checker prints the results table. Then write your interpretation: which numbers move,
+which do not, and why does the flown ``min_distance`` tell a different story from the planned
+``path_clearance``? (Hint: what does the corridor smoothing's 2 m margin do?)
 """
 
 import numpy as np  # noqa: F401
 
-from irltp_lite.evaluate import PlannerMethod, evaluate  # noqa: F401
-from irltp_lite.exercises.ablation import (  # noqa: F401
-    DROPPED,
+from irltp_lite.exercises.feature_ablation import (  # noqa: F401
     FEATURE_VARIANTS,
-    FEATURE_WEIGHTS,
     FeatureAblationConfig,
-    soft_greedy_path,
+    expert_reference,
+    fly_learned_plans,
+    route_agreement,
+    train_seeds,
 )
-from irltp_lite.features import CELL_FEATURE_NAMES, cell_features, clearance  # noqa: F401
+from irltp_lite.irl.cell_reward import FitConfig, fit_cell_reward  # noqa: F401
+from irltp_lite.irl.preference_experts import mean_clearance, preference_cases  # noqa: F401
 
 EXERCISES = ["reward_feature_ablation"]
 
 
 def reward_feature_ablation(config: FeatureAblationConfig) -> dict[str, dict[str, float]]:
-    """Plan, fly and measure both variants of ``FEATURE_VARIANTS``.
+    """Learn, plan, fly and measure both variants of ``FEATURE_VARIANTS``.
 
     Returns:
-        ``{variant: {"min_distance", "collisions_per_100", "path_clearance"}}`` for
-        ``"all_features"`` and ``"no_clearance"``, every value a float.
+        ``{variant: {"path_clearance", "route_agreement", "min_distance",
+        "collisions_per_100"}}`` for ``"all_features"`` and ``"no_clearance"``.
     """
     #######################
     #   YOUR CODE HERE    #

@@ -63,9 +63,11 @@ REWARD_FEATURE_NAMES: tuple[str, ...] = (
 FEATURE_GROUPS: dict[str, tuple[str, ...]] = {
     "all": REWARD_FEATURE_NAMES,
     "shortest_path": MOVE_FEATURES + SHORTEST_PATH_FEATURES,
+    "no_clearance": tuple(n for n in REWARD_FEATURE_NAMES if n not in ("clearance", "risk")),
 }
-"""Nested subsets of `REWARD_FEATURE_NAMES` a tabular fit may be restricted to: ``all``, or
-``shortest_path`` (the move type and the shortest-path / tie-break features only)."""
+"""Subsets of `REWARD_FEATURE_NAMES` a tabular fit may be restricted to: ``all``,
+``shortest_path`` (the move type and the shortest-path / tie-break features only), or
+``no_clearance`` (all but ``clearance`` and ``risk``: the reward-feature ablation)."""
 
 STEP_COST_FEATURE_NAMES: tuple[str, ...] = ("step",)
 """The one-parameter baseline: 1 for every move (a learned step cost, nothing else)."""

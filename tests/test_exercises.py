@@ -236,6 +236,14 @@ def test_reward_feature_ablation_hints():
     with pytest.raises(ExerciseFailed, match="both variants gave the same numbers"):
         check("reward_feature_ablation", nothing_dropped)
 
+    def learned_with_one_reward(config):  # no_clearance re-uses all_features' plans
+        result = measured(config)
+        result["no_clearance"] = {**result["all_features"], "collisions_per_100": 1.0}
+        return result
+
+    with pytest.raises(ExerciseFailed, match="re-running that variant"):
+        check("reward_feature_ablation", learned_with_one_reward)
+
     def swapped(config):  # the variants' numbers exchanged: the re-measurement disagrees
         result = measured(config)
         return {"all_features": result["no_clearance"], "no_clearance": result["all_features"]}
@@ -253,3 +261,11 @@ def test_every_exercise_is_registered_and_has_its_checker():
         assert callable(getattr(importlib.import_module(module), f"check_{name}")), name
     listed = {n for stub in STUBS for n in load_module(stub).EXERCISES}
     assert listed == set(CHECKERS), listed ^ set(CHECKERS)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", range(5))
+def test_reward_feature_ablation_fact_holds_on_five_seeds(seed):
+    # ~4 s CPU a seed: the solution passes the checker (and so its fact) on seeds 0-4
+    solution = load_module(EXERCISES / "solutions" / "ex06_reward_feature_ablation.py")
+    assert "passed" in check("reward_feature_ablation", solution.reward_feature_ablation, seed=seed)

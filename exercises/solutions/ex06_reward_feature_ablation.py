@@ -2,38 +2,38 @@
 
 import numpy as np
 
-from irltp_lite.evaluate import PlannerMethod, evaluate
-from irltp_lite.exercises.ablation import (
-    DROPPED,
+from irltp_lite.exercises.feature_ablation import (
     FEATURE_VARIANTS,
-    FEATURE_WEIGHTS,
-    soft_greedy_path,
+    expert_reference,
+    fly_learned_plans,
+    route_agreement,
+    train_seeds,
 )
-from irltp_lite.features import CELL_FEATURE_NAMES, cell_features, clearance
+from irltp_lite.irl.cell_reward import FitConfig, fit_cell_reward
+from irltp_lite.irl.preference_experts import mean_clearance, preference_cases
 
 EXERCISES = ["reward_feature_ablation"]
 
 
 def reward_feature_ablation(config):
+    demos = preference_cases("clearance", train_seeds(config), config.shape, config.density)
+    experts = expert_reference(config)
     results = {}
-    for variant in FEATURE_VARIANTS:
-        dropped = DROPPED if variant == "no_clearance" else ()
-        w = np.array(
-            [0.0 if n in dropped else FEATURE_WEIGHTS.get(n, 0.0) for n in CELL_FEATURE_NAMES]
-        )
-        path_clearance = []
-
-        def plan(world, start, goal, w=w, path_clearance=path_clearance):
-            reward = cell_features(world, goal) @ w - config.step_cost
-            cells = soft_greedy_path(world, start, goal, reward, config.temperature)
-            clear = clearance(world, include_boundary=False)[world.index(cells)]
-            path_clearance.append(clear.mean())
-            return world.layout.cell_to_point(cells)
-
-        _, summary = evaluate(PlannerMethod(variant, plan), config.eval)
+    for variant, group in FEATURE_VARIANTS.items():
+        fit = FitConfig(candidates=((group, "lbfgs"),), seed=config.seed)
+        reward = fit_cell_reward(demos, config=fit)
+        corridors, summary = fly_learned_plans(variant, reward, config)
         results[variant] = {
+            "path_clearance": mean_clearance(experts, [c.cells for c in corridors]),
+            "route_agreement": float(
+                np.mean(
+                    [
+                        route_agreement(c.cells, e.path)
+                        for c, e in zip(corridors, experts, strict=True)
+                    ]
+                )
+            ),
             "min_distance": float(summary["min_distance"]),
             "collisions_per_100": float(summary["collisions_per_100"]),
-            "path_clearance": float(np.mean(path_clearance)),
         }
     return results

@@ -18,7 +18,7 @@ CHECKERS: dict[str, tuple[str, str]] = {
     "soft_value_iteration": ("irltp_lite.exercises.soft_vi", "soft_value_iteration"),
     "sac_target": ("irltp_lite.exercises.sac_target", "soft_bellman_target"),
     "entropy_ablation": ("irltp_lite.exercises.ablation", "entropy_ablation"),
-    "reward_feature_ablation": ("irltp_lite.exercises.ablation", "reward_feature_ablation"),
+    "reward_feature_ablation": ("irltp_lite.exercises.feature_ablation", "reward_feature_ablation"),
     "silent_bug": ("irltp_lite.exercises.silent_bug", "critic_target"),
 }
 
