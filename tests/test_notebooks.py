@@ -1,5 +1,8 @@
 """The course notebooks: each executes headless in quick mode, emits figures, and stays paired.
 
+The exercise notebooks (``exercises/exNN_*.ipynb``) are paired and stripped the same way, and
+each stub executes to its last cell, which prints the checker's verdict ("not yet: <hint>").
+
 Every ``notebooks/NN_topic.ipynb`` is run with nbclient (kernel ``python3``, working directory
 ``notebooks/``, ``IRLTP_QUICK=1``, ``MPLBACKEND`` unset so the inline backend emits PNGs), two
 kernels at a time. Each notebook must run without an error and produce at least one
@@ -21,6 +24,8 @@ jupytext = pytest.importorskip("jupytext")
 
 NOTEBOOK_DIR = Path(__file__).resolve().parents[1] / "notebooks"
 NOTEBOOKS = sorted(NOTEBOOK_DIR.glob("[0-9][0-9]_*.ipynb"))
+EXERCISE_DIR = NOTEBOOK_DIR.parent / "exercises"
+EXERCISE_NOTEBOOKS = sorted(EXERCISE_DIR.glob("ex[0-9][0-9]_*.ipynb"))
 CELL_TIMEOUT_S = 300
 TOTAL_BUDGET_S = 600  # all notebooks together, in CI (issue 6)
 WORKERS = 2
@@ -35,7 +40,7 @@ def _kernel_env() -> dict[str, str]:
     return env
 
 
-def _execute(path: Path) -> tuple[object, float, str | None]:
+def _execute(path: Path, cwd: Path = NOTEBOOK_DIR) -> tuple[object, float, str | None]:
     """Run one notebook; returns ``(executed notebook, seconds, error text or None)``."""
     from nbclient import NotebookClient
     from nbclient.exceptions import CellExecutionError
@@ -45,7 +50,7 @@ def _execute(path: Path) -> tuple[object, float, str | None]:
         nb,
         kernel_name="python3",
         timeout=CELL_TIMEOUT_S,
-        resources={"metadata": {"path": str(NOTEBOOK_DIR)}},
+        resources={"metadata": {"path": str(cwd)}},
     )
     t0 = time.perf_counter()
     error = None
@@ -81,7 +86,7 @@ def test_notebooks_exist():
     assert len(set(n[:2] for n in names)) == len(names), f"duplicate notebook numbers: {names}"
 
 
-@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
+@pytest.mark.parametrize("path", NOTEBOOKS + EXERCISE_NOTEBOOKS, ids=lambda p: p.stem)
 def test_paired_and_stripped(path: Path):
     """The .ipynb has no outputs and the same cells (type and source) as its .py:percent twin."""
     nb = nbformat.read(path, as_version=4)
@@ -97,7 +102,7 @@ def test_paired_and_stripped(path: Path):
     nb_cells = [(c.cell_type, c.source.strip()) for c in as_nb.cells]
     assert py_cells == nb_cells, (
         f"{path.name} is out of sync with {path.with_suffix('.py').name}: run "
-        f"`jupytext --sync notebooks/{path.with_suffix('.py').name}`"
+        f"`jupytext --sync {path.parent.name}/{path.with_suffix('.py').name}`"
     )
     assert "sys.path" not in path.with_suffix(".py").read_text(), "import the installed package"
 
@@ -119,3 +124,21 @@ def test_notebook_executes_with_figures(path: Path, executed):
 def test_all_notebooks_within_budget(executed):
     _, total, _ = executed["__total__"]
     assert total <= TOTAL_BUDGET_S, f"notebooks took {total:.0f} s > {TOTAL_BUDGET_S} s together"
+
+
+def test_every_exercise_has_its_notebook():
+    stubs = sorted(EXERCISE_DIR.glob("ex[0-9][0-9]_*.py"))
+    assert [p.stem for p in stubs] == [p.stem for p in EXERCISE_NOTEBOOKS]
+
+
+@pytest.mark.parametrize("path", EXERCISE_NOTEBOOKS, ids=lambda p: p.stem)
+def test_exercise_notebook_ends_with_the_checker_verdict(path: Path):
+    from irltp_lite.exercises.core import load_module
+
+    nb, seconds, error = _execute(path, EXERCISE_DIR)
+    assert error is None, f"{path.name} failed after {seconds:.0f} s:\n{error}"
+    last = nb.cells[-1]
+    assert "check_namespace(EXERCISES, globals())" in last.source, f"{path.name} must end with it"
+    printed = "".join(o.get("text", "") for o in last.get("outputs", []))
+    for name in load_module(path.with_suffix(".py")).EXERCISES:
+        assert f"not yet: {name}:" in printed, f"{path.name}: no verdict for {name}: {printed!r}"

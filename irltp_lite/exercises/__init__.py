@@ -11,6 +11,6 @@ Use from a notebook or a shell::
 
 from __future__ import annotations
 
-from irltp_lite.exercises.core import CHECKERS, ExerciseFailed, check, check_file
+from irltp_lite.exercises.core import CHECKERS, ExerciseFailed, check, check_file, check_namespace
 
-__all__ = ["CHECKERS", "ExerciseFailed", "check", "check_file"]
+__all__ = ["CHECKERS", "ExerciseFailed", "check", "check_file", "check_namespace"]

@@ -65,3 +65,22 @@ def check_file(path: str | Path) -> list[str]:
     if not names:
         raise InvalidInputError(f"{path} lists no EXERCISES")
     return [check(name, getattr(module, CHECKERS[name][1])) for name in names]
+
+
+def check_namespace(names: list[str], namespace: dict) -> list[str]:
+    """Check each exercise in ``names`` with the function of that name in ``namespace``.
+
+    The last cell of every exercise notebook: a failure prints its hint instead of raising,
+    so the student sees every exercise's state at once.
+
+    Returns:
+        One line per exercise: its pass message or ``"not yet: <hint>"``.
+    """
+    lines = []
+    for name in names:
+        try:
+            lines.append(check(name, namespace[CHECKERS[name][1]]))
+        except ExerciseFailed as err:
+            lines.append(f"not yet: {err}")
+            print(lines[-1])
+    return lines
