@@ -17,7 +17,8 @@ def test_there_are_exercises():
 
 
 @pytest.mark.parametrize("stub", STUBS, ids=lambda p: p.stem)
-def test_solution_passes(stub):
+def test_solution_passes(stub, monkeypatch):
+    monkeypatch.setenv("IRLTP_QUICK", "1")  # the ablations' quick budgets
     solution = EXERCISES / "solutions" / stub.name
     assert solution.exists(), f"{stub.name} has no solution"
     assert all("passed" in m for m in check_file(solution))
@@ -188,32 +189,36 @@ def _fake_entropy_results(exploration_zero=False, same=False):
 
     def entropy_ablation(config):
         k = [0 if same else i for i in range(len(ALPHAS))]
+        row = dict(success=1.0, coverage=0.5, action_jerk=0.1, final_alpha=0.1)
         return {
-            name: {
-                "success": 1.0,
-                "return": -1.0 - k[i],
-                "smoothness": 0.1,
-                "exploration": 0.0 if exploration_zero else 0.1 * (k[i] + 1),
-            }
+            name: [
+                {**row, "action_spread": 0.0 if exploration_zero else 0.1 * (k[i] + 1)}
+                for _ in config.seeds
+            ]
             for i, name in enumerate(ALPHAS)
         }
 
     return entropy_ablation
 
 
-def test_entropy_ablation_hints_without_training():
+def test_entropy_ablation_hints_without_training(monkeypatch):
+    monkeypatch.setenv("IRLTP_QUICK", "1")
     with pytest.raises(ExerciseFailed, match="same numbers"):
         check("entropy_ablation", _fake_entropy_results(same=True))
-    with pytest.raises(ExerciseFailed, match="deterministic=False"):
-        check("entropy_ablation", _fake_entropy_results(exploration_zero=True))
     with pytest.raises(ExerciseFailed, match="keys"):
         check("entropy_ablation", lambda config: {"alpha_auto": {}})
+    with pytest.raises(ExerciseFailed, match="one dict per seed"):
+        check("entropy_ablation", lambda config: {name: {} for name in _ALPHA_NAMES})
+
+
+_ALPHA_NAMES = ("alpha_auto", "alpha_0", "alpha_0.05", "alpha_0.2")
 
 
 @pytest.mark.slow
-def test_entropy_ablation_catches_numbers_not_measured():
-    # one SAC run (the checker's re-measurement of alpha_0.2): invented numbers are caught
-    with pytest.raises(ExerciseFailed, match="re-running that variant with the same seed"):
+def test_entropy_ablation_catches_numbers_not_measured(monkeypatch):
+    # one quick SAC run (the checker's re-measurement of alpha_0.2): invented numbers are caught
+    monkeypatch.setenv("IRLTP_QUICK", "1")
+    with pytest.raises(ExerciseFailed, match="re-running that variant with seed"):
         check("entropy_ablation", _fake_entropy_results())
 
 

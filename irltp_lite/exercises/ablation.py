@@ -1,19 +1,22 @@
-"""Exercises 5 and 6 checkers: the entropy ablation (SAC's automatic vs fixed temperature α,
-IRL-TP §3.3, Eq. 11) and the reward-feature ablation (the clearance/risk features of φ(s), §3.2).
+"""Exercise 5 checker: the entropy ablation, SAC's automatic vs fixed temperature α on the UAV
+task (IRL-TP §3.3, Eqs. 11–13).
 
-The full ablations (`irltp ablate entropy|features`, `irltp_lite.ablations`) train IRL-TP for
-minutes per variant; these exercises keep the same questions at a size a checker can re-run in
-seconds: SAC on a 2-D point-reaching task (`ReachEnv`), and the soft-optimal MaxEnt planner on
-small dense hex scenarios flown by the one evaluation harness (`irltp_lite.evaluate`).
-Each checker verifies the result's structure, re-measures configurations with the same seeds
-(so the numbers must really be measured, following the protocol in the exercise), then checks
-the qualitative fact the ablation is about.
+SAC trains a point-mass UAV (`envs.hexnav3d.HexNav3DEnv`, the environment's hand-made reward)
+to fly between hexagonal prisms to a goal cell in one small fixed world, once per variant of
+`ALPHAS` and per seed of `EntropyAblationConfig.seeds`. Per run: success of one deterministic
+flight, state coverage during training (distinct cells visited / free cells), the policy's
+action spread along that flight, its action jerk (mean ‖a_{t+1} − a_t‖: higher is jerkier)
+and where α ends. The checker re-runs one variant on one seed, prints the table of means with
+95 % Student-t intervals, and verifies only the facts that held on every seed measured
+(`benchmarks/bench_ablations.py`): α = 0 leaves a narrower policy than α = 0.2, and the
+automatic α ends below its initial value.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
+import os
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -23,46 +26,7 @@ import numpy as np
 from irltp_lite.exercises.core import ExerciseFailed
 from irltp_lite.metrics import smoothness
 from irltp_lite.rl.config import SACConfig
-
-# ------------------------------------------------------------------ exercise 5: entropy ablation
-
-
-class ReachEnv(gym.Env):
-    """2-D point reaching: fly from a point on the circle of radius 0.8 to the origin.
-
-    Action space: ``Box(-1, 1, (2,))``, a velocity command; the point moves ``0.15 · a`` a step.
-    Observation space: ``Box(-2, 2, (2,))``, the position (the goal is the origin).
-    Rewards: ``−‖p‖`` each step, ``+1`` on arrival (``‖p‖ < 0.15``).
-    Episode end: terminated on arrival (``info["success"]``), truncated after ``max_steps``.
-    """
-
-    def __init__(self, max_steps: int = 20) -> None:
-        self.observation_space = gym.spaces.Box(-2.0, 2.0, (2,), np.float32)
-        self.action_space = gym.spaces.Box(-1.0, 1.0, (2,), np.float32)
-        self.max_steps = max_steps
-        self._p, self._t = np.zeros(2), 0
-
-    def reset(self, *, seed: int | None = None, options: dict | None = None):
-        super().reset(seed=seed)
-        angle = self.np_random.uniform(0.0, 2.0 * np.pi)
-        self._p, self._t = 0.8 * np.array([np.cos(angle), np.sin(angle)]), 0
-        return self._p.astype(np.float32), {}
-
-    def step(self, action):
-        a = np.clip(np.asarray(action, dtype=np.float64), -1.0, 1.0)
-        self._p = np.clip(self._p + 0.15 * a, -2.0, 2.0)
-        self._t += 1
-        dist = float(np.linalg.norm(self._p))
-        success = dist < 0.15
-        reward = -dist + (1.0 if success else 0.0)
-        return (
-            self._p.astype(np.float32),
-            reward,
-            success,
-            self._t >= self.max_steps,
-            {"success": success},
-        )
-
+from irltp_lite.sweep.merge import t_interval
 
 ALPHAS: dict[str, float | str] = {
     "alpha_auto": "auto",
@@ -71,148 +35,201 @@ ALPHAS: dict[str, float | str] = {
     "alpha_0.2": 0.2,
 }
 """The variants of `irltp_lite.ablations.variants("entropy")`: name -> `SACConfig.alpha`."""
-ENTROPY_METRICS = ("success", "return", "smoothness", "exploration")
+ENTROPY_METRICS = ("success", "coverage", "action_spread", "action_jerk", "final_alpha")
 
 
 @dataclass(frozen=True)
 class EntropyAblationConfig:
-    """Budget and protocol of exercise 5 (defaults: the quick mode, a few seconds a variant)."""
+    """World, budget and protocol of exercise 5 (defaults: the standard mode)."""
 
-    train_steps: int = 300
-    """Env steps of ``SAC.learn`` per variant."""
-    eval_episodes: int = 5
-    """Deterministic evaluation episodes, reset with seeds ``seed + 1000 + k``."""
-    samples: int = 64
-    """Stochastic actions drawn at each `exploration_grid` point."""
-    seed: int = 0
-    """`SACConfig.seed` of every variant."""
+    train_steps: int = 6000
+    """Env steps of ``SAC.learn`` per run (about 20 s CPU)."""
+    seeds: tuple[int, ...] = (0, 1, 2)
+    """`SACConfig.seed` of the runs of every variant."""
+    shape: tuple[int, int, int] = (4, 4, 2)
+    density: str = "simple"
+    world_seed: int = 0
+    """`world.make_scenario` seed of the one world, start and goal."""
+    max_steps: int = 60
+    """Episode step limit."""
+    samples: int = 32
+    """Stochastic actions drawn at each state of the evaluation flight (``action_spread``)."""
     sac: SACConfig = field(
         default_factory=lambda: SACConfig(
-            gamma=0.9,
-            hidden_sizes=(32, 32),
-            batch_size=64,
-            buffer_size=5000,
-            learning_starts=100,
-            lr=3e-3,
+            hidden_sizes=(64, 64), batch_size=64, lr=1e-3, buffer_size=20_000
         )
     )
-    """Base SAC hyper-parameters; each variant replaces ``alpha`` and ``seed``."""
+    """Base SAC hyper-parameters; each run replaces ``alpha`` and ``seed``."""
+
+    @classmethod
+    def for_mode(cls) -> EntropyAblationConfig:
+        """Quick (``IRLTP_QUICK=1``: 2 seeds × 800 steps), standard, or ``IRLTP_FULL=1`` (5 seeds
+        × 20 000 steps)."""
+        if os.environ.get("IRLTP_QUICK") == "1":
+            return cls(train_steps=800, seeds=(0, 1))
+        if os.environ.get("IRLTP_FULL") == "1":
+            return cls(train_steps=20_000, seeds=(0, 1, 2, 3, 4))
+        return cls()
 
 
-def exploration_grid() -> np.ndarray:
-    """``(16, 2)`` start-circle observations where the policy's action spread is measured."""
-    angles = np.linspace(0.0, 2.0 * np.pi, 16, endpoint=False)
-    return (0.8 * np.stack([np.cos(angles), np.sin(angles)], axis=1)).astype(np.float32)
+class CellCoverage(gym.Wrapper):
+    """Records every free hex cell the UAV reaches (``cells``, a set of ``(col, row, level)``)."""
+
+    def __init__(self, env: gym.Env) -> None:
+        super().__init__(env)
+        self.cells: set[tuple[int, ...]] = set()
+
+    def step(self, action):
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        env = self.env.unwrapped
+        cell = env.layout.point_to_cell(np.asarray(info["position"])[None])[0]
+        if env.scenario.world.is_free(cell):
+            self.cells.add(tuple(int(c) for c in cell))
+        return obs, reward, terminated, truncated, info
 
 
-def measure_entropy_variant(alpha: float | str, config: EntropyAblationConfig) -> dict[str, float]:
-    """The reference measurement of one variant (the protocol of exercise 5)."""
+def ablation_env(config: EntropyAblationConfig) -> gym.Env:
+    """The exercise's `HexNav3DEnv`, fixed to the world, start and goal of ``config``."""
+    from irltp_lite.envs.hexnav3d import HexNav3DEnv
+    from irltp_lite.world import make_scenario
+
+    sc = make_scenario(config.shape, config.density, config.world_seed)
+    return HexNav3DEnv(world=sc.world, start=sc.start, goal=sc.goal, max_steps=config.max_steps)
+
+
+def measure_entropy_run(
+    alpha: float | str, seed: int, config: EntropyAblationConfig
+) -> dict[str, float]:
+    """The reference measurement of one variant and seed (the protocol of exercise 5)."""
     from irltp_lite.rl import SAC
 
-    agent = SAC(ReachEnv(), dataclasses.replace(config.sac, alpha=alpha, seed=config.seed))
+    env = CellCoverage(ablation_env(config))
+    agent = SAC(env, dataclasses.replace(config.sac, alpha=alpha, seed=seed))
     agent.learn(config.train_steps, progress=False)
-    env, successes, returns, smooth = ReachEnv(), [], [], []
-    for k in range(config.eval_episodes):
-        obs, _ = env.reset(seed=config.seed + 1000 + k)
-        actions, total, info, done = [], 0.0, {}, False
-        while not done:
-            action = agent.predict(obs, deterministic=True)
-            actions.append(action)
-            obs, reward, terminated, truncated, info = env.step(action)
-            total, done = total + reward, terminated or truncated
-        successes.append(float(info["success"]))
-        returns.append(total)
-        smooth.append(smoothness(np.array(actions)))
-    grid = exploration_grid()
-    samples = agent.predict(np.repeat(grid, config.samples, axis=0), deterministic=False)
-    spread = samples.reshape(len(grid), config.samples, -1).std(axis=1).mean()
+    free = int((~env.unwrapped.scenario.world.occupancy).sum())
+    flight = ablation_env(config)
+    obs, info = flight.reset(seed=seed)
+    states, actions, done = [], [], False
+    while not done:
+        states.append(obs)
+        actions.append(agent.predict(obs, deterministic=True))
+        obs, _, terminated, truncated, info = flight.step(actions[-1])
+        done = terminated or truncated
+    states = np.asarray(states)
+    draws = agent.predict(np.repeat(states, config.samples, axis=0), deterministic=False)
     return {
-        "success": float(np.mean(successes)),
-        "return": float(np.mean(returns)),
-        "smoothness": float(np.mean(smooth)),
-        "exploration": float(spread),
+        "success": float(info["success"]),
+        "coverage": len(env.cells) / free,
+        "action_spread": float(draws.reshape(len(states), config.samples, -1).std(axis=1).mean()),
+        "action_jerk": smoothness(np.asarray(actions)),
+        "final_alpha": float(agent.alpha),
     }
 
 
-def _check_structure(
-    name: str, result: object, variants: tuple[str, ...], metrics: tuple[str, ...]
-) -> dict[str, dict[str, float]]:
-    if not isinstance(result, dict) or set(result) != set(variants):
+def entropy_table(runs: dict[str, list[dict[str, float]]]) -> str:
+    """Markdown table: per variant, each metric's mean ± 95 % t half-width over the seeds."""
+    lines = ["| variant | " + " | ".join(ENTROPY_METRICS) + " |", "|---" * 6 + "|"]
+    for variant, rows in runs.items():
+        cells = []
+        for metric in ENTROPY_METRICS:
+            mean, half = t_interval(np.array([r[metric] for r in rows]))
+            cells.append(f"{mean:.3f}" + ("" if math.isnan(half) else f" ± {half:.3f}"))
+        lines.append(f"| {variant} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def _structure(result: object, config: EntropyAblationConfig) -> dict[str, list[dict]]:
+    name = "entropy_ablation"
+    if not isinstance(result, dict) or set(result) != set(ALPHAS):
         got = sorted(result) if isinstance(result, dict) else type(result).__name__
         raise ExerciseFailed(
-            f"{name}: return a dict with exactly the keys {list(variants)}, got {got}"
+            f"{name}: return a dict with exactly the keys {list(ALPHAS)}, got {got}"
         )
-    for variant in variants:
-        row = result[variant]
-        if not isinstance(row, dict) or set(row) != set(metrics):
-            got = sorted(row) if isinstance(row, dict) else type(row).__name__
+    out = {}
+    for variant in ALPHAS:
+        rows = result[variant]
+        if not isinstance(rows, list) or len(rows) != len(config.seeds):
             raise ExerciseFailed(
-                f"{name}: result[{variant!r}] must be a dict with the keys "
-                f"{list(metrics)}, got {got}"
+                f"{name}: result[{variant!r}] must be a list of one dict per seed in "
+                f"config.seeds ({len(config.seeds)}), got {type(rows).__name__}"
             )
-        for metric in metrics:
-            value = row[metric]
-            if (
-                isinstance(value, bool)
-                or not isinstance(value, int | float | np.floating)
-                or not math.isfinite(float(value))
-            ):
+        for row in rows:
+            if not isinstance(row, dict) or set(row) != set(ENTROPY_METRICS):
+                got = sorted(row) if isinstance(row, dict) else type(row).__name__
                 raise ExerciseFailed(
-                    f"{name}: result[{variant!r}][{metric!r}] must be a finite "
-                    f"number, got {value!r}"
+                    f"{name}: each row of result[{variant!r}] needs the keys "
+                    f"{list(ENTROPY_METRICS)}, got {got}"
                 )
-    return {v: {m: float(result[v][m]) for m in metrics} for v in variants}
+            for metric in ENTROPY_METRICS:
+                value = row[metric]
+                if (
+                    isinstance(value, bool)
+                    or not isinstance(value, int | float | np.floating)
+                    or not math.isfinite(float(value))
+                ):
+                    raise ExerciseFailed(
+                        f"{name}: result[{variant!r}] {metric!r} must be a finite number, "
+                        f"got {value!r}"
+                    )
+        out[variant] = [{m: float(r[m]) for m in ENTROPY_METRICS} for r in rows]
+    return out
 
 
-def _compare(name: str, variant: str, got: dict, want: dict, tolerances: dict, hints: dict) -> None:
-    for metric, rtol in tolerances.items():
-        if not math.isclose(got[metric], want[metric], rel_tol=rtol, abs_tol=1e-6):
-            raise ExerciseFailed(
-                f"{name}: result[{variant!r}][{metric!r}] = {got[metric]:.6g} but re-running "
-                f"that variant with the same seed gives {want[metric]:.6g}; {hints[metric]}"
-            )
-
-
-ENTROPY_HINTS = {
-    "success": "train config.train_steps steps with SACConfig seed=config.seed and alpha as in "
-    "ALPHAS, then fly eval_episodes deterministic episodes on a fresh ReachEnv reset "
-    "with seed=config.seed + 1000 + k; success = the fraction with info['success']",
-    "return": "the return is the undiscounted sum of rewards of each deterministic evaluation "
-    "episode (reset seed=config.seed + 1000 + k), averaged over the episodes",
-    "smoothness": "smoothness = metrics.smoothness of each evaluation episode's (T, 2) "
-    "actions, averaged over the episodes",
-    "exploration": "exploration = the std of config.samples stochastic actions "
-    "(predict(..., deterministic=False)) at each exploration_grid() point, "
-    "averaged over points and action dimensions",
+HINTS = {
+    "success": "train config.train_steps steps with dataclasses.replace(config.sac, alpha=..., "
+    "seed=seed) on CellCoverage(ablation_env(config)), then fly one deterministic episode on a "
+    "fresh ablation_env(config) reset with seed=seed; success = its last info['success']",
+    "coverage": "coverage = len(wrapper.cells) of the training env / the world's free cells",
+    "action_spread": "action_spread = the std of config.samples stochastic actions "
+    "(predict(..., deterministic=False)) at each state of the evaluation flight, averaged over "
+    "states and action dimensions",
+    "action_jerk": "action_jerk = metrics.smoothness of the evaluation flight's (T, 2) actions",
+    "final_alpha": "final_alpha = agent.alpha after training",
+}
+TOLERANCES = {
+    "success": 1e-6,
+    "coverage": 1e-6,
+    "action_spread": 0.15,
+    "action_jerk": 1e-4,
+    "final_alpha": 1e-4,
 }
 
 
 def check_entropy_ablation(fn: Callable, *, seed: int = 0) -> int:
-    """Run ``fn(EntropyAblationConfig(seed=seed)) -> {variant: {metric: float}}``, re-measure
-    ``alpha_0.2`` and check that α = 0 explores less than α = 0.2."""
-    config = EntropyAblationConfig(seed=seed)
+    """Run ``fn(EntropyAblationConfig.for_mode())``, re-measure ``alpha_0.2`` on the first seed
+    (shifted by ``seed``), print the table and check the facts that hold on every seed."""
     name = "entropy_ablation"
-    result = _check_structure(name, fn(config), tuple(ALPHAS), ENTROPY_METRICS)
-    rows = [tuple(result[v].values()) for v in ALPHAS]
-    if len(set(rows)) < len(rows):
+    base = EntropyAblationConfig.for_mode()
+    config = dataclasses.replace(base, seeds=tuple(s + seed for s in base.seeds))
+    runs = _structure(fn(config), config)
+    firsts = [tuple(runs[v][0].values()) for v in ALPHAS]
+    if len(set(firsts)) < len(firsts):
         raise ExerciseFailed(
-            f"{name}: two variants gave exactly the same numbers: build each "
-            "agent with dataclasses.replace(config.sac, alpha=ALPHAS[name], "
-            "seed=config.seed), a new SAC per variant"
+            f"{name}: two variants gave exactly the same numbers: build a new SAC per "
+            "variant with dataclasses.replace(config.sac, alpha=ALPHAS[name], seed=seed)"
         )
-    if result["alpha_0.2"]["exploration"] < 1e-6:
-        raise ExerciseFailed(
-            f"{name}: exploration is 0 even with α = 0.2: draw the actions with "
-            "predict(obs, deterministic=False); the deterministic action has "
-            "no spread"
-        )
-    want = measure_entropy_variant(ALPHAS["alpha_0.2"], config)
-    tolerances = {"success": 1e-6, "return": 1e-4, "smoothness": 1e-4, "exploration": 0.15}
-    _compare(name, "alpha_0.2", result["alpha_0.2"], want, tolerances, ENTROPY_HINTS)
-    if not result["alpha_0"]["exploration"] < result["alpha_0.2"]["exploration"]:
-        raise ExerciseFailed(
-            f"{name}: α = 0 explores as much as α = 0.2 ({result['alpha_0']['exploration']:.3g} "
-            f">= {result['alpha_0.2']['exploration']:.3g}); without the entropy bonus the policy's "
-            "spread collapses: is alpha_0 really trained with alpha=0.0?"
-        )
-    return len(ALPHAS)
+    want = measure_entropy_run(ALPHAS["alpha_0.2"], config.seeds[0], config)
+    got = runs["alpha_0.2"][0]
+    for metric, rtol in TOLERANCES.items():
+        if not math.isclose(got[metric], want[metric], rel_tol=rtol, abs_tol=1e-6):
+            raise ExerciseFailed(
+                f"{name}: result['alpha_0.2'][0][{metric!r}] = {got[metric]:.6g} but re-running "
+                f"that variant with seed {config.seeds[0]} gives {want[metric]:.6g}; "
+                f"{HINTS[metric]}"
+            )
+    print(entropy_table(runs))
+    for k, s in enumerate(config.seeds):
+        narrow, wide = runs["alpha_0"][k]["action_spread"], runs["alpha_0.2"][k]["action_spread"]
+        if not narrow < wide:
+            raise ExerciseFailed(
+                f"{name}: with seed {s}, α = 0 has an action spread {narrow:.3g} >= α = 0.2's "
+                f"{wide:.3g}; without the entropy bonus the policy narrows: is alpha_0 really "
+                "trained with alpha=0.0?"
+            )
+        final = runs["alpha_auto"][k]["final_alpha"]
+        if not final < config.sac.initial_alpha:
+            raise ExerciseFailed(
+                f"{name}: with seed {s}, the automatic α ended at {final:.3g}, not below its "
+                f"initial {config.sac.initial_alpha}: read it from agent.alpha after learn"
+            )
+    return len(ALPHAS) * len(config.seeds)
