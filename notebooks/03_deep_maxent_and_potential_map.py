@@ -204,5 +204,56 @@ ax.tick_params(axis="x", rotation=40)
 plt.show()
 
 # %% [markdown]
+# ## Explore: toggle reward features and α, watch the potential map and the plan change
+#
+# `ScenarioExplorer` rebuilds a linear cell reward r(s) = −c + Σ_k w_k φ_k(s) from the ticked
+# features, runs soft value iteration at temperature α (Eq. 8) and redraws the map with the
+# soft policy's most likely path (blue) beside a clearance-keeping A* path (amber), the reward
+# as a potential map (obstacles hatched, never coloured as reward), and the expected visitation.
+# Move the sliders and tick the boxes in Jupyter. Below, the same callbacks are driven from code
+# so the notebook also shows the changes when it runs headless.
+
+# %%
+from IPython.display import Image, display
+
+from irltp_lite.features import clearance
+from irltp_lite.viz.widgets import ExperimentConfig, ScenarioExplorer
+
+explorer = ScenarioExplorer(ExperimentConfig(shape=(8, 8, 3), density="dense", seed=4))
+display(explorer.widget)
+
+
+def plan_clearance(result) -> float:
+    """Mean obstacle clearance (cells) of the soft policy's most likely path."""
+    world = result.scenario.world
+    return float(clearance(world, include_boundary=False)[world.index(result.greedy_cells)].mean())
+
+
+def show_state(label: str) -> None:
+    r = explorer.result
+    print(
+        f"{label:<28} α = {explorer.temperature.value:.2f}   path clearance "
+        f"{plan_clearance(r):.2f} cells   E[steps to goal] {r.expected_steps:.1f}"
+    )
+    if explorer.png is not None:
+        display(Image(data=explorer.png, format="png"))
+
+
+show_state("risk + goal distance")
+
+# %%
+explorer.set(risk=False)  # the risk feature off: nothing keeps the plan away from obstacles
+show_state("goal distance only")
+
+# %%
+explorer.set(risk=True, temperature=2.0)  # a hot policy: the visitation spreads out
+show_state("risk + goal distance, large α")
+
+# %% [markdown]
+# **Exercise 6** (`exercises/ex06_reward_feature_ablation.ipynb`) asks the same question with a
+# *learned* reward: MaxEnt IRL fits a clearance-keeping expert with and without the clearance
+# and risk features, and the harness flies the plans on held-out worlds.
+
+# %% [markdown]
 # **Next:** `04` trains the SAC policy that IRL-TP runs under such a reward; `05` closes the loop
 # (Algorithm 1) in 3D.

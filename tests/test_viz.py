@@ -139,6 +139,8 @@ def test_potential_map_colours_follow_values(scenario, rng):
     assert np.all(np.diff(lum[order]) > -1e-3)
     overlay = _collection(ax, mpl.OBSTACLE_OVERLAY_GID)
     assert len(overlay.get_paths()) == world.occupancy[:, :, level].sum()
+    # obstacles read as obstacles: an opaque obstacle-red cover over their reward colour
+    np.testing.assert_allclose(overlay.get_facecolor(), [to_rgba(mpl.COLORS["obstacle"])])
     fig = mpl.plot_potential_map(world, values)  # all levels, one shared scale
     heats = [c for a in fig.axes for c in a.collections if c.get_gid() == mpl.POTENTIAL_GID]
     assert len(heats) == world.shape[2] and len({(h.norm.vmin, h.norm.vmax) for h in heats}) == 1

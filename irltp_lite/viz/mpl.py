@@ -275,9 +275,9 @@ def _potential_panel(
     if mark_obstacles and blocked.any():
         overlay = PolyCollection(
             corners[blocked],
-            facecolors="none",
-            hatch="xxx",
-            edgecolors=COLORS["obstacle"],
+            facecolors=COLORS["obstacle"],  # opaque: an obstacle never shows a reward colour
+            hatch="xx",
+            edgecolors="#7f0000",
             linewidths=0.8,
             zorder=2,
         )
@@ -309,7 +309,7 @@ def plot_potential_map(
         level: one level (returns its Axes), or None for every level on one shared colour scale
             (returns the Figure; ``ax`` may then be a sequence of axes).
         cmap, vmin, vmax: colour map and limits (default: range over the free cells).
-        mark_obstacles: hatch obstacle cells in red on top of their colour.
+        mark_obstacles: cover obstacle cells with opaque hatched red (their values are not shown).
         trajectories, start, goal: overlays as in `plot_level`.
         label: colour-bar label.
 
