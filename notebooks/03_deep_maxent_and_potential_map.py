@@ -40,13 +40,15 @@ import os
 import matplotlib.pyplot as plt
 import numpy as np
 import torch
+from IPython.display import Image, display
 
 from irltp_lite.experts import expert_demonstration
-from irltp_lite.features import CELL_FEATURE_NAMES, cell_features
+from irltp_lite.features import CELL_FEATURE_NAMES, cell_features, clearance
 from irltp_lite.irl.deep import DeepMaxEntConfig, deep_maxent_irl, predict
 from irltp_lite.irl.maxent import MaxEntConfig, build_problem, evaluate_reward, maxent_irl
 from irltp_lite.mdp import TabularMDP, trajectory_from_cells
 from irltp_lite.viz import plot_potential_map
+from irltp_lite.viz.widgets import ExperimentConfig, ScenarioExplorer
 from irltp_lite.world import make_scenario
 
 QUICK = os.environ.get("IRLTP_QUICK") == "1"
@@ -214,11 +216,6 @@ plt.show()
 # so the notebook also shows the changes when it runs headless.
 
 # %%
-from IPython.display import Image, display
-
-from irltp_lite.features import clearance
-from irltp_lite.viz.widgets import ExperimentConfig, ScenarioExplorer
-
 explorer = ScenarioExplorer(ExperimentConfig(shape=(8, 8, 3), density="dense", seed=4))
 display(explorer.widget)
 
