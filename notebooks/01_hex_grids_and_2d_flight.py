@@ -285,6 +285,11 @@ plt.show()
 env.close()
 
 # %% [markdown]
+# **Exercise 1** (`exercises/ex01_hex.ipynb`): write the cube rounding and the hex distance
+# behind Hex(p) (Eq. 1) yourself; the checker names the classic mistakes (a broken q + r + s =
+# 0, fixing the wrong component).
+
+# %% [markdown]
 # The straight-line controller is what an RL agent starts from if it only sees the goal; the
 # path follower is a hand-written expert. **Next:** `02_tabular_maxent_2d` learns a reward from
 # such expert paths, and `04_sac_in_2d` trains SAC in this same pymunk world.

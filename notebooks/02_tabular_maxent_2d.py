@@ -257,6 +257,12 @@ axes[2].set_title("the recovered reward")
 plt.show()
 
 # %% [markdown]
+# **Exercises 2 and 3** (`exercises/ex02_svf.ipynb`,
+# `exercises/ex03_soft_value_iteration.ipynb`): write the forward pass (expected state
+# visitation, Eq. 7/10) and the backward pass (soft value iteration in log space) of the MaxEnt
+# gradient you just used.
+
+# %% [markdown]
 # **What to take away.** The forward pass is a few lines of mass bookkeeping; everything
 # expensive in MaxEnt IRL is repeating it (and the backward pass) at every gradient step. The
 # reward is identified only through the behaviour it causes: features that are constant over

@@ -232,6 +232,13 @@ for name, ep in flights.items():
 env.close()
 
 # %% [markdown]
+# **Exercises 4, 5 and 7** (`exercises/ex04_sac_target.ipynb`,
+# `exercises/ex05_entropy_ablation.ipynb`, `exercises/ex07_silent_bug.ipynb`): write SAC's soft
+# Bellman target (Eq. 12), find a silent shape bug in a critic target, and run the entropy
+# ablation (automatic α against α ∈ {0, 0.05, 0.2}) on a small UAV world: which α explores,
+# which flies least jerkily, where does the automatic α end?
+
+# %% [markdown]
 # **What to look at.** With the expert in the buffer and a cloned actor, the agent starts near
 # the expert's behaviour instead of at a random walk: IRL-TP's "expert-based initialisation",
 # which the paper credits for its lower convergence figure in Table 2 (~340 episodes against

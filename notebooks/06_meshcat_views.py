@@ -44,7 +44,7 @@ from irltp_lite.experts import expert_demonstration, fly, safe_smooth
 from irltp_lite.features import clearance, distance_to_obstacles
 from irltp_lite.irl.maxent import MaxEntConfig, build_problem, maxent_irl, soft_value_iteration
 from irltp_lite.mdp import TabularMDP, trajectory_from_cells
-from irltp_lite.viz import Scene, plot_levels, scenario_scene
+from irltp_lite.viz import MeshcatServerError, Scene, plot_levels, scenario_scene
 from irltp_lite.world import make_scenario
 
 QUICK = os.environ.get("IRLTP_QUICK") == "1"
@@ -188,13 +188,28 @@ with Scene(title="learned flight") as scene:
 # %% [markdown]
 # ## A live viewer
 #
-# For interactive work, `Scene(server=True)` starts a meshcat server bound to 127.0.0.1 only
-# and closes it with the scene (it is not started here, so the notebook runs headless):
-#
-# ```python
-# with Scene(server=True) as live:
-#     live.add_world(world).add_trajectory(expert.positions).add_markers(start, goal)
-#     print(live.url)   # open it in a browser on this machine
-# ```
-#
+# `Scene(server=True)` starts a meshcat server bound to 127.0.0.1 only (it dies with this
+# kernel) and streams the scene to a browser tab on this machine: rotate it, zoom in, play the
+# UAV. The obstacles are drawn translucent so the flight stays visible between and above the
+# prisms. In quick mode (the headless tests) and wherever the server cannot start, the
+# static page above is the fallback.
+
+# %%
+live = None
+if not QUICK:
+    try:
+        live = Scene(server=True, title="learned flight, live")
+    except MeshcatServerError as err:
+        print(f"no live meshcat server here ({err}); use the static pages above")
+if live is not None:
+    live.add_world(world, opacity=0.35)
+    live.add_trajectory(expert.positions, name="expert")
+    live.add_trajectory(learned.positions, name="learned", color=0x6A3D9A)
+    live.add_markers(start, goal)
+    live.animate_uav(learned.positions, speed=10.0, play=False)
+    print(f"open {live.url} in a browser on this machine; live.close() stops the server")
+else:
+    print("live viewer not started (quick mode or no server): the static page above is the view")
+
+# %% [markdown]
 # **Next:** `07_published_dataset` looks at the paper's published expert cases.
