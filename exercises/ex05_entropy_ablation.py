@@ -17,7 +17,7 @@
 # # Exercise 5: the entropy ablation, SAC's automatic temperature against fixed α on the UAV task.
 #
 # IRL-TP §3.3 trains the policy with SAC, whose objective (Eq. 11) adds α · H(π(·|s)) to the
-# reward; the paper tunes α automatically (Eq. 13). What does the entropy term buy? Train one
+# reward; SAC can tune α automatically towards a target entropy. What does the term buy? Train one
 # SAC agent per variant and seed on a small fixed UAV world (`ablation_env`: a point-mass UAV
 # between hexagonal prisms, the environment's hand-made reward) and measure success, state
 # coverage, the policy's action spread, its action jerk and where α ends up. The full-size

@@ -1,5 +1,5 @@
 """Exercise 5 checker: the entropy ablation, SAC's automatic vs fixed temperature α on the UAV
-task (IRL-TP §3.3, Eqs. 11–13).
+task (IRL-TP §3.3, Eqs. 11–12).
 
 SAC trains a point-mass UAV (`envs.hexnav3d.HexNav3DEnv`, the environment's hand-made reward)
 to fly between hexagonal prisms to a goal cell in one small fixed world, once per variant of
