@@ -16,7 +16,14 @@ def test_there_are_exercises():
     assert STUBS, f"no exercises found in {EXERCISES}"
 
 
-@pytest.mark.parametrize("stub", STUBS, ids=lambda p: p.stem)
+SLOW_SOLUTIONS = {"ex05_entropy_ablation"}  # 8 quick SAC runs + the re-run: ~25 s CPU
+
+
+@pytest.mark.parametrize(
+    "stub",
+    [pytest.param(p, marks=pytest.mark.slow) if p.stem in SLOW_SOLUTIONS else p for p in STUBS],
+    ids=lambda p: p.stem,
+)
 def test_solution_passes(stub, monkeypatch):
     monkeypatch.setenv("IRLTP_QUICK", "1")  # the ablations' quick budgets
     solution = EXERCISES / "solutions" / stub.name
