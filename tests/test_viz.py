@@ -102,7 +102,9 @@ def test_trajectory_drawn_only_on_its_level(scenario):
     world = scenario.world
     pts = world.layout.cell_to_point(np.array([[0, 0, 0], [1, 0, 0], [1, 0, 1], [2, 0, 1]]))
     ax = mpl.plot_level(world, 1, trajectories=[pts])
-    (line,) = ax.lines
+    (whole,) = [ln for ln in ax.lines if ln.get_gid() == mpl.WHOLE_TRAJECTORY_GID]
+    np.testing.assert_allclose(whole.get_xydata(), pts[:, :2])  # the flight is never cut
+    (line,) = [ln for ln in ax.lines if ln.get_gid() != mpl.WHOLE_TRAJECTORY_GID]
     xy = line.get_xydata()
     assert np.isnan(xy[:2]).all() and np.allclose(xy[2:], pts[2:, :2])
     assert to_rgba(line.get_color()) == to_rgba(mpl.COLORS["trajectory"])

@@ -35,6 +35,7 @@ COLORS: dict[str, str] = {
 HEX_GID = "hex-cells"  # gid of the per-level PolyCollection (tests and users can find it)
 POTENTIAL_GID = "potential"
 OBSTACLE_OVERLAY_GID = "obstacle-overlay"
+WHOLE_TRAJECTORY_GID = "trajectory-whole"
 
 
 # --- small helpers ---------------------------------------------------------------------------
@@ -94,9 +95,25 @@ def _draw_overlays(
     start: np.ndarray | None,
     goal: np.ndarray | None,
 ) -> None:
-    """Trajectories (dark blue lines) and start/goal markers (hollow when on another level)."""
+    """Trajectories and start/goal markers (hollow when on another level).
+
+    Each trajectory is drawn whole as a thin dashed line (gid ``WHOLE_TRAJECTORY_GID``), so a
+    3D flight is never cut by the level, and its part on this level as a solid dark blue line.
+    """
     for k, trajectory in enumerate(trajectories):
-        xy = _on_level(_as_points(trajectory, world), world, level)
+        points = _as_points(trajectory, world)
+        (whole,) = ax.plot(
+            points[:, 0],
+            points[:, 1],
+            color=COLORS["trajectory"],
+            lw=1.0,
+            ls="--",
+            alpha=0.5,
+            zorder=3,
+            label="flight, other levels" if k == 0 else None,
+        )
+        whole.set_gid(WHOLE_TRAJECTORY_GID)
+        xy = _on_level(points, world, level)
         ax.plot(
             xy[:, 0],
             xy[:, 1],
@@ -410,7 +427,7 @@ def plot_learning_curves(
             ax.fill_between(xs, lo, hi, color=line.get_color(), alpha=0.2, lw=0)
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
-    ax.legend()
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)  # off the curves
     ax.grid(alpha=0.3)
     return ax
 
@@ -472,7 +489,7 @@ def plot_metric_bars(
         if known:
             idx, ref = zip(*known, strict=True)
             ax.scatter(idx, ref, marker="D", color="black", zorder=5, label="paper")
-            ax.legend()
+            ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
     ax.set_ylabel(ylabel or metric)
     ax.set_title(metric)
     ax.tick_params(axis="x", rotation=30)
