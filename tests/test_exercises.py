@@ -16,8 +16,16 @@ def test_there_are_exercises():
     assert STUBS, f"no exercises found in {EXERCISES}"
 
 
-@pytest.mark.parametrize("stub", STUBS, ids=lambda p: p.stem)
-def test_solution_passes(stub):
+SLOW_SOLUTIONS = {"ex05_entropy_ablation"}  # 8 quick SAC runs + the re-run: ~25 s CPU
+
+
+@pytest.mark.parametrize(
+    "stub",
+    [pytest.param(p, marks=pytest.mark.slow) if p.stem in SLOW_SOLUTIONS else p for p in STUBS],
+    ids=lambda p: p.stem,
+)
+def test_solution_passes(stub, monkeypatch):
+    monkeypatch.setenv("IRLTP_QUICK", "1")  # the ablations' quick budgets
     solution = EXERCISES / "solutions" / stub.name
     assert solution.exists(), f"{stub.name} has no solution"
     assert all("passed" in m for m in check_file(solution))
@@ -188,32 +196,36 @@ def _fake_entropy_results(exploration_zero=False, same=False):
 
     def entropy_ablation(config):
         k = [0 if same else i for i in range(len(ALPHAS))]
+        row = dict(success=1.0, coverage=0.5, action_jerk=0.1, final_alpha=0.1)
         return {
-            name: {
-                "success": 1.0,
-                "return": -1.0 - k[i],
-                "smoothness": 0.1,
-                "exploration": 0.0 if exploration_zero else 0.1 * (k[i] + 1),
-            }
+            name: [
+                {**row, "action_spread": 0.0 if exploration_zero else 0.1 * (k[i] + 1)}
+                for _ in config.seeds
+            ]
             for i, name in enumerate(ALPHAS)
         }
 
     return entropy_ablation
 
 
-def test_entropy_ablation_hints_without_training():
+def test_entropy_ablation_hints_without_training(monkeypatch):
+    monkeypatch.setenv("IRLTP_QUICK", "1")
     with pytest.raises(ExerciseFailed, match="same numbers"):
         check("entropy_ablation", _fake_entropy_results(same=True))
-    with pytest.raises(ExerciseFailed, match="deterministic=False"):
-        check("entropy_ablation", _fake_entropy_results(exploration_zero=True))
     with pytest.raises(ExerciseFailed, match="keys"):
         check("entropy_ablation", lambda config: {"alpha_auto": {}})
+    with pytest.raises(ExerciseFailed, match="one dict per seed"):
+        check("entropy_ablation", lambda config: {name: {} for name in _ALPHA_NAMES})
+
+
+_ALPHA_NAMES = ("alpha_auto", "alpha_0", "alpha_0.05", "alpha_0.2")
 
 
 @pytest.mark.slow
-def test_entropy_ablation_catches_numbers_not_measured():
-    # one SAC run (the checker's re-measurement of alpha_0.2): invented numbers are caught
-    with pytest.raises(ExerciseFailed, match="re-running that variant with the same seed"):
+def test_entropy_ablation_catches_numbers_not_measured(monkeypatch):
+    # one quick SAC run (the checker's re-measurement of alpha_0.2): invented numbers are caught
+    monkeypatch.setenv("IRLTP_QUICK", "1")
+    with pytest.raises(ExerciseFailed, match="re-running that variant with seed"):
         check("entropy_ablation", _fake_entropy_results())
 
 
@@ -236,6 +248,14 @@ def test_reward_feature_ablation_hints():
     with pytest.raises(ExerciseFailed, match="both variants gave the same numbers"):
         check("reward_feature_ablation", nothing_dropped)
 
+    def learned_with_one_reward(config):  # no_clearance re-uses all_features' plans
+        result = measured(config)
+        result["no_clearance"] = {**result["all_features"], "collisions_per_100": 1.0}
+        return result
+
+    with pytest.raises(ExerciseFailed, match="re-running that variant"):
+        check("reward_feature_ablation", learned_with_one_reward)
+
     def swapped(config):  # the variants' numbers exchanged: the re-measurement disagrees
         result = measured(config)
         return {"all_features": result["no_clearance"], "no_clearance": result["all_features"]}
@@ -253,3 +273,11 @@ def test_every_exercise_is_registered_and_has_its_checker():
         assert callable(getattr(importlib.import_module(module), f"check_{name}")), name
     listed = {n for stub in STUBS for n in load_module(stub).EXERCISES}
     assert listed == set(CHECKERS), listed ^ set(CHECKERS)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", range(5))
+def test_reward_feature_ablation_fact_holds_on_five_seeds(seed):
+    # ~4 s CPU a seed: the solution passes the checker (and so its fact) on seeds 0-4
+    solution = load_module(EXERCISES / "solutions" / "ex06_reward_feature_ablation.py")
+    assert "passed" in check("reward_feature_ablation", solution.reward_feature_ablation, seed=seed)

@@ -102,7 +102,9 @@ def test_trajectory_drawn_only_on_its_level(scenario):
     world = scenario.world
     pts = world.layout.cell_to_point(np.array([[0, 0, 0], [1, 0, 0], [1, 0, 1], [2, 0, 1]]))
     ax = mpl.plot_level(world, 1, trajectories=[pts])
-    (line,) = ax.lines
+    (whole,) = [ln for ln in ax.lines if ln.get_gid() == mpl.WHOLE_TRAJECTORY_GID]
+    np.testing.assert_allclose(whole.get_xydata(), pts[:, :2])  # the flight is never cut
+    (line,) = [ln for ln in ax.lines if ln.get_gid() != mpl.WHOLE_TRAJECTORY_GID]
     xy = line.get_xydata()
     assert np.isnan(xy[:2]).all() and np.allclose(xy[2:], pts[2:, :2])
     assert to_rgba(line.get_color()) == to_rgba(mpl.COLORS["trajectory"])
@@ -139,6 +141,8 @@ def test_potential_map_colours_follow_values(scenario, rng):
     assert np.all(np.diff(lum[order]) > -1e-3)
     overlay = _collection(ax, mpl.OBSTACLE_OVERLAY_GID)
     assert len(overlay.get_paths()) == world.occupancy[:, :, level].sum()
+    # obstacles read as obstacles: an opaque obstacle-red cover over their reward colour
+    np.testing.assert_allclose(overlay.get_facecolor(), [to_rgba(mpl.COLORS["obstacle"])])
     fig = mpl.plot_potential_map(world, values)  # all levels, one shared scale
     heats = [c for a in fig.axes for c in a.collections if c.get_gid() == mpl.POTENTIAL_GID]
     assert len(heats) == world.shape[2] and len({(h.norm.vmin, h.norm.vmax) for h in heats}) == 1
