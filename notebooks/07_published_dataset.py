@@ -214,18 +214,24 @@ plt.show()
 #
 # Each fit above wrote its per-iteration scalars to `scalars.csv` (one row per value:
 # `step,name,value`; TensorBoard event files beside it when `tensorboard` is installed).
+# The tabular fit tries two candidate feature sets and keeps the one whose held-out NLL is lower
+# (`fits["tabular"]["selected"]`), so each candidate's series is named `<features>/<scalar>`.
 # `read_scalars` turns the CSV back into series: the training and held-out NLL per step fall
 # together, and the feature gap ‖μ_E − μ_π‖₂ (the gradient of Eq. 10) shrinks as the counts match.
 
 # %%
 log = read_scalars(f"{LOGS}/tabular")
+selected = fits["tabular"]["selected"]["features"]
 fig, (ax_nll, ax_grad) = plt.subplots(1, 2, figsize=(10, 3.5))
-for name, label in (("nll_per_step", "training"), ("val_nll_per_step", "held out")):
-    ax_nll.plot(*log[name], label=label)
+for group in sorted({name.split("/")[0] for name in log if "/" in name}):
+    mark = " (kept)" if group == selected else ""
+    (line,) = ax_nll.plot(*log[f"{group}/nll_per_step"], label=f"{group}: training{mark}")
+    ax_nll.plot(*log[f"{group}/val_nll_per_step"], "--", color=line.get_color(), label="held out")
+    ax_grad.semilogy(*log[f"{group}/mu_gap"], color=line.get_color(), label=group)
 ax_nll.set(xlabel="iteration", ylabel="NLL per expert move (nats)", title="likelihood")
-ax_nll.legend()
-ax_grad.semilogy(*log["mu_gap"])
+ax_nll.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.0, 1.0))
 ax_grad.set(xlabel="iteration", ylabel="‖μ_E − μ_π‖₂", title="feature gap (Eq. 10)")
+ax_grad.legend(fontsize=8)
 fig.tight_layout()
 plt.show()
 
