@@ -367,7 +367,8 @@ def _plot_fig4(out: Path, results: dict[str, MethodResult]) -> None:
             ylabel="task reward (ours, 10-episode mean)",
         )
     ax.set_title("Fig. 4 (ours): task reward during training")
-    atomic_write(out / "fig4.png", lambda f: fig.savefig(f, format="png", dpi=100))
+    save = lambda f: fig.savefig(f, format="png", dpi=100, bbox_inches="tight")  # noqa: E731
+    atomic_write(out / "fig4.png", save)  # "tight": the legend outside the axes stays whole
 
 
 def _plot_fig5(out: Path, results: dict[str, MethodResult]) -> None:

@@ -191,9 +191,19 @@ plt.show()
 
 # %% [markdown]
 # **Reading it.** In quick mode neither learner has had time to learn to fly (a few hundred
-# steps against the paper's hundreds of episodes): expect failures, and only compare the
-# curves' shapes. Our full run of this notebook (200 training scenarios, 30,000 env steps per
-# learner, 50 held-out dense scenarios, seed 0) gave IRL-TP 6 % success (95 % interval 0–12 %),
-# SAC 0 % and the expert 100 %: far below the paper's 93.7 % and 87.6 % (Table 2), with the
-# same ranking of the two learners. `irltp reproduce --full` (notebook 08) trains every method
-# of Tables 1–2 at full budget.
+# steps): expect failures and compare only the curves' shapes. The held-out result is that of the
+# *kept* policy: IRL-TP keeps the actor whose held-out expert demonstrations are most likely (never
+# the task's success), which in our runs is the cloned actor from the first iterations — that is
+# why training success and return can fall later without the held-out result following them.
+# The absorbing-state rewards r_θ(goal), r_θ(crash) stay constant by design with the default
+# `terminal="bounds"`: they bound the learned per-step reward so that neither crashing early nor
+# loitering pays.
+#
+# What a full run gives (`irltp bench irltp --seeds 0,1,2`, 10×10×5 dense worlds under `gusty`
+# disturbances, 500 demonstrations, ≤ 60,000 env steps, 100 held-out worlds a seed, no expert
+# planner at test time; measured 2026-12-17, the numbers are in the README): IRL-TP succeeds on
+# about a quarter of the held-out worlds, far below the paper's 93.7–97.6 %, and below a
+# proportional controller with no learning on the shortest corridor (about 90 %). Setting the
+# learned reward to zero changes little. `docs/irltp.md` measures what holds it back (the gusts: a
+# cloned policy flies 60 % of calm worlds and none under the gust alone). Notebook 08 runs every
+# method of Tables 1–2 beside these rows.

@@ -176,6 +176,13 @@ for name in ("fig4.png", "fig5.png"):
 
 # %% [markdown]
 # **What carries over.** Read the tables for rankings: which methods succeed more, fly shorter,
-# keep more clearance. In quick mode the learners have had a few hundred steps and the held-out
-# set is three scenarios, so their rows mean little; the planners' rows are already stable.
-# `irltp reproduce --full` is the run to quote.
+# keep more clearance. The flights are under `gusty` disturbances, and no policy sees the expert's
+# planner at test time: each flies its own learned corridor or the shortest one, except the row
+# labelled *(oracle)*. The `pursuit_*` rows fly each corridor with a proportional controller and no
+# learning, and `irltp_zero_reward` is IRL-TP with its learned reward set to zero: a learned method
+# has learned something only where it beats them. In our quick run (seed 0, 20 held-out worlds,
+# 2026-12-17) the planners and the pursuit rows succeed 85–95 %, IRL-TP, BC, DQN and the zero-reward
+# IRL-TP 20 %, the other learners 0 %; with 20 worlds an interval spans ±20 points. The full-scale
+# IRL-TP comparison over three seeds is `irltp bench irltp --seeds 0,1,2` (README: IRL-TP far below
+# the paper's 97.6 % and below the controller with no learning). In quick mode (`IRLTP_QUICK=1`)
+# the learners have had a few hundred steps and the rows mean little.
