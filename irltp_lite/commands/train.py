@@ -557,16 +557,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="env steps per checkpoint (0: none; the result is the same for any value)",
     )
     _resume_flags(s)
-    s.add_argument(
-        "--shape",
-        type=int,
-        nargs=3,
-        default=[6, 6, 4],
-        metavar=("C", "R", "L"),
-        help="grid columns, rows, levels",
-    )
-    s.add_argument("--density", type=ca.density, default="dense", help=DENSITY_HELP)
-    s.add_argument("--max-steps", type=ca.positive, default=300, help="episode step limit")
+    _world_flags(s)
     s.add_argument("--hidden", default="64,64", help="hidden layer widths, e.g. 64,64")
     s.add_argument("--lr", type=ca.positive_number, default=3e-4, help="Adam learning rate")
     s.add_argument("--gamma", type=ca.number(0.0, 1.0), default=0.99, help="discount factor")
@@ -606,16 +597,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     i.add_argument(
         "--experts", type=ca.positive, default=100, help="training scenarios = demonstrations"
     )
-    i.add_argument(
-        "--shape",
-        type=int,
-        nargs=3,
-        default=[6, 6, 4],
-        metavar=("C", "R", "L"),
-        help="grid columns, rows, levels",
-    )
-    i.add_argument("--density", type=ca.density, default="dense", help=DENSITY_HELP)
-    i.add_argument("--max-steps", type=ca.positive, default=300, help="episode step limit")
+    _world_flags(i)
     i.add_argument(
         "--demos",
         default=None,
@@ -678,6 +660,22 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 DENSITY_HELP = "obstacle density: simple, medium, dense or a number rho in [0, 1]"
+
+
+def _world_flags(parser: argparse.ArgumentParser) -> None:
+    """The training worlds' grid, density and episode step limit (both train commands)."""
+    from irltp_lite import cliargs as ca
+
+    parser.add_argument(
+        "--shape",
+        type=int,
+        nargs=3,
+        default=[6, 6, 4],
+        metavar=("C", "R", "L"),
+        help="grid columns, rows, levels",
+    )
+    parser.add_argument("--density", type=ca.density, default="dense", help=DENSITY_HELP)
+    parser.add_argument("--max-steps", type=ca.positive, default=300, help="episode step limit")
 
 
 def _resume_flags(parser: argparse.ArgumentParser) -> None:
