@@ -32,7 +32,6 @@ import time  # noqa: E402
 from dataclasses import asdict, replace  # noqa: E402
 
 import numpy as np  # noqa: E402
-from scipy.stats import binomtest  # noqa: E402
 
 from irltp_lite import planners  # noqa: E402
 from irltp_lite.envs.disturbances import (  # noqa: E402
@@ -44,17 +43,13 @@ from irltp_lite.evaluate import (  # noqa: E402
     EvalConfig,
     eval_scenarios,
     fly_waypoints,
-    make_episode,
-    scenario_seed,
-    step_limit,
 )
 from irltp_lite.experts import (  # noqa: E402
     ExpertConfig,
     clearance_speed_profile,
-    fly,
     plan_expert_path,
 )
-from irltp_lite.metrics import Episode  # noqa: E402
+from irltp_lite.metrics import Episode, wilson_interval  # noqa: E402
 from irltp_lite.world import Scenario  # noqa: E402
 
 TARGET = {"constant_speed_unit_astar_min_collisions": 5, "expert_max_collisions": 2}
@@ -72,37 +67,17 @@ def expert(scenario: Scenario, cfg: EvalConfig, config: ExpertConfig = ExpertCon
     """The expert (planner, speed profile, gust rejection) with the harness's radius and limit."""
     world = scenario.world
     _, waypoints = plan_expert_path(world, scenario.start, scenario.goal, config=config)
-    speed = config.gains.cruise_speed
-    flight = fly(
-        world,
-        waypoints,
-        params=cfg.params,
-        gains=config.gains,
-        goal_radius=cfg.goal_radius,
-        max_steps=step_limit(scenario, cfg),
-        speed_profile=clearance_speed_profile(
-            world, waypoints, speed, params=cfg.params, config=config
-        ),
-        disturbance=cfg.disturbance,
-        seed=scenario_seed(scenario),
+    profile = clearance_speed_profile(
+        world, waypoints, config.gains.cruise_speed, params=cfg.params, config=config
     )
-    return make_episode(
-        world,
-        flight.positions,
-        flight.velocities,
-        flight.actions,
-        flight.accelerations,
-        success=flight.success,
-        collided=flight.collided,
-        plan_seconds=0.0,
-        cfg=cfg,
+    return fly_waypoints(
+        scenario, waypoints, plan_seconds=0.0, cfg=cfg, gains=config.gains, speed_profile=profile
     )
 
 
 def wilson(k: int, n: int) -> list[float]:
-    """Wilson 95 % interval of the proportion ``k / n``."""
-    ci = binomtest(k, n).proportion_ci(confidence_level=0.95, method="wilson")
-    return [round(float(ci.low), 4), round(float(ci.high), 4)]
+    """Wilson 95 % interval of the proportion ``k / n``, rounded for the JSON."""
+    return [round(v, 4) for v in wilson_interval(k, n)]
 
 
 def mean_speed(episode: Episode) -> float:

@@ -14,7 +14,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Protocol
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -133,11 +133,17 @@ def make_episode(
 
 
 def fly_waypoints(
-    scenario: Scenario, waypoints: np.ndarray | None, *, plan_seconds: float, cfg: EvalConfig
+    scenario: Scenario,
+    waypoints: np.ndarray | None,
+    *,
+    plan_seconds: float,
+    cfg: EvalConfig,
+    **fly_kwargs: Any,
 ) -> Episode:
     """Fly a waypoint polyline (start first; cell centres for grid planners) with the experts'
     tracking controller and score it. ``waypoints=None`` (no path found) is a failed episode
-    that stays at the start; a polyline that does not end at the goal cannot succeed."""
+    that stays at the start; a polyline that does not end at the goal cannot succeed.
+    ``fly_kwargs`` (e.g. ``gains``, ``speed_profile``) go to `experts.fly`."""
     world = scenario.world
     start_point = world.layout.cell_to_point(scenario.start)
     if waypoints is None or len(waypoints) == 0:
@@ -164,6 +170,7 @@ def fly_waypoints(
         max_steps=step_limit(scenario, cfg),
         disturbance=cfg.disturbance,
         seed=scenario_seed(scenario),
+        **fly_kwargs,
     )
     return make_episode(
         world,
