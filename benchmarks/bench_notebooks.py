@@ -2,12 +2,17 @@
 
 Each ``notebooks/NN_*.ipynb`` (and, with ``--exercises``, each ``exercises/exNN_*.ipynb``)
 is executed by nbclient in its own folder, one at a time, with ``IRLTP_QUICK=1`` (``quick``),
-neither variable (``standard``, the default) or ``IRLTP_FULL=1`` (``full``). Prints JSON:
-wall seconds per notebook, its status, the mode, and the machine's load average at the start
-(the times are wall-clock: on a shared machine they are upper bounds).
+neither variable (``standard``, the default) or ``IRLTP_FULL=1`` (``full``). Prints JSON: per
+notebook its wall seconds, the CPU seconds of its kernel process (user + system, the honest
+figure on a shared machine), its status; the mode and the load average before and after.
+
+With ``--reference`` the notebooks' "what you should see" cells
+(`irltp_lite.exercises.course.what_you_should_see`) write their numbers and figure to
+``notebooks/reference/`` instead of comparing with it: the one command that regenerates the
+committed reference runs (seeded; e.g. ``--reference --only 05 08`` after IRL-TP changes).
 
 Usage: ``python benchmarks/bench_notebooks.py [--mode quick|standard|full] [--only 03 06]
-[--exercises] [--timeout S]``.
+[--exercises] [--reference] [--keep DIR] [--timeout S]``.
 """
 
 from __future__ import annotations
@@ -15,6 +20,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import resource
 import time
 from pathlib import Path
 
@@ -22,18 +28,37 @@ ROOT = Path(__file__).resolve().parents[1]
 MODES = {"quick": {"IRLTP_QUICK": "1"}, "standard": {}, "full": {"IRLTP_FULL": "1"}}
 
 
-def kernel_env(mode: str) -> dict[str, str]:
-    """The kernel's environment for ``mode``: the run-mode variables, inline figures, 1 thread."""
-    env = {k: v for k, v in os.environ.items() if k not in ("IRLTP_QUICK", "IRLTP_FULL")}
-    env.pop("MPLBACKEND", None)
+REFERENCE_DIR = ROOT / "notebooks" / "reference"
+
+
+def kernel_env(mode: str, reference: bool = False) -> dict[str, str]:
+    """The kernel's environment for ``mode``: the run-mode variables, inline figures, 1 thread;
+    with ``reference``, the variable that makes the notebooks write their reference run."""
+    from irltp_lite.exercises.course import REFERENCE_OUT_ENV
+
+    drop = ("IRLTP_QUICK", "IRLTP_FULL", "MPLBACKEND", REFERENCE_OUT_ENV)
+    env = {k: v for k, v in os.environ.items() if k not in drop}
     env.update(MODES[mode])
+    if reference:
+        env[REFERENCE_OUT_ENV] = str(REFERENCE_DIR)
     env.setdefault("OMP_NUM_THREADS", "1")
     env.setdefault("MKL_NUM_THREADS", "1")
     return env
 
 
-def time_notebook(path: Path, mode: str, timeout: int) -> dict[str, object]:
-    """Execute one notebook; its wall seconds and ``ok`` or the error's first line."""
+def _children_cpu() -> float:
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
+def time_notebook(
+    path: Path, mode: str, timeout: int, reference: bool = False, keep: Path | None = None
+) -> dict[str, object]:
+    """Execute one notebook; its wall and kernel CPU seconds and ``ok`` or the error's last line.
+
+    The kernel is this process's child: its CPU time is counted once it has exited, which
+    ``NotebookClient.execute`` waits for. ``keep``: a folder for the executed notebook (its
+    printed numbers, to read against its text)."""
     import nbformat
     from nbclient import NotebookClient
 
@@ -44,13 +69,20 @@ def time_notebook(path: Path, mode: str, timeout: int) -> dict[str, object]:
         timeout=timeout,
         resources={"metadata": {"path": str(path.parent)}},
     )
-    t0 = time.perf_counter()
+    t0, cpu0 = time.perf_counter(), _children_cpu()
     try:
-        client.execute(env=kernel_env(mode))
+        client.execute(env=kernel_env(mode, reference))
         status = "ok"
     except Exception as exc:  # noqa: BLE001 - report every failure, keep timing the others
         status = f"{type(exc).__name__}: {str(exc).strip().splitlines()[-1][:200]}"
-    return {"seconds": round(time.perf_counter() - t0, 1), "status": status}
+    if keep is not None:
+        keep.mkdir(parents=True, exist_ok=True)
+        nbformat.write(nb, keep / path.name)
+    return {
+        "seconds": round(time.perf_counter() - t0, 1),
+        "cpu_seconds": round(_children_cpu() - cpu0, 1),
+        "status": status,
+    }
 
 
 def main() -> None:
@@ -58,6 +90,10 @@ def main() -> None:
     ap.add_argument("--mode", choices=tuple(MODES), default="standard")
     ap.add_argument("--only", nargs="*", default=None, help="notebook numbers, e.g. 03 06")
     ap.add_argument("--exercises", action="store_true", help="time the exercise notebooks too")
+    ap.add_argument(
+        "--reference", action="store_true", help="write notebooks/reference/ from this run"
+    )
+    ap.add_argument("--keep", type=Path, default=None, help="save executed notebooks here")
     ap.add_argument("--timeout", type=int, default=1800, help="seconds per cell")
     args = ap.parse_args()
     paths = sorted((ROOT / "notebooks").glob("[0-9][0-9]_*.ipynb"))
@@ -66,7 +102,9 @@ def main() -> None:
     if args.only is not None:
         paths = [p for p in paths if p.name.lstrip("ex")[:2] in args.only]
     load = os.getloadavg()[0]
-    times = {p.stem: time_notebook(p, args.mode, args.timeout) for p in paths}
+    times = {
+        p.stem: time_notebook(p, args.mode, args.timeout, args.reference, args.keep) for p in paths
+    }
     print(
         json.dumps(
             {
@@ -74,6 +112,8 @@ def main() -> None:
                 "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
                 "cpu_count": os.cpu_count(),
                 "load_average_at_start": round(load, 1),
+                "load_average_at_end": round(os.getloadavg()[0], 1),
+                "reference_written": args.reference,
                 "notebooks": times,
             },
             indent=1,
