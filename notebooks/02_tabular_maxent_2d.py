@@ -36,11 +36,10 @@
 # policy, and recover it with `irl.maxent.maxent_irl`.
 
 # %%
-import os
-
 import matplotlib.pyplot as plt
 import numpy as np
 
+from irltp_lite.exercises.course import by_mode, what_you_should_see
 from irltp_lite.features import CELL_FEATURE_NAMES, cell_features
 from irltp_lite.irl.maxent import (
     MaxEntConfig,
@@ -56,10 +55,9 @@ from irltp_lite.mdp import TabularMDP
 from irltp_lite.viz import plot_level, plot_potential_map
 from irltp_lite.world import bfs_distances, make_scenario
 
-QUICK = os.environ.get("IRLTP_QUICK") == "1"
 rng = np.random.default_rng(0)
-N_DEMOS = 100 if QUICK else 500
-ITERATIONS = 400 if QUICK else 1500
+N_DEMOS = by_mode(100, 500)
+ITERATIONS = by_mode(400, 1500)
 HORIZON = 30  # time steps T of the finite-horizon MDP (longer than any demonstration needs)
 
 # %% [markdown]
@@ -212,7 +210,7 @@ print("mu_E per demonstration:", dict(zip(FEATURES, mu_E.round(3).tolist(), stri
 
 problem = build_problem(mdp, demos, features=[F], kind="state")
 config = MaxEntConfig(horizon=HORIZON, iterations=ITERATIONS, lr=0.1, tol=1e-4)
-result = maxent_irl(problem, config=config)
+result = maxent_irl(problem, config=config, progress=True)
 print(
     f"theta true    {theta_true}\ntheta learned {result.theta.round(3)} "
     f"({result.iterations} iterations, converged={result.converged})"
@@ -238,10 +236,8 @@ svf_learned = expected_svf(
     start_dist=start_learned,
 ).state
 svf_planted = expected_svf(mdp, policy, start_dist=start_learned).state
-print(
-    "SVF correlation (learned vs planted reward):",
-    round(float(np.corrcoef(svf_learned[off_goal], svf_planted[off_goal])[0, 1]), 4),
-)
+svf_corr = float(np.corrcoef(svf_learned[off_goal], svf_planted[off_goal])[0, 1])
+print("SVF correlation (learned vs planted reward):", round(svf_corr, 4))
 
 # %%
 fig, axes = plt.subplots(1, 3, figsize=(16, 4.3))
@@ -255,6 +251,21 @@ for ax in axes[:2]:
 plot_potential_map(world, F @ result.theta, 0, ax=axes[2], goal=goal, label="learned r(s)")
 axes[2].set_title("the recovered reward")
 plt.show()
+
+# %% [markdown]
+# ## What you should see
+#
+# REFERENCE_TEXT
+
+# %%
+what_you_should_see(
+    "02_tabular_maxent_2d",
+    {f"learned θ_{k}": th for k, th in enumerate(result.theta)}
+    | {f"NLL, {name} reward": value for name, value in nll.items()}
+    | {"SVF correlation": svf_corr, "iterations": result.iterations},
+    setup={"n_demos": N_DEMOS, "iterations": ITERATIONS, "theta_true": list(theta_true)},
+    figure=fig,
+)
 
 # %% [markdown]
 # **Exercises 2 and 3** (`exercises/ex02_svf.ipynb`,

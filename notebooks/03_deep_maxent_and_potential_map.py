@@ -35,13 +35,13 @@
 # potential map in a scenario it has never seen.
 
 # %%
-import os
-
 import matplotlib.pyplot as plt
 import numpy as np
 import torch
 from IPython.display import Image, display
+from tqdm.auto import tqdm
 
+from irltp_lite.exercises.course import by_mode, run_mode, what_you_should_see
 from irltp_lite.experts import expert_demonstration
 from irltp_lite.features import CELL_FEATURE_NAMES, cell_features, clearance
 from irltp_lite.irl.deep import DeepMaxEntConfig, deep_maxent_irl, predict
@@ -51,11 +51,11 @@ from irltp_lite.viz import plot_potential_map
 from irltp_lite.viz.widgets import ExperimentConfig, ScenarioExplorer
 from irltp_lite.world import make_scenario
 
-QUICK = os.environ.get("IRLTP_QUICK") == "1"
 torch.set_num_threads(1)
 SHAPE = (10, 10, 5)
-N_TRAIN, N_VAL, N_TEST = (8, 3, 3) if QUICK else (60, 15, 20)
-ITERATIONS = 100 if QUICK else 300
+N_TRAIN, N_VAL, N_TEST = by_mode((8, 3, 3), (40, 10, 15), (60, 15, 20))
+ITERATIONS = by_mode(100, 300)
+print(f"{run_mode()} mode: {N_TRAIN} training scenarios, at most {ITERATIONS} iterations")
 
 # %% [markdown]
 # ## Demonstrations
@@ -68,7 +68,7 @@ ITERATIONS = 100 if QUICK else 300
 # %%
 def problem_of(seeds) -> tuple:
     scenarios = [make_scenario(SHAPE, "dense", seed=int(s)) for s in seeds]
-    demos = [expert_demonstration(sc) for sc in scenarios]
+    demos = [expert_demonstration(sc) for sc in tqdm(scenarios, desc="expert flights")]
     mdps = [
         TabularMDP.from_world(sc.world, sc.goal, start=sc.start, features=False) for sc in scenarios
     ]
@@ -100,16 +100,19 @@ print(
 
 # %%
 deep_cfg = DeepMaxEntConfig(
-    hidden=(32, 32) if QUICK else (64, 64),
+    hidden=by_mode((32, 32), (64, 64)),
     horizon=horizon,
     iterations=ITERATIONS,
     lr=3e-3,
     patience=30,
     seed=0,
 )
-deep = deep_maxent_irl(train, config=deep_cfg, validation=val)
+deep = deep_maxent_irl(train, config=deep_cfg, validation=val, progress=True)
 linear = maxent_irl(
-    train, config=MaxEntConfig(horizon=horizon, iterations=ITERATIONS, lr=0.1), validation=val
+    train,
+    config=MaxEntConfig(horizon=horizon, iterations=ITERATIONS, lr=0.1),
+    validation=val,
+    progress=True,
 )
 print(
     f"deep: {deep.iterations} iterations (best {deep.best_iteration}); "
@@ -117,7 +120,7 @@ print(
 )
 
 # %%
-fig, ax = plt.subplots(figsize=(7, 4))
+curves, ax = plt.subplots(figsize=(7, 4))
 ax.plot(deep.history["nll_per_step"], color="#08306b", label="deep, training")
 val_x = np.linspace(1, len(deep.history["nll_per_step"]), len(deep.history["val_nll_per_step"]))
 ax.plot(val_x, deep.history["val_nll_per_step"], color="#08306b", ls="--", label="deep, validation")
@@ -254,3 +257,17 @@ show_state("risk + goal distance, large α")
 # %% [markdown]
 # **Next:** `04` trains the SAC policy that IRL-TP runs under such a reward; `05` closes the loop
 # (Algorithm 1) in 3D.
+
+# %% [markdown]
+# ## What you should see
+#
+# REFERENCE_TEXT
+
+# %%
+what_you_should_see(
+    "03_deep_maxent_and_potential_map",
+    {f"test NLL per move, {name}": value for name, value in scores.items()}
+    | {"deep iterations": deep.iterations, "linear iterations": linear.iterations},
+    setup={"n_train": N_TRAIN, "n_val": N_VAL, "n_test": N_TEST, "iterations": ITERATIONS},
+    figure=curves,
+)

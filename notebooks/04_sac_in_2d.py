@@ -33,13 +33,14 @@
 #   the replay buffer (`SAC.prefill`) and the actor is first fitted to them by behaviour cloning
 #   (`SAC.pretrain_bc`).
 #
-# In quick mode (`IRLTP_QUICK=1`) both runs are far too short to learn the task: they show the
-# mechanics and the curves. Run the notebook without it for a real training run (an estimated
-# 10–20 minutes on two cores, not measured).
+# In quick mode (`IRLTP_QUICK=1`, the tests) both runs are far too short to learn the task: they
+# show the mechanics and the curves. The **standard** mode (the default) trains each agent for
+# 5,000 env steps, about three minutes on two cores; `IRLTP_FULL=1` trains 20,000 steps each.
+# The last cell compares your numbers with a reference run.
 
 # %%
+import dataclasses
 import math
-import os
 
 import gymnasium as gym
 import matplotlib.pyplot as plt
@@ -48,24 +49,26 @@ import torch
 
 import irltp_lite.envs  # noqa: F401  (registers the irltp_lite/ environments)
 from irltp_lite import metrics
+from irltp_lite.exercises.course import by_mode, run_mode, what_you_should_see
 from irltp_lite.planners import astar
 from irltp_lite.rl import SAC, SACConfig
 from irltp_lite.uav import TrackingController, TrackingGains, UAVParams
 from irltp_lite.viz import plot_learning_curves, plot_level
 from irltp_lite.world import make_scenario
 
-QUICK = os.environ.get("IRLTP_QUICK") == "1"
 torch.set_num_threads(1)
 SEED = 0
-TOTAL_STEPS = 600 if QUICK else 20_000
-N_EXPERT_FLIGHTS = 2 if QUICK else 10
+TOTAL_STEPS = by_mode(600, 5_000, 20_000)
+N_EXPERT_FLIGHTS = by_mode(2, 10)
 CONFIG = SACConfig(
-    hidden_sizes=(64, 64) if QUICK else (128, 128),
-    batch_size=64 if QUICK else 128,
-    learning_starts=100 if QUICK else 1_000,
+    hidden_sizes=by_mode((64, 64), (64, 64), (128, 128)),
+    batch_size=by_mode(64, 64, 128),
+    learning_starts=by_mode(100, 500, 1_000),
+    initial_alpha=0.05,
     buffer_size=100_000,
     seed=SEED,
 )
+print(f"{run_mode()} mode: {TOTAL_STEPS:,} env steps per agent")
 
 # %% [markdown]
 # ## The task
@@ -129,7 +132,14 @@ print(
 # ## Training
 #
 # A callback records the temperature α as training goes (automatic tuning drives the policy's
-# entropy toward −|A| = −2).
+# entropy toward −|A| = −2). α starts at 0.05, as in every SAC-based learner of the package
+# (`baselines.rl.INITIAL_ALPHA`): the hand-made reward pays at most about 0.1 a step, so a
+# starting α of 1 would make the entropy bonus outweigh it for thousands of updates.
+#
+# The expert-initialised agent clones the expert's mean action (`objective="mse"`), starts
+# learning at once from the expert's transitions in its buffer (`learning_starts=0`), and
+# updates only its critics for its first 1,000 updates (`actor_warmup`): an untrained critic would
+# otherwise pull the cloned actor away from the expert before it knows anything.
 
 
 # %%
@@ -140,19 +150,21 @@ def train(agent: SAC) -> dict:
         if info.step % 25 == 0:
             alphas.append((info.step, agent.alpha))
 
-    agent.learn(TOTAL_STEPS, callback=record, progress=False)
+    agent.learn(TOTAL_STEPS, callback=record, progress=True)
     return {"returns": np.array(agent.episode_returns), "alpha": np.array(alphas)}
 
 
 scratch_agent = SAC(make_env(), CONFIG)
 scratch = train(scratch_agent)
 
-init_agent = SAC(make_env(), CONFIG)
+init_agent = SAC(make_env(), dataclasses.replace(CONFIG, learning_starts=0, actor_warmup=1_000))
 init_agent.prefill(expert)
-bc_losses = init_agent.pretrain_bc(expert["obs"], expert["action"], epochs=20 if QUICK else 100)
+bc_losses = init_agent.pretrain_bc(
+    expert["obs"], expert["action"], epochs=by_mode(20, 100), objective="mse"
+)
 init = train(init_agent)
 print(
-    f"behaviour-cloning NLL {bc_losses[0]:.2f} -> {bc_losses[-1]:.2f}; episodes: "
+    f"behaviour-cloning MSE {bc_losses[0]:.3f} -> {bc_losses[-1]:.3f}; episodes: "
     f"scratch {len(scratch['returns'])}, expert-init {len(init['returns'])}"
 )
 
@@ -163,7 +175,7 @@ print(
 # expert's return for reference, and the temperature α.
 
 # %%
-fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(12, 4))
+curves_fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(12, 4))
 curves = {"SAC from scratch": scratch["returns"], "SAC + expert init": init["returns"]}
 curves = {k: v for k, v in curves.items() if len(v)}
 if curves:
@@ -242,7 +254,29 @@ env.close()
 # **What to look at.** With the expert in the buffer and a cloned actor, the agent starts near
 # the expert's behaviour instead of at a random walk: IRL-TP's "expert-based initialisation",
 # which the paper credits for its lower convergence figure in Table 2 (~340 episodes against
-# SAC's ~540). In quick mode neither run has had time to learn the task; run the notebook
-# without `IRLTP_QUICK` to compare how many episodes each needs.
+# SAC's ~540). Its return first dips (the critic is still learning what the cloned actions are
+# worth) and then climbs to the expert's line; SAC from scratch needs many more episodes than
+# the standard budget gives it. In quick mode neither run has had time to learn the task.
 #
+# ## What you should see
+#
+# REFERENCE_TEXT
+
+# %%
+mine = {f"{name} success (%)": 100 * float(ep.success) for name, ep in flights.items()} | {
+    f"{name} mean return, last 5 episodes": float(np.mean(run["returns"][-5:]))
+    for name, run in (("SAC from scratch", scratch), ("SAC + expert init", init))
+}
+mine |= {
+    "expert mean return": float(np.mean(expert_returns)),
+    "final α, from scratch": scratch_agent.alpha,
+}
+what_you_should_see(
+    "04_sac_in_2d",
+    mine,
+    setup={"env_steps": TOTAL_STEPS, "expert_flights": N_EXPERT_FLIGHTS, "seed": SEED},
+    figure=curves_fig,
+)
+
+# %% [markdown]
 # **Next:** `05` runs the same agent in 3D, under a *learned* reward.

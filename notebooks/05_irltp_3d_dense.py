@@ -35,36 +35,41 @@
 # budget, and score both with the one evaluation harness (`irltp_lite.evaluate`) on held-out
 # scenarios, next to the expert.
 #
-# Quick mode trains for a few hundred steps: it shows the pipeline, not the paper's numbers.
-# The full run (no `IRLTP_QUICK`) took about 9 minutes on two shared cores.
+# Three budgets (`irltp_lite.exercises.course.by_mode`): quick mode (`IRLTP_QUICK=1`, the tests)
+# trains for a few hundred steps and shows the pipeline only; the **standard** mode (the default)
+# trains on 60 smaller 8 × 8 × 4 worlds for 8,000 steps per learner and scores 20 held-out worlds
+# within about three minutes; `IRLTP_FULL=1` is the old long run (10 × 10 × 5, 200 worlds,
+# 30,000 steps, 50 held-out worlds). The notebook's last cell compares your numbers with a
+# reference run.
 
 # %%
-import os
-
 import matplotlib.pyplot as plt
 import numpy as np
+import torch
 
 from irltp_lite import paper
 from irltp_lite.baselines.base import TrainSetup
 from irltp_lite.baselines.irltp_method import IRLTPConfig, train_irltp
 from irltp_lite.baselines.rl import train_sac
 from irltp_lite.evaluate import EvalConfig, PlannerMethod, eval_scenarios, evaluate
+from irltp_lite.exercises.course import by_mode, run_mode, what_you_should_see
 from irltp_lite.experts import generate_experts, plan_expert_path, summarize_demonstrations
 from irltp_lite.viz import plot_learning_curves, plot_levels, plot_metric_bars
 
-QUICK = os.environ.get("IRLTP_QUICK") == "1"
+torch.set_num_threads(1)
 SETUP = TrainSetup(
-    shape=(8, 8, 4) if QUICK else (10, 10, 5),
+    shape=by_mode((8, 8, 4), (8, 8, 4), (10, 10, 5)),
     density="dense",
-    n_scenarios=8 if QUICK else 200,
-    env_steps=750 if QUICK else 30_000,
-    hidden_sizes=(64, 64) if QUICK else (128, 128),
-    batch_size=64 if QUICK else 128,
-    max_steps=300 if QUICK else 400,
+    n_scenarios=by_mode(8, 60, 200),
+    env_steps=by_mode(750, 8_000, 30_000),
+    hidden_sizes=by_mode((64, 64), (64, 64), (128, 128)),
+    batch_size=by_mode(64, 64, 128),
+    max_steps=by_mode(300, 300, 400),
     seed=0,
 )
-CONFIG = IRLTPConfig(steps_per_iteration=250 if QUICK else 1_000, bc_epochs=10 if QUICK else 20)
-EVAL = EvalConfig(shape=SETUP.shape, density="dense", episodes=4 if QUICK else 50, seed=0)
+CONFIG = IRLTPConfig(steps_per_iteration=by_mode(250, 500, 1_000), bc_epochs=by_mode(10, 20, 20))
+EVAL = EvalConfig(shape=SETUP.shape, density="dense", episodes=by_mode(4, 20, 50), seed=0)
+print(f"{run_mode()} mode: {SETUP.shape} worlds, {SETUP.env_steps:,} env steps per learner")
 
 # %% [markdown]
 # ## Expert demonstrations in the training scenarios
@@ -73,7 +78,7 @@ EVAL = EvalConfig(shape=SETUP.shape, density="dense", episodes=4 if QUICK else 5
 # the scenario seeds are the ones every learner trains on (`TrainSetup.train_seeds`).
 
 # %%
-demos = generate_experts(SETUP.n_scenarios, SETUP.shape, SETUP.density, SETUP.seed, progress=False)
+demos = generate_experts(SETUP.n_scenarios, SETUP.shape, SETUP.density, SETUP.seed, progress=True)
 print(summarize_demonstrations(demos))
 first = demos[0]
 fig = plot_levels(
@@ -90,11 +95,11 @@ plt.show()
 # %% [markdown]
 # ## Training IRL-TP and the SAC baseline
 #
-# Same scenarios, same number of environment steps, same network sizes.
+# Same scenarios, same number of environment steps, same network sizes (a progress bar each).
 
 # %%
-irltp = train_irltp(SETUP, demos, CONFIG, progress=False)
-sac = train_sac(SETUP, progress=False)
+irltp = train_irltp(SETUP, demos, CONFIG, progress=True)
+sac = train_sac(SETUP, progress=True)
 trainer = irltp.method.trainer
 print(
     f"IRL-TP: {trainer.iteration} outer iterations of K = {CONFIG.steps_per_iteration} steps, "
@@ -151,7 +156,7 @@ expert = PlannerMethod("expert", lambda w, s, g: plan_expert_path(w, s, g)[1], f
 scenarios = eval_scenarios(EVAL)
 results = {}
 for method in (expert, irltp.method, sac.method):
-    episodes, summary = evaluate(method, EVAL, scenarios=scenarios)
+    episodes, summary = evaluate(method, EVAL, scenarios=scenarios, progress=True)
     results[method.name] = (episodes, summary)
     print(
         f"{method.name:>7}: success {summary['success_rate']:.0%} "
@@ -167,10 +172,10 @@ for method in (expert, irltp.method, sac.method):
 # %%
 table = {name: {"success_rate": 100 * s["success_rate"]} for name, (_, s) in results.items()}
 reference = {"irltp": paper.PAPER_TABLE2["irltp"][0], "sac": paper.PAPER_TABLE2["sac"][0]}
-ax = plot_metric_bars(
+bars = plot_metric_bars(
     table, "success_rate", highlight="irltp", reference=reference, ylabel="success rate (%)"
 )
-ax.set_title(f"held-out dense scenarios ({EVAL.episodes} episodes; ours) vs paper (◆)")
+bars.set_title(f"held-out dense scenarios ({EVAL.episodes} episodes; ours) vs paper (◆)")
 plt.show()
 
 # %% [markdown]
@@ -207,3 +212,24 @@ plt.show()
 # learned reward to zero changes little. `docs/irltp.md` measures what holds it back (the gusts: a
 # cloned policy flies 60 % of calm worlds and none under the gust alone). Notebook 08 runs every
 # method of Tables 1–2 beside these rows.
+
+# %% [markdown]
+# ## What you should see
+#
+# REFERENCE_TEXT
+
+# %%
+mine = {f"{name} success (%)": 100 * s["success_rate"] for name, (_, s) in results.items()}
+mine |= {f"{name} collisions per 100": s["collisions_per_100"] for name, (_, s) in results.items()}
+mine |= {
+    "IRL-TP outer iterations": trainer.iteration,
+    "IRL-TP training episodes": irltp.log.episodes,
+}
+setup = {
+    "shape": list(SETUP.shape),
+    "n_scenarios": SETUP.n_scenarios,
+    "env_steps": SETUP.env_steps,
+    "held_out_episodes": EVAL.episodes,
+    "seed": SETUP.seed,
+}
+what_you_should_see("05_irltp_3d_dense", mine, setup=setup, figure=bars.figure)

@@ -26,12 +26,13 @@
 # show inline through `IPython.display.HTML` and also write to a file (`irltp view … --html
 # FILE` does the same from the command line).
 #
-# The trajectories: the safety-aware expert's flight, and a flight planned from a reward
-# **learned** by tabular MaxEnt IRL (§3.2) on expert demonstrations from *other* scenarios.
+# The trajectories: the safety-aware expert's flight, a flight planned from a reward **learned**
+# by tabular MaxEnt IRL (§3.2) on expert demonstrations from *other* scenarios, and the flight of
+# an **IRL-TP policy** (Algorithm 1, notebook 05) trained on those other scenarios: the SAC actor
+# itself flies the UAV, step by step, in this world it has never seen.
 
 # %%
 import html
-import os
 import tempfile
 from pathlib import Path
 
@@ -40,16 +41,29 @@ import numpy as np
 from IPython.display import HTML, display
 
 from irltp_lite import metrics
-from irltp_lite.experts import expert_demonstration, fly, safe_smooth
+from irltp_lite.baselines.base import TrainSetup
+from irltp_lite.baselines.irltp_method import IRLTPConfig, train_irltp
+from irltp_lite.evaluate import EvalConfig
+from irltp_lite.exercises.course import by_mode, run_mode
+from irltp_lite.experts import expert_demonstration, fly, generate_experts, safe_smooth
 from irltp_lite.features import clearance, distance_to_obstacles
 from irltp_lite.irl.maxent import MaxEntConfig, build_problem, maxent_irl, soft_value_iteration
 from irltp_lite.mdp import TabularMDP, trajectory_from_cells
 from irltp_lite.viz import MeshcatServerError, Scene, plot_levels, scenario_scene
 from irltp_lite.world import make_scenario
 
-QUICK = os.environ.get("IRLTP_QUICK") == "1"
 SHAPE = (10, 10, 5)
-N_TRAIN = 6 if QUICK else 40
+N_TRAIN = by_mode(6, 40)
+IRLTP_SETUP = TrainSetup(
+    shape=SHAPE,
+    density="dense",
+    n_scenarios=by_mode(8, 40),
+    env_steps=by_mode(750, 5_000),
+    hidden_sizes=(64, 64),
+    batch_size=64,
+    max_steps=300,
+    seed=0,
+)
 OUT_DIR = Path(tempfile.mkdtemp(prefix="irltp_views_"))  # exported pages go here, not the repo
 
 
@@ -112,22 +126,50 @@ print(
 )
 
 # %% [markdown]
-# The same two flights on the per-level matplotlib maps (expert cells amber):
+# ## An IRL-TP flight
+#
+# IRL-TP (notebook 05) learns its reward and its SAC policy together from expert flights in
+# `IRLTP_SETUP.n_scenarios` other dense worlds of the same size, then the policy flies this world
+# through the evaluation harness (`PolicyMethod.episode`: its own planned corridor, no expert
+# planner). The budget is small (quick mode: a few hundred steps; standard mode: 5,000), so the
+# policy is mostly the expert-initialised actor (§3.4): expect a flight toward the goal, not
+# necessarily a safe arrival.
+
+# %%
+assert 0 not in IRLTP_SETUP.train_seeds(), "the shown world must not be a training world"
+irltp_demos = generate_experts(
+    IRLTP_SETUP.n_scenarios, SHAPE, "dense", IRLTP_SETUP.seed, progress=True
+)
+irltp = train_irltp(
+    IRLTP_SETUP, irltp_demos, IRLTPConfig(steps_per_iteration=500, bc_epochs=20), progress=True
+)
+irltp_flight = irltp.method.episode(scenario, EvalConfig(shape=SHAPE, density="dense"))
+outcome = (
+    "success" if irltp_flight.success else ("collision" if irltp_flight.collided else "time out")
+)
+print(
+    f"IRL-TP ({run_mode()} mode, {IRLTP_SETUP.env_steps:,} env steps): {outcome} after "
+    f"{irltp_flight.n_steps} steps"
+)
+
+# %% [markdown]
+# The three flights on the per-level matplotlib maps (expert cells amber):
 
 # %%
 fig = plot_levels(
     world,
     path=expert.cells,
-    trajectories=[expert.positions, learned.positions],
+    trajectories=[expert.positions, learned.positions, irltp_flight.positions],
     start=start,
     goal=goal,
     figsize=(12, 8.5),
 )
-fig.suptitle("expert flight and learned-reward flight (both dark blue), per level")
+fig.suptitle("expert, MaxEnt-reward and IRL-TP flights (dark blue), per level")
 plt.show()
 for name, positions, actions in (
     ("expert", expert.positions, expert.actions),
-    ("learned", learned.positions, learned.actions),
+    ("MaxEnt", learned.positions, learned.actions),
+    ("IRL-TP", irltp_flight.positions, irltp_flight.actions),
 ):
     print(
         f"{name:>8}: length {metrics.trajectory_length(positions):6.1f} m, "
@@ -138,9 +180,9 @@ for name, positions, actions in (
 # %% [markdown]
 # ## The 3D scene
 #
-# `scenario_scene` draws the world, the corridor, the trajectories (expert first, dark blue;
-# learned second, purple) and the start/goal spheres, and animates the UAV along the first
-# trajectory. The corridor is the paper's safe area (Fig. 5): free cells within one move of
+# `scenario_scene` draws the world, the corridor, the trajectories (the IRL-TP flight first,
+# dark blue; the expert second and the MaxEnt-reward flight third, in the next colours) and the
+# start/goal spheres, and animates the UAV along the first trajectory: the IRL-TP flight. The corridor is the paper's safe area (Fig. 5): free cells within one move of
 # the expert's cells whose clearance is at least one cell (`metrics.corridor_cells`). The
 # animation is loaded paused (`play=False`): use the page's animation controls to fly it.
 
@@ -154,11 +196,11 @@ scene = scenario_scene(
     world,
     start=start,
     goal=goal,
-    trajectories=[expert.positions, learned.positions],
+    trajectories=[irltp_flight.positions, expert.positions, learned.positions],
     corridor=corridor,
     animate=True,
     play=False,
-    title="dense scenario: expert and learned flights",
+    title="dense scenario: IRL-TP, expert and MaxEnt-reward flights",
 )
 page = scene.static_html()
 path = scene.save_html(OUT_DIR / "dense_scenario.html")
@@ -190,26 +232,28 @@ with Scene(title="learned flight") as scene:
 #
 # `Scene(server=True)` starts a meshcat server bound to 127.0.0.1 only (it dies with this
 # kernel) and streams the scene to a browser tab on this machine: rotate it, zoom in, play the
-# UAV. The obstacles are drawn translucent so the flight stays visible between and above the
-# prisms. In quick mode (the headless tests) and wherever the server cannot start, the
-# static page above is the fallback.
+# UAV along the IRL-TP flight. The obstacles are drawn translucent so the flight stays visible
+# between and above the prisms. In quick mode (the headless tests) and wherever the server
+# cannot start, a static page of the same scene is shown instead.
 
 # %%
 live = None
-if not QUICK:
+if run_mode() != "quick":
     try:
-        live = Scene(server=True, title="learned flight, live")
+        live = Scene(server=True, title="IRL-TP flight, live")
     except MeshcatServerError as err:
-        print(f"no live meshcat server here ({err}); use the static pages above")
+        print(f"no live meshcat server here ({err}); the static page below is the view")
+view = live if live is not None else Scene(title="IRL-TP flight")
+view.add_world(world, opacity=0.35)
+view.add_trajectory(irltp_flight.positions, name="irltp")
+view.add_trajectory(expert.positions, name="expert", color=0xFF7F00)
+view.add_markers(start, goal)
+view.animate_uav(irltp_flight.positions, speed=10.0, play=False)
 if live is not None:
-    live.add_world(world, opacity=0.35)
-    live.add_trajectory(expert.positions, name="expert")
-    live.add_trajectory(learned.positions, name="learned", color=0x6A3D9A)
-    live.add_markers(start, goal)
-    live.animate_uav(learned.positions, speed=10.0, play=False)
     print(f"open {live.url} in a browser on this machine; live.close() stops the server")
 else:
-    print("live viewer not started (quick mode or no server): the static page above is the view")
+    show_page(view.static_html(), height=420)
+    view.close()
 
 # %% [markdown]
 # **Next:** `07_published_dataset` looks at the paper's published expert cases.

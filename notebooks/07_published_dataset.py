@@ -36,19 +36,19 @@
 # `irltp irl fit` (`irltp_lite.irl.fit.run_fit`) and score it on held-out cases.
 
 # %%
-import os
 import tempfile
 
 import matplotlib.pyplot as plt
 import numpy as np
 
 from irltp_lite.datasets import describe, format_summary, load_cases, locate_dataset, validate
+from irltp_lite.exercises.course import run_mode, what_you_should_see
 from irltp_lite.irl.fit import run_fit
 from irltp_lite.training_log import ScalarLogger, read_scalars
 from irltp_lite.viz import plot_level, plot_metric_bars
 from irltp_lite.world import HexWorld
 
-QUICK = os.environ.get("IRLTP_QUICK") == "1"
+QUICK = run_mode() == "quick"
 # Found in the package's order: $IRLTP_DATASET, the user cache, a shared/data folder beside the
 # repository; else downloaded once into the cache (`irltp dataset download`, SHA-256 checked).
 # The full public set has 1,000 cases; its cases 0-799 are the course's 800 training cases.
@@ -203,10 +203,10 @@ table = {
 table.update(
     {f"{m} MaxEnt": {"nll_per_step": out["eval"]["nll_per_step"]} for m, out in fits.items()}
 )
-ax = plot_metric_bars(
+bars = plot_metric_bars(
     table, "nll_per_step", highlight="tabular MaxEnt", ylabel="held-out NLL per expert move (nats)"
 )
-ax.set_title("how well each reward predicts the expert's held-out moves (lower is better)")
+bars.set_title("how well each reward predicts the expert's held-out moves (lower is better)")
 plt.show()
 
 # %% [markdown]
@@ -241,3 +241,28 @@ plt.show()
 # this dataset as of the method: its "expert" is a deterministic shortest-path planner with a
 # fixed move order on the axial topology, not a pilot. **Next:** `08` puts our numbers next to the
 # paper's tables.
+
+# %% [markdown]
+# ## What you should see
+#
+# REFERENCE_TEXT
+
+# %%
+mine = {}
+for m, out in fits.items():
+    ev = out["eval"]
+    mine |= {
+        f"{m} NLL per move": ev["nll_per_step"],
+        f"{m} agreement (%)": 100 * ev["action_agreement"],
+        f"{m} success (%)": 100 * ev["success_rate"],
+    }
+mine["uniform NLL per move"] = fits["tabular"]["eval"]["uniform_nll_per_step"]
+what_you_should_see(
+    "07_published_dataset",
+    mine,
+    setup={
+        "train_cases": fits["tabular"]["train_cases"],
+        "eval_cases": fits["tabular"]["eval_cases"],
+    },
+    figure=bars.figure,
+)

@@ -35,7 +35,6 @@
 # %%
 import dataclasses
 import json
-import os
 import tempfile
 from pathlib import Path
 
@@ -46,10 +45,11 @@ from IPython.display import Image, Markdown, display
 
 from irltp_lite import paper
 from irltp_lite.baselines.base import TrainSetup
+from irltp_lite.exercises.course import run_mode, what_you_should_see
 from irltp_lite.reproduce import ReproduceConfig, reproduce
 from irltp_lite.viz import plot_metric_bars
 
-QUICK = os.environ.get("IRLTP_QUICK") == "1"
+QUICK = run_mode() == "quick"
 if QUICK:
     CONFIG = ReproduceConfig(
         setup=TrainSetup(
@@ -75,7 +75,7 @@ print(json.dumps(dataclasses.asdict(CONFIG)["setup"]), "methods:", CONFIG.method
 # ## The run
 
 # %%
-results = reproduce(CONFIG, OUT, progress=False)
+results = reproduce(CONFIG, OUT, progress=True)
 plt.close("all")  # the figures reproduce() saved to OUT are shown below, from their files
 if get_ipython() is not None:  # reproduce() selects Agg to write its PNGs: inline figures again
     get_ipython().run_line_magic("matplotlib", "inline")
@@ -116,10 +116,10 @@ reference = {
     for m, v in paper.PAPER_TABLE1.items()
     if m in ours
 }
-ax = plot_metric_bars(
+bars = plot_metric_bars(
     ours, "success_rate", highlight="irltp", reference=reference, ylabel="success rate (%)"
 )
-ax.set_title(f"Table 1 success: ours ({CONFIG.eval_episodes} held-out episodes) vs paper (◆)")
+bars.set_title(f"Table 1 success: ours ({CONFIG.eval_episodes} held-out episodes) vs paper (◆)")
 plt.show()
 
 # %% [markdown]
@@ -180,9 +180,21 @@ for name in ("fig4.png", "fig5.png"):
 # planner at test time: each flies its own learned corridor or the shortest one, except the row
 # labelled *(oracle)*. The `pursuit_*` rows fly each corridor with a proportional controller and no
 # learning, and `irltp_zero_reward` is IRL-TP with its learned reward set to zero: a learned method
-# has learned something only where it beats them. In our quick run (seed 0, 20 held-out worlds,
-# 2026-12-17) the planners and the pursuit rows succeed 85–95 %, IRL-TP, BC, DQN and the zero-reward
-# IRL-TP 20 %, the other learners 0 %; with 20 worlds an interval spans ±20 points. The full-scale
-# IRL-TP comparison over three seeds is `irltp bench irltp --seeds 0,1,2` (README: IRL-TP far below
-# the paper's 97.6 % and below the controller with no learning). In quick mode (`IRLTP_QUICK=1`)
-# the learners have had a few hundred steps and the rows mean little.
+# has learned something only where it beats them. With 20 held-out worlds an interval spans about
+# ±20 points. The full-scale IRL-TP comparison over three seeds is `irltp bench irltp --seeds
+# 0,1,2` (README: IRL-TP far below the paper's 97.6 % and below the controller with no learning).
+# In quick mode (`IRLTP_QUICK=1`) the learners have had a few hundred steps and the rows mean
+# little.
+
+# %% [markdown]
+# ## What you should see
+#
+# REFERENCE_TEXT
+
+# %%
+what_you_should_see(
+    "08_reproducing_headline_numbers",
+    {f"{row['method']} success (%)": row["ours_success_rate"] or 0.0 for row in table1},
+    setup={"eval_episodes": CONFIG.eval_episodes, "env_steps": CONFIG.setup.env_steps, "seed": 0},
+    figure=bars.figure,
+)

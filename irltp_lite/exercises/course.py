@@ -89,7 +89,9 @@ def what_you_should_see(
             "unit": unit,
             "mode": run_mode(),
             "date": time.strftime("%Y-%m-%d", time.gmtime()),
-            "command": f"python benchmarks/bench_notebooks.py --reference --only {unit[:2]}",
+            "command": (
+                f"python benchmarks/bench_notebooks.py --mode {run_mode()} --reference --only {unit[:2]}"
+            ),
             "setup": dict(setup or {}),
             "numbers": mine,
         }
