@@ -255,7 +255,13 @@ plt.show()
 # %% [markdown]
 # ## What you should see
 #
-# REFERENCE_TEXT
+# The reference run (`reference/02_tabular_maxent_2d.json`, standard mode, which for this unit
+# is also the full setting: 500 demonstrations, at most 1,500 iterations, seed 0, 2026-12-17)
+# recovers θ ≈ (−2.51, −4.18) against the planted (−2.5, −4.0), converging after 534
+# iterations. The learned reward's NLL (4.032) is just below the planted reward's (4.033) — it
+# is the maximiser on these demonstrations — and far below the zero reward's (47.9); the two
+# rewards' visitations correlate at 0.9999. The table below puts your run beside it: the same
+# seed and mode give the same numbers; quick mode has fewer demonstrations and a looser θ.
 
 # %%
 what_you_should_see(
@@ -263,7 +269,7 @@ what_you_should_see(
     {f"learned θ_{k}": th for k, th in enumerate(result.theta)}
     | {f"NLL, {name} reward": value for name, value in nll.items()}
     | {"SVF correlation": svf_corr, "iterations": result.iterations},
-    setup={"n_demos": N_DEMOS, "iterations": ITERATIONS, "theta_true": list(theta_true)},
+    setup={"n_demos": N_DEMOS, "iterations": ITERATIONS, "theta_true": list(theta_true), "seed": 0},
     figure=fig,
 )
 

@@ -156,8 +156,8 @@ assert scores["deep r_θ(φ(s))"] < scores["zero reward"]
 # %% [markdown]
 # **A deeper reward is not automatically a better one.** In our runs the linear reward
 # generalises at least as well as the network on these 11 hand-made features (test NLL per
-# move, linear vs deep: 0.26 vs 0.32 in quick mode, 0.34 vs 0.46 in the full run with 60
-# training scenarios; CPU, seed 0). The expert's own cost — a step cost plus a clearance
+# move, linear vs deep: 0.26 vs 0.32 in quick mode, 0.31 vs 0.70 in the standard mode with 40
+# training scenarios, 0.34 vs 0.46 in the full run with 60; CPU, seed 0). The expert's own cost — a step cost plus a clearance
 # penalty — is nearly linear in these features, so a network has little to add and more to
 # overfit. IRL-TP's reward network (notebook 05) reads continuous transition features instead.
 
@@ -261,7 +261,12 @@ show_state("risk + goal distance, large α")
 # %% [markdown]
 # ## What you should see
 #
-# REFERENCE_TEXT
+# The reference run (`reference/03_deep_maxent_and_potential_map.json`, standard mode, seeded:
+# 40 training, 10 validation and 15 test scenarios, at most 300 iterations, 2026-12-17) ends
+# with a held-out NLL per move of 0.307 for the linear reward and 0.704 for the deep one,
+# against 6.42 for the zero reward: both learned rewards predict the expert far better than
+# chance, and the linear one generalises better. Both fits ran all 300 iterations. Your table
+# below should match it in standard mode; the figure is the reference's likelihood curves.
 
 # %%
 what_you_should_see(

@@ -23,7 +23,7 @@ NOTEBOOK_DIR = Path(__file__).resolve().parents[1] / "notebooks"
 REFERENCE_DIR = NOTEBOOK_DIR / "reference"
 HEADING = "## What you should see"
 UNIT_CALL = re.compile(r'what_you_should_see\(\s*"([^"]+)"')
-NUMBER = re.compile(r"(?<![\w.])-?\d[\d,]*(?:\.\d+)?")
+NUMBER = re.compile(r"(?<![\w.])[-−]?\d(?:[\d,]*\d)?(?:\.\d+)?")
 TRAINING_UNITS = [
     p for p in sorted(NOTEBOOK_DIR.glob("[0-9][0-9]_*.py")) if UNIT_CALL.search(p.read_text())
 ]
@@ -43,13 +43,13 @@ def _values(obj) -> list[float]:
 
 
 def quoted_numbers(text: str) -> list[str]:
-    """The numbers written in ``text``, as written (``8,000``, ``-0.34``, ``45``)."""
+    """The numbers written in ``text``, as written (``8,000``, ``−0.34``, ``45``)."""
     return NUMBER.findall(text)
 
 
 def matches(token: str, values: list[float]) -> bool:
     """``token`` is one of ``values`` rounded to the decimals it shows."""
-    number = float(token.replace(",", ""))
+    number = float(token.replace(",", "").replace("−", "-"))
     decimals = len(token.split(".")[1]) if "." in token else 0
     return any(abs(number - v) <= 0.5 * 10**-decimals + 1e-9 for v in values)
 
@@ -72,7 +72,7 @@ def test_quoted_numbers_are_the_reference(path: Path):
         if c.cell_type == "markdown" and HEADING in c.source
     ]
     assert len(cells) == 1, f"{path.name} needs one '{HEADING}' markdown cell"
-    text = cells[0].replace(record["date"], "")
+    text = cells[0].replace(record["date"], "").replace(unit, "")
     assert record["mode"] in text, f"{path.name}: say which mode the reference ran in"
     tokens = quoted_numbers(text)
     assert len(tokens) >= 3, f"{path.name}: quote the reference's numbers ({tokens})"
@@ -82,12 +82,15 @@ def test_quoted_numbers_are_the_reference(path: Path):
 
 
 def test_number_matching_respects_the_shown_precision():
-    assert quoted_numbers("IRL-TP 45 % (8,000 steps), NLL 0.34 vs -1.5") == [
+    assert quoted_numbers("IRL-TP 45 % (8,000 steps, 8 × 8), NLL 0.34 vs −1.5, θ_0") == [
         "45",
         "8,000",
+        "8",
+        "8",
         "0.34",
-        "-1.5",
+        "−1.5",
     ]
+    assert matches("−1.5", [-1.52]) and not matches("−1.5", [1.5])
     assert matches("0.34", [0.3449]) and not matches("0.34", [0.346])
     assert matches("8,000", [8000.0]) and not matches("45", [46.0])
 
@@ -102,15 +105,14 @@ def test_what_you_should_see_writes_then_compares(tmp_path, monkeypatch, capsys)
     monkeypatch.delenv("IRLTP_FULL", raising=False)
     monkeypatch.setenv(course.REFERENCE_OUT_ENV, str(tmp_path))
     fig, _ = plt.subplots()
-    written = course.what_you_should_see(
+    course.what_you_should_see(
         "99_demo", {"success (%)": 45.0, "NLL": 0.34567}, setup={"steps": 800}, figure=fig
     )
     plt.close(fig)
-    assert written["mode"] == "standard" and written["numbers"] == {
-        "success (%)": 45.0,
-        "NLL": 0.3457,
-    }
-    assert json.loads((tmp_path / "99_demo.json").read_text()) == written
+    written = json.loads((tmp_path / "99_demo.json").read_text())
+    assert written["mode"] == "standard" and written["setup"] == {"steps": 800}
+    assert written["numbers"] == {"success (%)": 45.0, "NLL": 0.3457}
+    assert "--mode standard --reference --only 99" in written["command"]
     assert (tmp_path / "99_demo.png").stat().st_size > 500
 
     monkeypatch.delenv(course.REFERENCE_OUT_ENV)

@@ -6,7 +6,8 @@ each stub executes to its last cell, which prints the checker's verdict ("not ye
 Every ``notebooks/NN_topic.ipynb`` is run with nbclient (kernel ``python3``, working directory
 ``notebooks/``, ``IRLTP_QUICK=1``, ``MPLBACKEND`` unset so the inline backend emits PNGs), two
 kernels at a time. Each notebook must run without an error and produce at least one
-``image/png`` output; all of them together must finish within the CI budget. The ``.ipynb``
+``image/png`` output, and a lesson with a "what you should see" cell must print its reference
+table; all of them together must finish within the CI budget. The ``.ipynb``
 files must carry no stored outputs and the same cells as their jupytext ``py:percent`` twins.
 """
 
@@ -18,6 +19,8 @@ from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import pytest
+
+from irltp_lite.exercises.course import REFERENCE_OUT_ENV
 
 nbformat = pytest.importorskip("nbformat")
 jupytext = pytest.importorskip("jupytext")
@@ -35,6 +38,8 @@ def _kernel_env() -> dict[str, str]:
     env = dict(os.environ)
     env.pop("MPLBACKEND", None)  # the inline backend then emits image/png outputs
     env["IRLTP_QUICK"] = "1"
+    env.pop("IRLTP_FULL", None)
+    env.pop(REFERENCE_OUT_ENV, None)  # compare with the committed reference, never overwrite it
     env.setdefault("OMP_NUM_THREADS", "1")
     env.setdefault("MKL_NUM_THREADS", "1")
     return env
@@ -118,6 +123,9 @@ def test_notebook_executes_with_figures(path: Path, executed):
     pngs = [o for o in outputs if "image/png" in o.get("data", {})]
     assert pngs, f"{path.name} produced no image/png output (no figure was shown)"
     assert all(len(o["data"]["image/png"]) > 1000 for o in pngs), f"{path.name}: empty figure"
+    if "what_you_should_see(" in path.with_suffix(".py").read_text():
+        printed = "".join(o.get("text", "") for o in outputs)
+        assert "reference (" in printed and "yours (quick)" in printed, f"{path.name}: no table"
 
 
 @pytest.mark.slow

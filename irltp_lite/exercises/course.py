@@ -72,15 +72,12 @@ def what_you_should_see(
     setup: Mapping[str, Any] | None = None,
     figure: Any = None,
     directory: str | os.PathLike = "reference",
-) -> dict[str, Any]:
+) -> None:
     """Print this run's ``numbers`` beside the reference run's and show the reference figure.
 
     Under ``IRLTP_REFERENCE_OUT=DIR`` this run *becomes* the reference instead: its numbers,
     ``setup`` (the budgets that produced them), mode and date go to ``DIR/<unit>.json`` and
     ``figure`` (a matplotlib figure) to ``DIR/<unit>.png``.
-
-    Returns:
-        The reference record (the one just written under ``IRLTP_REFERENCE_OUT``).
     """
     out = os.environ.get(REFERENCE_OUT_ENV)
     mine = {k: round(float(v), 4) for k, v in numbers.items()}
@@ -96,11 +93,11 @@ def what_you_should_see(
             "numbers": mine,
         }
         Path(out).mkdir(parents=True, exist_ok=True)
-        reference_path(unit, out).write_text(json.dumps(record, indent=1) + "\n")
+        reference_path(unit, out).write_text(json.dumps(record, indent=1, ensure_ascii=False) + "\n")
         if figure is not None:
             figure.savefig(Path(out) / f"{unit}.png", dpi=60, bbox_inches="tight")
         print(f"reference of {unit} written to {out}")
-        return record
+        return
     record = load_reference(unit, directory)
     ref = record["numbers"]
     width = max(len(k) for k in {**ref, **mine})
@@ -113,4 +110,3 @@ def what_you_should_see(
         from IPython.display import Image, display
 
         display(Image(filename=str(png)))
-    return record
