@@ -254,13 +254,21 @@ env.close()
 # **What to look at.** With the expert in the buffer and a cloned actor, the agent starts near
 # the expert's behaviour instead of at a random walk: IRL-TP's "expert-based initialisation",
 # which the paper credits for its lower convergence figure in Table 2 (~340 episodes against
-# SAC's ~540). Its return first dips (the critic is still learning what the cloned actions are
-# worth) and then climbs to the expert's line; SAC from scratch needs many more episodes than
-# the standard budget gives it. In quick mode neither run has had time to learn the task.
-#
+# SAC's ~540). Its return climbs toward the expert's line within a few episodes, dips while the
+# actor starts following a critic that is still learning, and climbs back; SAC from scratch
+# needs many more episodes than the standard budget gives it. In quick mode neither run has
+# had time to learn the task.
+
+# %% [markdown]
 # ## What you should see
 #
-# REFERENCE_TEXT
+# The reference run (`reference/04_sac_in_2d.json`, standard mode, seeded: 5,000 env steps per
+# agent, 10 expert flights, 2026-12-17; its learning curves are the figure below): the
+# expert-initialised agent flies the task to the goal (success 100 %), with a mean return of
+# 12.5 over its last five episodes against the expert's 15.2; SAC from scratch does not yet
+# (success 0 %, mean return −0.81 over its last five). The automatic α of the run from scratch
+# has fallen to 0.0149. One deterministic flight decides each success: with another seed or in
+# full mode the scratch agent may get there too, which is the point of comparing curves.
 
 # %%
 mine = {f"{name} success (%)": 100 * float(ep.success) for name, ep in flights.items()} | {

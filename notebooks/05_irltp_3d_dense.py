@@ -196,7 +196,9 @@ plt.show()
 
 # %% [markdown]
 # **Reading it.** In quick mode neither learner has had time to learn to fly (a few hundred
-# steps): expect failures and compare only the curves' shapes. The held-out result is that of the
+# steps): expect failures and compare only the curves' shapes. In the standard mode IRL-TP flies
+# about half of the held-out worlds and plain SAC, with no expert and the same budget, none (the
+# reference below). The held-out result is that of the
 # *kept* policy: IRL-TP keeps the actor whose held-out expert demonstrations are most likely (never
 # the task's success), which in our runs is the cloned actor from the first iterations — that is
 # why training success and return can fall later without the held-out result following them.
@@ -216,7 +218,13 @@ plt.show()
 # %% [markdown]
 # ## What you should see
 #
-# REFERENCE_TEXT
+# The reference run (`reference/05_irltp_3d_dense.json`, standard mode, seeded: 60 dense
+# 8 × 8 × 4 training worlds, 8,000 env steps per learner, 20 held-out worlds, 2026-12-17; its
+# success bars are the figure below): the expert succeeds on 100 % of the held-out worlds,
+# IRL-TP on 55 % (45 collisions per 100 flights) after 11 outer iterations and 28 training
+# episodes, and SAC on 0 % (55 collisions per 100; the rest time out). With 20 worlds a success
+# rate is uncertain by about ±20 points. When the package's IRL-TP changes, the reference is
+# regenerated with one command (see the syllabus); the table below always reads the committed one.
 
 # %%
 mine = {f"{name} success (%)": 100 * s["success_rate"] for name, (_, s) in results.items()}
