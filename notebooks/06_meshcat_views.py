@@ -132,8 +132,9 @@ print(
 # `IRLTP_SETUP.n_scenarios` other dense worlds of the same size, then the policy flies this world
 # through the evaluation harness (`PolicyMethod.episode`: its own planned corridor, no expert
 # planner). The budget is small (quick mode: a few hundred steps; standard mode: 5,000), so the
-# policy is mostly the expert-initialised actor (§3.4): expect a flight toward the goal, not
-# necessarily a safe arrival.
+# policy is mostly the expert-initialised actor (§3.4): expect a flight that sets off toward the
+# goal, not a safe arrival (notebook 05's standard run reaches the goal on about half of its
+# held-out worlds). When it crashes, the 3D view below shows where it left the expert's route.
 
 # %%
 assert 0 not in IRLTP_SETUP.train_seeds(), "the shown world must not be a training world"
@@ -153,18 +154,20 @@ print(
 )
 
 # %% [markdown]
-# The three flights on the per-level matplotlib maps (expert cells amber):
+# The three flights on the per-level matplotlib maps (expert cells amber; each flight solid on
+# its own level, dashed elsewhere):
 
 # %%
 fig = plot_levels(
     world,
     path=expert.cells,
-    trajectories=[expert.positions, learned.positions, irltp_flight.positions],
+    trajectories=[irltp_flight.positions, expert.positions, learned.positions],
+    labels=["IRL-TP", "expert", "MaxEnt reward"],
     start=start,
     goal=goal,
     figsize=(12, 8.5),
 )
-fig.suptitle("expert, MaxEnt-reward and IRL-TP flights (dark blue), per level")
+fig.suptitle("IRL-TP, expert and MaxEnt-reward flights, per level")
 plt.show()
 for name, positions, actions in (
     ("expert", expert.positions, expert.actions),

@@ -183,7 +183,7 @@ LOGS = tempfile.mkdtemp(prefix="irl-fit-logs-")  # `irltp irl fit --log-dir` wri
 fits = {}
 for m in methods:
     with ScalarLogger(f"{LOGS}/{m}") as logger:
-        fits[m] = run_fit(TRAIN, EVAL, method=m, seed=0, logger=logger)
+        fits[m] = run_fit(TRAIN, EVAL, method=m, seed=0, logger=logger, progress=True)
 for m, out in fits.items():
     ev = out["eval"]
     print(

@@ -87,6 +87,11 @@ def _on_level(points: np.ndarray, world: HexWorld, level: int) -> np.ndarray:
     return xy
 
 
+LABELLED_COLORS = ("#08306b", "#ff7f00", "#6a3d9a", "#1b9e77")
+"""Line colours of labelled trajectories: the paper's dark blue first, then orange, purple,
+teal (none of them the obstacle red, the free-cell blue or the path amber)."""
+
+
 def _draw_overlays(
     ax: Axes,
     world: HexWorld,
@@ -94,33 +99,36 @@ def _draw_overlays(
     trajectories: Iterable[Any],
     start: np.ndarray | None,
     goal: np.ndarray | None,
+    labels: Sequence[str] | None = None,
 ) -> None:
     """Trajectories and start/goal markers (hollow when on another level).
 
     Each trajectory is drawn whole as a thin dashed line (gid ``WHOLE_TRAJECTORY_GID``), so a
-    3D flight is never cut by the level, and its part on this level as a solid dark blue line.
+    3D flight is never cut by the level, and its part on this level as a solid line: dark blue,
+    or with ``labels`` one colour and legend entry a trajectory (the first stays dark blue).
     """
     for k, trajectory in enumerate(trajectories):
         points = _as_points(trajectory, world)
+        color = COLORS["trajectory"] if labels is None else LABELLED_COLORS[k % 4]
         (whole,) = ax.plot(
             points[:, 0],
             points[:, 1],
-            color=COLORS["trajectory"],
+            color=color,
             lw=1.0,
             ls="--",
             alpha=0.5,
             zorder=3,
-            label="flight, other levels" if k == 0 else None,
+            label="flight, other levels" if k == 0 and labels is None else None,
         )
         whole.set_gid(WHOLE_TRAJECTORY_GID)
         xy = _on_level(points, world, level)
         ax.plot(
             xy[:, 0],
             xy[:, 1],
-            color=COLORS["trajectory"],
+            color=color,
             lw=2.0,
             zorder=4,
-            label="trajectory" if k == 0 else None,
+            label=("trajectory" if k == 0 else None) if labels is None else labels[k],
         )
     for cell, marker, key in ((start, "o", "start"), (goal, "*", "goal")):
         if cell is None:
@@ -181,6 +189,7 @@ def plot_level(
     goal: np.ndarray | None = None,
     ax: Axes | None = None,
     title: str | None = None,
+    labels: Sequence[str] | None = None,
 ) -> Axes:
     """Hex map of one level: obstacles red, free cells light blue, path cells amber.
 
@@ -191,6 +200,8 @@ def plot_level(
             cells on this level are highlighted.
         trajectories: sequence of ``(T, 3)`` point arrays in metres (or objects with ``.points``);
             the parts on this level are drawn as dark blue lines.
+        labels: one legend label a trajectory: each then gets its own colour
+            (`LABELLED_COLORS`, the first dark blue) and a legend outside the map.
         start, goal: cells ``(3,)``; filled markers on their own level, hollow elsewhere.
         ax: axes to draw on (a new figure when None).
         title: panel title (default ``"level k (z = … m)"``).
@@ -219,9 +230,13 @@ def plot_level(
     )
     cells_coll.set_gid(HEX_GID)
     ax.add_collection(cells_coll)
-    _draw_overlays(ax, world, level, trajectories, start, goal)
+    if labels is not None and len(labels) != len(trajectories):
+        raise InvalidInputError(f"{len(labels)} labels for {len(trajectories)} trajectories")
+    _draw_overlays(ax, world, level, trajectories, start, goal, labels)
     z = level * world.layout.h_step
     _finish_map(ax, title if title is not None else f"level {level} (z = {z:g} m)")
+    if labels is not None:
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0, fontsize=8)
     return ax
 
 
@@ -235,16 +250,30 @@ def plot_levels(
     ax: Any = None,
     ncols: int | None = None,
     figsize: tuple[float, float] | None = None,
+    labels: Sequence[str] | None = None,
 ) -> Figure:
     """`plot_level` for every level, in a grid (``ncols`` default ``min(levels, 3)``).
 
-    ``ax`` may be a sequence (or array) of at least ``world.shape[2]`` axes. Returns the Figure.
+    ``ax`` may be a sequence (or array) of at least ``world.shape[2]`` axes; with ``labels`` (as
+    in `plot_level`) one legend for the figure, below the maps. Returns the Figure.
     """
     fig, axes = _grid(world.shape[2], ax, ncols, figsize)
     for level, panel in enumerate(axes):
         plot_level(
-            world, level, path=path, trajectories=trajectories, start=start, goal=goal, ax=panel
+            world,
+            level,
+            path=path,
+            trajectories=trajectories,
+            start=start,
+            goal=goal,
+            ax=panel,
+            labels=labels,
         )
+    if labels is not None:
+        handles, names = axes[0].get_legend_handles_labels()
+        for panel in axes:
+            panel.get_legend().remove()
+        fig.legend(handles, names, loc="lower right", ncols=len(names), fontsize=9)
     return fig
 
 
