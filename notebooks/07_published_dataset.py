@@ -42,7 +42,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from irltp_lite.datasets import describe, format_summary, load_cases, locate_dataset, validate
-from irltp_lite.exercises.course import run_mode, what_you_should_see
+from irltp_lite.exercises.course import by_mode, run_mode, what_you_should_see
 from irltp_lite.irl.fit import run_fit
 from irltp_lite.training_log import ScalarLogger, read_scalars
 from irltp_lite.viz import plot_level, plot_metric_bars
@@ -175,10 +175,11 @@ plt.show()
 # one-parameter MaxEnt policy (constant step cost) — reaches 0.42 nats per step; uniform over
 # the valid moves is ~1.70. The tabular reward has state-action features that can express the
 # expert's systematic tie-break between equally short moves. Quick mode trains on 100 cases
-# and evaluates on 100; the full run uses 600 / 200 and adds deep MaxEnt.
+# and evaluates on 100; the standard mode uses 600 / 200; the full run (`IRLTP_FULL=1`) adds
+# deep MaxEnt, which takes several minutes more.
 
 # %%
-methods = ("tabular",) if QUICK else ("tabular", "deep")
+methods = by_mode(("tabular",), ("tabular",), ("tabular", "deep"))
 LOGS = tempfile.mkdtemp(prefix="irl-fit-logs-")  # `irltp irl fit --log-dir` writes the same
 fits = {}
 for m in methods:
@@ -245,7 +246,11 @@ plt.show()
 # %% [markdown]
 # ## What you should see
 #
-# REFERENCE_TEXT
+# The reference run (`reference/07_published_dataset.json`, standard mode: the tabular reward
+# fitted on 600 cases and scored on 200 held-out ones, 2026-12-17) predicts the held-out
+# expert's moves with an NLL of 0.124 nats per move (uniform over the valid moves: 1.697),
+# picks the expert's move 96.4 % of the time, and its greedy rollouts reach the goal on 100 %
+# of the held-out cases. Your table below sits beside it; quick mode trains on fewer cases.
 
 # %%
 mine = {}

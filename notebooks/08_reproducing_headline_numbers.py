@@ -28,9 +28,13 @@
 # beside ours, labelled as the paper's**. The paper's simulator is not public: compare rankings
 # and ratios, never absolute values.
 #
-# Quick mode runs a handful of methods on tiny budgets (the pipeline, not the result). Without
-# it this notebook runs `ReproduceConfig.quick()` (every method, ≤ 10 min on two cores);
-# `irltp reproduce --full --out DIR` is the full run (hours).
+# Quick mode runs a handful of methods on tiny budgets (the pipeline, not the result). The
+# standard mode runs `ReproduceConfig.quick()`'s worlds and budgets (8 × 8 × 4, 100
+# demonstrations, 4,000 steps a learner, gusty flights, 20 held-out worlds) for the methods that
+# tell the story — greedy and A* planners, the pursuit controllers, SAC, BC, IRL-TP and IRL-TP
+# with its reward set to zero — within a few minutes; `IRLTP_FULL=1` runs every method of Tables
+# 1–2 on those budgets (about 10 minutes on two idle cores, much longer on a shared machine);
+# `irltp reproduce --full --out DIR` is the paper-sized run (hours).
 
 # %%
 import dataclasses
@@ -50,6 +54,16 @@ from irltp_lite.reproduce import ReproduceConfig, reproduce
 from irltp_lite.viz import plot_metric_bars
 
 QUICK = run_mode() == "quick"
+STANDARD_METHODS = (
+    "greedy",
+    "astar",
+    "pursuit_shortest",
+    "pursuit_learned",
+    "sac",
+    "bc",
+    "irltp_zero_reward",
+    "irltp",
+)
 if QUICK:
     CONFIG = ReproduceConfig(
         setup=TrainSetup(
@@ -68,6 +82,8 @@ if QUICK:
     )
 else:
     CONFIG = ReproduceConfig.quick(seed=0)
+    if run_mode() == "standard":
+        CONFIG = dataclasses.replace(CONFIG, methods=STANDARD_METHODS)
 OUT = Path(tempfile.mkdtemp(prefix="irltp_reproduce_"))  # tables and figures go here
 print(json.dumps(dataclasses.asdict(CONFIG)["setup"]), "methods:", CONFIG.methods)
 
