@@ -34,7 +34,8 @@
 #   (`SAC.pretrain_bc`).
 #
 # In quick mode (`IRLTP_QUICK=1`, the tests) both runs are far too short to learn the task: they
-# show the mechanics and the curves. The **standard** mode (the default) trains each agent for
+# show the mechanics and the curves (their returns stay far below the expert's, even when one
+# deterministic flight happens to reach the goal). The **standard** mode (the default) trains each agent for
 # 5,000 env steps, about three minutes on two cores; `IRLTP_FULL=1` trains 20,000 steps each.
 # The last cell compares your numbers with a reference run.
 
@@ -257,7 +258,7 @@ env.close()
 # SAC's ~540). Its return climbs toward the expert's line within a few episodes, dips while the
 # actor starts following a critic that is still learning, and climbs back; SAC from scratch
 # needs many more episodes than the standard budget gives it. In quick mode neither run has
-# had time to learn the task.
+# had time to learn the task: read the returns, not the one flight's success, which can be luck.
 
 # %% [markdown]
 # ## What you should see
