@@ -93,7 +93,9 @@ def what_you_should_see(
             "numbers": mine,
         }
         Path(out).mkdir(parents=True, exist_ok=True)
-        reference_path(unit, out).write_text(json.dumps(record, indent=1, ensure_ascii=False) + "\n")
+        reference_path(unit, out).write_text(
+            json.dumps(record, indent=1, ensure_ascii=False) + "\n"
+        )
         if figure is not None:
             figure.savefig(Path(out) / f"{unit}.png", dpi=60, bbox_inches="tight")
         print(f"reference of {unit} written to {out}")
