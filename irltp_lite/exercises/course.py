@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any, TypeVar
 
 from irltp_lite.errors import InvalidInputError
+from irltp_lite.fileio import atomic_write, atomic_write_json
 
 T = TypeVar("T")
 MODES = ("quick", "standard", "full")
@@ -93,11 +94,12 @@ def what_you_should_see(
             "numbers": mine,
         }
         Path(out).mkdir(parents=True, exist_ok=True)
-        reference_path(unit, out).write_text(
-            json.dumps(record, indent=1, ensure_ascii=False) + "\n"
-        )
-        if figure is not None:
-            figure.savefig(Path(out) / f"{unit}.png", dpi=60, bbox_inches="tight")
+        if figure is not None:  # the figure first: a reference JSON always has its PNG
+            atomic_write(
+                Path(out) / f"{unit}.png",
+                lambda f: figure.savefig(f, format="png", dpi=60, bbox_inches="tight"),
+            )
+        atomic_write_json(reference_path(unit, out), record)
         print(f"reference of {unit} written to {out}")
         return
     record = load_reference(unit, directory)
