@@ -28,8 +28,8 @@
 #
 # The trajectories: the safety-aware expert's flight, a flight planned from a reward **learned**
 # by tabular MaxEnt IRL (§3.2) on expert demonstrations from *other* scenarios, and the flight of
-# an **IRL-TP policy** (Algorithm 1, notebook 05) trained on those other scenarios: the SAC actor
-# itself flies the UAV, step by step, in this world it has never seen.
+# an **IRL-TP policy** (Algorithm 1, notebook 05) trained on other dense worlds of the same
+# size: the SAC actor itself flies the UAV, step by step, in this world it has never seen.
 
 # %%
 import html
