@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from irltp_lite.errors import DivergenceError, InvalidInputError
+from irltp_lite.irl import maxent_reference
 from irltp_lite.irl.maxent import (
     MaxEntConfig,
     build_problem,
@@ -151,33 +152,12 @@ def test_visitation_sums_equal_horizon_and_discounted_closed_form(rng):
     assert inf.state.sum() == pytest.approx(mass / (1 - g), rel=1e-9)
 
 
-def forward_by_loop(mdp: TabularMDP, policy: np.ndarray) -> np.ndarray:
-    """``Σ_t P(s_t = s, a_t = a)`` moving the mass one (state, move, successor) at a time."""
-    T, S, A = policy.shape
-    D, total = mdp.start_dist.astype(np.float64), np.zeros((S, A))
-    for t in range(T):
-        nxt = np.zeros(S)
-        for s in range(S):
-            if mdp.absorbing[s]:
-                nxt[s] += D[s]
-                continue
-            for a in range(A):
-                total[s, a] += D[s] * policy[t, s, a]
-                for k in range(mdp.transition_next.shape[2]):
-                    nxt[mdp.transition_next[s, a, k]] += (
-                        D[s] * policy[t, s, a] * mdp.transition_prob[s, a, k]
-                    )
-        D = nxt
-    return total
-
-
 @pytest.mark.parametrize("slip", [0.0, 0.3])
-def test_forward_pass_equals_a_loop_over_states(rng, slip):
+def test_forward_pass_equals_the_reference_on_random_mdps(rng, slip):
     mdp = random_mdp(rng, 8, 4, slip=slip)
     policy = soft_value_iteration(mdp, rng.normal(size=(8, 4)), horizon=7).policy
-    np.testing.assert_allclose(
-        expected_svf(mdp, policy).state_action, forward_by_loop(mdp, policy), atol=1e-12
-    )
+    _, reference = maxent_reference.expected_svf(mdp, policy)
+    np.testing.assert_allclose(expected_svf(mdp, policy).state_action, reference, atol=1e-12)
 
 
 @pytest.mark.parametrize("slip", [0.0, 0.3])

@@ -4,6 +4,10 @@ Ziebart et al. 2008 (MaxEnt IRL) and Ziebart et al. 2010 (maximum causal entropy
 IRL-TP (§3.2, Eq. 6–10): p(τ) ∝ exp Σ_t r(s_t, a_t) (Eq. 8), log-likelihood Eq. 9, gradient
 μ_E − μ_π (Eq. 10). Everything runs in log space; states are vectorised, only time is looped.
 
+Read the reference first: `irl.maxent_reference` writes the same backward and forward passes
+in a few textbook lines; this module adds the speed (action-major transposes, a CSR inflow
+matrix, wrap-mode gathers, clipped exponents, reused buffers) and the tests hold the two equal.
+
 Index order: ``V[t, s]``, ``Q[t, s, a]``, ``policy[t, s, a]`` for a finite horizon (``t`` = time
 step, ``0 … horizon-1``), ``V[s]``, ``Q[s, a]``, ``policy[s, a]`` for the stationary discounted
 variant. Absorbing states (goals, dead ends) have ``V = 0`` and an all-zero policy row.
