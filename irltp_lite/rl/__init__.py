@@ -5,7 +5,8 @@ Importing this package imports torch.
 
 from irltp_lite.rl.buffer import ReplayBuffer
 from irltp_lite.rl.config import SACConfig
-from irltp_lite.rl.sac import SAC, TrainingInfo, polyak_update, soft_bellman_target
+from irltp_lite.rl.losses import polyak_update, soft_bellman_target
+from irltp_lite.rl.sac import SAC, TrainingInfo
 
 __all__ = [
     "SAC",

@@ -1,8 +1,11 @@
 """Minimal Soft Actor-Critic (Haarnoja et al. 2018) as used by IRL-TP (paper §3.3, Eq. 11–12, Alg. 1).
 
-Readable top to bottom: `soft_bellman_target` (Eq. 12) and `polyak_update` (Alg. 1 line 22) are
-pure functions; `SAC._update` runs one gradient step in the paper's order (target, critic loss,
-actor loss, temperature, soft target update). Rewards can come from a callable evaluated when a
+Read the reference first: `rl.sac_reference` is the same algorithm written plainly (two
+``nn.Sequential`` critics, ``Normal`` + tanh, torch Adam on log α), and the tests hold one update
+of each equal. This module adds the speed: fused twin critics, pre-drawn noise, a scalar Adam for
+log α, a numpy actor for acting. The targets and losses are the pure functions of `rl.losses`;
+`SAC.update` runs one gradient step in the paper's order (target, critic loss, soft target
+update, actor loss, temperature). Rewards can come from a callable evaluated when a
 mini-batch is sampled, so an IRL outer loop can change them between SAC steps (Alg. 1 line 12).
 """
 
@@ -12,7 +15,7 @@ import copy
 import math
 import os
 import pickle
-from collections.abc import Callable, Iterable, Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import asdict, dataclass
 from typing import IO, TYPE_CHECKING, Any
 
@@ -22,6 +25,7 @@ import torch
 from irltp_lite.errors import DivergenceError, InvalidInputError, SchemaVersionError
 from irltp_lite.rl.buffer import ReplayBuffer
 from irltp_lite.rl.config import SACConfig
+from irltp_lite.rl.losses import actor_loss, critic_loss, polyak_update, soft_bellman_target
 from irltp_lite.rl.networks import (
     LOG_STD_MAX,
     LOG_STD_MIN,
@@ -38,31 +42,6 @@ SCHEMA_VERSION = 2
 READABLE_SCHEMAS = (1, 2)
 MAX_COUNTER = 2**53  # env steps / updates beyond this are a tampered checkpoint, not a run
 RewardFn = Callable[[np.ndarray, np.ndarray, np.ndarray, np.ndarray], Any]
-
-
-def soft_bellman_target(reward, done, gamma: float, q1_next, q2_next, logp_next, alpha):
-    """Eq. 12: ``y = r + γ (1 − done) (min_i Q̄_i(s', a') − α log π(a'|s'))``, a' ~ π(·|s').
-
-    Args:
-        reward, done, q1_next, q2_next, logp_next: torch tensors or numpy arrays of shape (B,);
-            ``done`` is 1 where s' is terminal (not merely truncated: no bootstrap there).
-        gamma: discount γ.
-        alpha: temperature α (float or 0-d tensor).
-
-    Returns:
-        The target y, shape (B,), same type as the inputs.
-    """
-    minimum = torch.minimum if isinstance(q1_next, torch.Tensor) else np.minimum
-    return reward + gamma * (1.0 - done) * (minimum(q1_next, q2_next) - alpha * logp_next)
-
-
-@torch.no_grad()
-def polyak_update(
-    params: Iterable[torch.Tensor], target_params: Iterable[torch.Tensor], tau: float
-) -> None:
-    """In place ``θ̄ ← τ θ + (1 − τ) θ̄`` (Alg. 1 line 22): τ = 0 keeps the target, τ = 1 copies θ."""
-    for p, tp in zip(params, target_params, strict=True):
-        tp.lerp_(p, tau)  # exact at both ends: lerp(θ̄, θ, 0) = θ̄ and lerp(θ̄, θ, 1) = θ
 
 
 class ScalarAdam:
@@ -288,7 +267,7 @@ class SAC:
                     and self.num_timesteps % cfg.train_freq == 0
                 ):
                     for _ in range(cfg.gradient_steps):
-                        self._update()
+                        self.update()
                 done_steps += 1
                 if done_steps % 100 == 0:
                     bar.update(100)
@@ -346,8 +325,11 @@ class SAC:
             self._diverged("reward (reward_fn)")
         return torch.from_numpy(r.copy()).to(self.device)
 
-    def _update(self) -> None:
-        """One gradient step (Alg. 1 lines 13–22)."""
+    def update(self) -> None:
+        """One gradient step on a mini-batch from the buffer (Alg. 1 lines 13–22).
+
+        `learn` calls it; `rl.sac_reference.ReferenceSAC.update` is the same step written out.
+        """
         cfg, buf = self.config, self.buffer
         batch = buf.sample(self._np_rng).to(self.device)  # line 13
         obs, next_obs = batch[:, buf.obs_slice], batch[:, buf.next_obs_slice]
@@ -366,8 +348,8 @@ class SAC:
             y = soft_bellman_target(reward, done, cfg.gamma, q_next[0], q_next[1], logp_next, alpha)
 
         q = self.critic(obs_act)  # (2, B); lines 17–18: both critics, one optimiser
-        critic_loss = 0.5 * (q - y).square().mean(1).sum()
-        if not torch.isfinite(critic_loss):
+        q_loss = critic_loss(q, y)
+        if not torch.isfinite(q_loss):
             self._diverged(
                 "Q-values"
                 if not torch.isfinite(q).all()
@@ -376,38 +358,35 @@ class SAC:
                 else "critic loss"
             )
         self.critic_optimizer.zero_grad(set_to_none=True)
-        critic_loss.backward()
+        q_loss.backward()
         self.critic_optimizer.step()
 
         polyak_update(self._critic_params, self._target_params, cfg.tau)  # lines 21–22
         self.n_updates += 1
         if self.n_updates <= cfg.actor_warmup:  # critic warm-up: the actor and α wait
-            self.last_losses = {"critic": critic_loss.detach()}
+            self.last_losses = {"critic": q_loss.detach()}
             return
         # Lines 19–20 with the updated critics; detach=True: no gradient reaches their weights.
         q_pi = self.critic(torch.cat([obs, a_pi], 1), detach=True)
-        actor_loss = (alpha * logp_pi - torch.amin(q_pi, 0)).mean()
+        pi_loss = actor_loss(logp_pi, q_pi, alpha)
         if cfg.bc_weight > 0 and self._bc_data is not None:
-            actor_loss = actor_loss + cfg.bc_weight * self._bc_loss(len(batch))
-        if not torch.isfinite(actor_loss):
+            pi_loss = pi_loss + cfg.bc_weight * self._bc_loss(len(batch))
+        if not torch.isfinite(pi_loss):
             self._diverged("log-prob" if not torch.isfinite(logp_pi).all() else "actor loss")
         self.actor_optimizer.zero_grad(set_to_none=True)
-        actor_loss.backward()
+        pi_loss.backward()
         self.actor_optimizer.step()
 
         if self.alpha_optimizer is not None:
-            # Temperature loss on log α (as SB3): J(log α) = −log α · (E[log π] + H̄), gradient
-            # −(E[log π] + H̄). Unlike the α-form's gradient −α·(E[log π] + H̄), it does not vanish
-            # as α → 0, so α can recover; log α keeps α > 0 without clipping. Both forms have the
-            # same fixed point E[−log π] = H̄ (the target entropy).
+            # d/d log α of `temperature_loss`, written out: −(E[log π] + H̄) (no autograd).
             grad = -(float(logp_pi.detach().mean()) + self.target_entropy)
             self.log_alpha = self.alpha_optimizer.step(self.log_alpha, grad)
             if not math.isfinite(self.log_alpha):
                 self._diverged("log_alpha")
 
         self.last_losses = {
-            "critic": critic_loss.detach(),
-            "actor": actor_loss.detach(),
+            "critic": q_loss.detach(),
+            "actor": pi_loss.detach(),
             "entropy": -logp_pi.detach().mean(),
         }
         if self.device.type != "cpu":
