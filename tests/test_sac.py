@@ -363,7 +363,7 @@ def test_rejects_unbounded_or_discrete_action_space():
 
 
 def test_scalar_adam_matches_torch_adam():
-    from irltp_lite.rl.sac import ScalarAdam
+    from irltp_lite.rl.scalar_adam import ScalarAdam
 
     x = torch.tensor(0.3, dtype=torch.float64, requires_grad=True)
     opt = torch.optim.Adam([x], lr=0.01)

@@ -7,6 +7,10 @@ log α, a numpy actor for acting. The targets and losses are the pure functions 
 `SAC.update` runs one gradient step in the paper's order (target, critic loss, soft target
 update, actor loss, temperature). Rewards can come from a callable evaluated when a
 mini-batch is sampled, so an IRL outer loop can change them between SAC steps (Alg. 1 line 12).
+
+Beside it: `rl.sac_expert` (prefill, behaviour cloning), `rl.sac_state` (checkpoint checks),
+`rl.scalar_adam`. The agent itself stays one class of ~500 lines because acting, learning and
+`state_dict` share its RNGs and the episode in progress, which must round-trip together.
 """
 
 from __future__ import annotations
@@ -21,48 +25,31 @@ from typing import IO, TYPE_CHECKING, Any
 
 import numpy as np
 import torch
+from tqdm.auto import tqdm
 
-from irltp_lite.errors import DivergenceError, InvalidInputError, SchemaVersionError
+from irltp_lite.errors import DivergenceError, InvalidInputError
+from irltp_lite.fileio import atomic_write
+from irltp_lite.resources import check_sac_memory
 from irltp_lite.rl.buffer import ReplayBuffer
 from irltp_lite.rl.config import SACConfig
 from irltp_lite.rl.losses import actor_loss, critic_loss, polyak_update, soft_bellman_target
-from irltp_lite.rl.networks import (
-    LOG_STD_MAX,
-    LOG_STD_MIN,
-    SquashedGaussianActor,
-    TwinCritic,
-    squashed_gaussian_log_prob,
+from irltp_lite.rl.networks import LOG_STD_MAX, LOG_STD_MIN, SquashedGaussianActor, TwinCritic
+from irltp_lite.rl.sac_expert import ExpertInitialisation
+from irltp_lite.rl.sac_state import (
+    SCHEMA_VERSION,
+    check_schema,
+    checked_config,
+    checked_state,
+    env_rng_state,
+    replay_episode,
+    space_spec,
 )
+from irltp_lite.rl.scalar_adam import ScalarAdam
 
 if TYPE_CHECKING:
     from irltp_lite.training_log import ScalarLogger
 
-SCHEMA_VERSION = 2
-"""2: the episode in progress (`SAC.state_dict`'s ``"episode"``); 1 (no episode) still loads."""
-READABLE_SCHEMAS = (1, 2)
-MAX_COUNTER = 2**53  # env steps / updates beyond this are a tampered checkpoint, not a run
 RewardFn = Callable[[np.ndarray, np.ndarray, np.ndarray, np.ndarray], Any]
-
-
-class ScalarAdam:
-    """Adam (Kingma & Ba 2015, torch's defaults β = (0.9, 0.999), ε = 1e-8) on one Python float.
-
-    ``state`` holds the moments and the step count (saved with the agent).
-    """
-
-    def __init__(self, lr: float, betas: tuple[float, float] = (0.9, 0.999), eps: float = 1e-8):
-        self.lr, self.betas, self.eps = lr, betas, eps
-        self.state = {"m": 0.0, "v": 0.0, "t": 0}
-
-    def step(self, x: float, grad: float) -> float:
-        """Return x after one Adam step along ``grad`` (dLoss/dx)."""
-        b1, b2 = self.betas
-        st = self.state
-        st["t"] += 1
-        st["m"] = b1 * st["m"] + (1 - b1) * grad
-        st["v"] = b2 * st["v"] + (1 - b2) * grad * grad
-        denom = math.sqrt(st["v"]) / math.sqrt(1 - b2 ** st["t"]) + self.eps
-        return x - self.lr / (1 - b1 ** st["t"]) * st["m"] / denom
 
 
 @dataclass(frozen=True)
@@ -81,7 +68,7 @@ class TrainingInfo:
     """Gradient steps done so far."""
 
 
-class SAC:
+class SAC(ExpertInitialisation):
     """Soft Actor-Critic on a gymnasium env with a 1-D Box observation and a bounded Box action.
 
     Args:
@@ -97,7 +84,7 @@ class SAC:
     def __init__(self, env, config: SACConfig | None = None, reward_fn: RewardFn | None = None):
         self.env = env
         self.reward_fn = reward_fn
-        self._build(config or SACConfig(), _space_spec(env))
+        self._build(config or SACConfig(), space_spec(env))
 
     # ---------------------------------------------------------------- construction
     def _build(self, config: SACConfig, spec: dict) -> None:
@@ -111,8 +98,6 @@ class SAC:
         # Log-Jacobian of the affine map (−1, 1)^A → Box(low, high): log π is an env-space density.
         self.log_scale_sum = float(np.log(self.action_scale.astype(np.float64)).sum())
         self.target_entropy = float(-a if cfg.target_entropy is None else cfg.target_entropy)
-        from irltp_lite.resources import check_sac_memory
-
         check_sac_memory(cfg, o, a)  # refuse what the machine cannot hold, before allocating
         with torch.random.fork_rng(devices=[]):  # seeded init without touching the global RNG
             torch.manual_seed(cfg.seed)
@@ -216,8 +201,6 @@ class SAC:
             raise InvalidInputError("SAC.learn: no env (pass env= to SAC.load)")
         if isinstance(total_steps, bool) or int(total_steps) != total_steps or total_steps < 0:
             raise InvalidInputError(f"SAC.learn: total_steps must be >= 0, got {total_steps!r}")
-        from tqdm.auto import tqdm
-
         cfg, env, buf = self.config, self.env, self.buffer
         center, scale = self.action_center, self.action_scale
         if reset_env or self.last_obs is None:
@@ -257,7 +240,7 @@ class SAC:
                         logger.log(self.num_timesteps, episode_return=ep_return, success=success)
                         logger.log(self.num_timesteps, episode_length=ep_len)
                     ep_return, ep_len = 0.0, 0
-                    self._episode_reset = {"rng": _env_rng_state(env)}
+                    self._episode_reset = {"rng": env_rng_state(env)}
                     actions.clear()
                     obs, _ = env.reset()
                 else:
@@ -392,135 +375,6 @@ class SAC:
         if self.device.type != "cpu":
             self._np_actor = [(w.copy(), b.copy()) for w, b in self.actor.numpy_weights()]
 
-    # ---------------------------------------------------------------- expert-based initialisation
-    def set_bc_data(self, obs, actions) -> None:
-        """Expert pairs for the actor's behaviour-cloning term (`SACConfig.bc_weight`); actions in
-        env units. Not saved with the agent: set them again after `load`."""
-        x = np.asarray(obs, np.float32)
-        a = self._normalise_actions(actions, "SAC.set_bc_data")
-        if x.shape != (len(a), self.obs_dim) or not np.isfinite(x).all():
-            raise InvalidInputError(
-                f"SAC.set_bc_data: obs must be finite, shape {(len(a), self.obs_dim)}, got {x.shape}"
-            )
-        self._bc_data = (
-            torch.as_tensor(x, device=self.device),
-            torch.as_tensor(np.clip(a, -1.0, 1.0), device=self.device),
-        )
-
-    def _bc_loss(self, n: int) -> torch.Tensor:
-        """Mean squared gap between the deterministic action and the expert's on ``n`` pairs."""
-        obs, act = self._bc_data
-        idx = torch.from_numpy(self._np_rng.integers(0, len(act), n)).to(self.device)
-        mu, _ = self.actor(obs[idx])
-        return (torch.tanh(mu) - act[idx]).square().sum(1).mean()
-
-    def prefill(self, transitions: Mapping[str, np.ndarray]) -> int:
-        """Store expert transitions in the replay buffer (IRL-TP's expert-based initialisation).
-
-        Args:
-            transitions: ``obs`` (N, obs_dim), ``action`` (N, act_dim) in env units, ``next_obs``
-                (N, obs_dim), optional ``reward`` (N,) (required unless reward_fn is set) and
-                ``terminated`` (N,) (default False).
-
-        Returns:
-            The number of transitions stored.
-        """
-        for key in ("obs", "action", "next_obs"):
-            if key not in transitions:
-                raise InvalidInputError(f"SAC.prefill: transitions lack {key!r}")
-        obs = np.asarray(transitions["obs"], np.float32)
-        n = len(obs)
-        if "reward" not in transitions and self.reward_fn is None:
-            raise InvalidInputError(
-                "SAC.prefill: transitions lack 'reward' and no reward_fn is set"
-            )
-        reward = np.asarray(transitions.get("reward", np.zeros(n)), np.float32)
-        terminated = np.asarray(transitions.get("terminated", np.zeros(n)), np.float32)
-        action = self._normalise_actions(transitions["action"], "SAC.prefill")
-        next_obs = np.asarray(transitions["next_obs"], np.float32)
-        for name, arr in (("obs", obs), ("next_obs", next_obs), ("reward", reward)):
-            if not np.isfinite(arr).all():
-                raise InvalidInputError(f"SAC.prefill: transitions[{name!r}] has NaN or inf")
-        self.buffer.add_batch(obs, np.clip(action, -1.0, 1.0), next_obs, reward, terminated)
-        return n
-
-    def _normalise_actions(self, actions, where: str) -> np.ndarray:
-        a = np.asarray(actions, np.float32)
-        if a.ndim != 2 or a.shape[1] != self.act_dim or not np.isfinite(a).all():
-            raise InvalidInputError(
-                f"{where}: actions must be finite, shape (N, {self.act_dim}), got {a.shape}"
-            )
-        return (a - self.action_center) / self.action_scale
-
-    def pretrain_bc(
-        self,
-        obs,
-        actions,
-        epochs: int = 10,
-        batch_size: int | None = None,
-        lr: float | None = None,
-        clip: float = 1e-6,
-        objective: str = "nll",
-    ) -> list[float]:
-        """Behaviour-cloning pre-training of the actor on expert pairs: maximise log π(a_E | s_E)
-        (``objective="nll"``) or fit the deterministic action, min ‖tanh(μ(s_E)) − a_E‖²
-        (``"mse"``: what `predict` returns converges much faster than the full density).
-
-        Expert actions are mapped to (−1, 1), clipped into [−1 + clip, 1 − clip] so that atanh is
-        finite (atanh is fine here: these are given actions, not our own tanh samples). A fresh
-        Adam optimiser is used; the critics and the training optimisers are untouched.
-
-        Args:
-            obs: (N, obs_dim) expert observations.
-            actions: (N, act_dim) expert actions in env units.
-            epochs: passes over the data (shuffled with the agent's RNG).
-            batch_size: mini-batch size (default: config.batch_size).
-            lr: Adam learning rate (default: config.lr).
-            clip: margin keeping the squashed actions inside (−1, 1).
-            objective: ``"nll"`` or ``"mse"``.
-
-        Returns:
-            The mean loss of each epoch.
-        """
-        if objective not in ("nll", "mse"):
-            raise InvalidInputError(
-                f"SAC.pretrain_bc: objective must be 'nll' or 'mse', got {objective!r}"
-            )
-        x = torch.as_tensor(np.asarray(obs, np.float32), device=self.device)
-        a = np.clip(self._normalise_actions(actions, "SAC.pretrain_bc"), -1 + clip, 1 - clip)
-        if x.shape != (len(a), self.obs_dim):
-            raise InvalidInputError(
-                f"SAC.pretrain_bc: obs shape {tuple(x.shape)}, expected {(len(a), self.obs_dim)}"
-            )
-        if not torch.isfinite(x).all():
-            raise InvalidInputError("SAC.pretrain_bc: obs has NaN or inf entries")
-        u = torch.as_tensor(np.arctanh(a), device=self.device)
-        opt = torch.optim.Adam(self.actor.parameters(), lr or self.config.lr)
-        bs, losses = batch_size or self.config.batch_size, []
-        for _ in range(epochs):
-            order = torch.from_numpy(self._np_rng.permutation(len(a))).to(self.device)
-            total = 0.0
-            for start in range(0, len(a), bs):
-                idx = order[start : start + bs]
-                mu, log_std = self.actor(x[idx])
-                if objective == "mse":
-                    loss = (torch.tanh(mu) - torch.tanh(u[idx])).square().sum(1).mean()
-                else:
-                    eps = (u[idx] - mu) / log_std.exp()
-                    loss = -squashed_gaussian_log_prob(
-                        u[idx], eps, log_std, self.log_scale_sum
-                    ).mean()
-                opt.zero_grad(set_to_none=True)
-                loss.backward()
-                opt.step()
-                total += float(loss.detach()) * len(idx)
-            if not math.isfinite(total):
-                self._diverged("behaviour-cloning loss")
-            losses.append(total / len(a))
-        if self.device.type != "cpu":
-            self._np_actor = [(w.copy(), b.copy()) for w, b in self.actor.numpy_weights()]
-        return losses
-
     # ---------------------------------------------------------------- persistence
     def state_dict(self, include_buffer: bool = True) -> dict[str, Any]:
         """The whole agent as tensors, numbers, strings and containers (``torch.save`` with
@@ -574,7 +428,7 @@ class SAC:
             InvalidInputError: a missing or mistyped field, a tensor of the wrong shape, another
                 config or spaces than this agent's, counters out of range, a failed replay.
         """
-        checked = _checked_state(state, self, where, restore_episode)
+        checked = checked_state(state, self, where, restore_episode)
         if state["buffer"] is not None:
             try:
                 self.buffer.load_state_dict(state["buffer"])
@@ -604,36 +458,12 @@ class SAC:
         self._episode_reset, self._episode_actions = {}, []
         episode = checked["episode"]
         if episode is not None and restore_episode and self.env is not None:
-            self._replay_episode(episode, where)
-
-    def _replay_episode(self, episode: dict[str, Any], where: str) -> None:
-        """Re-create the saved episode in progress on ``self.env`` (reset, then its actions)."""
-        env, reset = self.env, episode["reset"]
-        if "seed" in reset:
-            obs, _ = env.reset(seed=reset["seed"])
-        else:
-            try:
-                env.unwrapped.np_random.bit_generator.state = reset["rng"]
-            except (TypeError, ValueError, KeyError) as exc:
-                raise InvalidInputError(
-                    f"{where}: episode reset RNG state is malformed ({exc})"
-                ) from None
-            obs, _ = env.reset()
-        actions = list(episode["actions"])
-        for a in actions:
-            obs = env.step(a)[0]
-        if not np.array_equal(np.asarray(obs, np.float32), episode["obs"]):
-            raise InvalidInputError(
-                f"{where}: replaying the episode in progress ({len(actions)} steps) does not reach "
-                "the saved observation (another env, or one whose randomness is not its np_random)"
-            )
-        self.last_obs, self.episode_return, self.episode_length = obs, *episode["progress"]
-        self._episode_reset, self._episode_actions = dict(reset), actions
+            self.last_obs, actions = replay_episode(self.env, episode, where)
+            self.episode_return, self.episode_length = episode["progress"]
+            self._episode_reset, self._episode_actions = dict(episode["reset"]), actions
 
     def save(self, path: str | os.PathLike, include_buffer: bool = True) -> None:
         """Write `state_dict` atomically (temp file + os.replace)."""
-        from irltp_lite.fileio import atomic_write  # missing folder -> InvalidInputError
-
         state = self.state_dict(include_buffer)
         atomic_write(path, lambda f: torch.save(state, f))
 
@@ -668,176 +498,12 @@ class SAC:
         """Build the agent a `state_dict` describes (its config and spaces) and load it."""
         if not isinstance(state, Mapping):
             raise InvalidInputError(f"{where} is not a SAC checkpoint")
-        _check_schema(state, where)
-        config, spec = _checked_config(state, where)
-        if env is not None and _space_spec(env) != spec:
-            raise InvalidInputError(f"{where}: env spaces {_space_spec(env)} differ from the saved")
+        check_schema(state, where)
+        config, spec = checked_config(state, where)
+        if env is not None and space_spec(env) != spec:
+            raise InvalidInputError(f"{where}: env spaces {space_spec(env)} differ from the saved")
         agent = cls.__new__(cls)
         agent.env, agent.reward_fn = env, reward_fn
         agent._build(config, spec)
         agent.load_state_dict(state, restore_episode, where)
         return agent
-
-
-def _env_rng_state(env) -> dict[str, Any]:
-    """The bit-generator state of the env's ``np_random`` (what an unseeded reset draws from)."""
-    return env.unwrapped.np_random.bit_generator.state
-
-
-def _check_schema(state: Mapping[str, Any], where: str) -> None:
-    version = state.get("schema_version")
-    if version not in READABLE_SCHEMAS:
-        raise SchemaVersionError(f"{where} has schema {version}, expected {SCHEMA_VERSION}")
-
-
-def _checked_config(state: Mapping[str, Any], where: str) -> tuple[SACConfig, dict]:
-    """The state's `SACConfig` (its own checks apply) and space spec, or InvalidInputError."""
-    raw, spec = state.get("config"), state.get("spec")
-    if not isinstance(raw, dict):
-        raise InvalidInputError(f"{where}: field 'config' is missing or not a mapping")
-    raw = dict(raw)
-    if isinstance(raw.get("hidden_sizes"), list):
-        raw["hidden_sizes"] = tuple(raw["hidden_sizes"])
-    try:
-        config = SACConfig(**raw)
-    except TypeError as exc:
-        raise InvalidInputError(f"{where}: field 'config' does not fit SACConfig ({exc})") from None
-    except InvalidInputError as exc:
-        raise InvalidInputError(f"{where}: {exc}") from None
-    keys = {"obs_dim", "act_dim", "low", "high"}
-    if not isinstance(spec, dict) or set(spec) != keys:
-        raise InvalidInputError(f"{where}: field 'spec' must hold {sorted(keys)}")
-    for k in ("obs_dim", "act_dim"):
-        if isinstance(spec[k], bool) or not isinstance(spec[k], int) or spec[k] < 1:
-            raise InvalidInputError(f"{where}: spec[{k!r}] must be a positive integer")
-    return config, spec
-
-
-def _count(value: Any, name: str, where: str, high: int = MAX_COUNTER) -> int:
-    if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value <= high:
-        raise InvalidInputError(f"{where}: {name} must be an integer in [0, {high}], got {value!r}")
-    return value
-
-
-def _checked_state(
-    state: Mapping[str, Any], agent: SAC, where: str, with_episode: bool
-) -> dict[str, Any]:
-    """Check every field of a `SAC.state_dict` against ``agent`` (its config, spaces and
-    networks; the episode in progress only ``with_episode``); return the plain values to
-    assign. Raises InvalidInputError naming the field."""
-    if not isinstance(state, Mapping):
-        raise InvalidInputError(f"{where}: not a SAC state (a mapping)")
-    _check_schema(state, where)
-    required = (
-        "config spec actor critic critic_target log_alpha actor_optimizer critic_optimizer "
-        "alpha_optimizer rng counters history buffer"
-    ).split()
-    for key in required:
-        if key not in state:
-            raise InvalidInputError(f"{where}: field {key!r} is missing")
-    config, spec = _checked_config(state, where)
-    if config != agent.config or spec != agent.spec:
-        raise InvalidInputError(f"{where}: config or spaces differ from this agent's")
-    for name in ("actor", "critic", "critic_target"):
-        own, saved = getattr(agent, name).state_dict(), state[name]
-        if not isinstance(saved, Mapping) or set(saved) != set(own):
-            raise InvalidInputError(f"{where}: field {name!r} has other tensors than the network")
-        for key, tensor in own.items():
-            value = saved[key]
-            if not isinstance(value, torch.Tensor) or value.shape != tensor.shape:
-                shape = tuple(value.shape) if isinstance(value, torch.Tensor) else type(value)
-                raise InvalidInputError(
-                    f"{where}: {name}.{key} has shape {shape}, expected {tuple(tensor.shape)}"
-                )
-    log_alpha = state["log_alpha"]
-    if not isinstance(log_alpha, int | float) or math.isnan(log_alpha) or log_alpha == math.inf:
-        raise InvalidInputError(f"{where}: log_alpha must be a number < inf, got {log_alpha!r}")
-    alpha_opt = state["alpha_optimizer"]
-    if agent.alpha_optimizer is not None:
-        if not isinstance(alpha_opt, dict) or set(alpha_opt) != {"m", "v", "t"}:
-            raise InvalidInputError(f"{where}: alpha_optimizer must hold m, v and t")
-        alpha_opt = dict(alpha_opt)
-        _count(alpha_opt["t"], "alpha_optimizer.t", where)
-    counters, history = state["counters"], state["history"]
-    if not isinstance(counters, Mapping) or not isinstance(history, Mapping):
-        raise InvalidInputError(f"{where}: counters and history must be mappings")
-    steps = _count(counters.get("num_timesteps"), "counters.num_timesteps", where)
-    cfg = config
-    most_updates = (steps // cfg.train_freq) * cfg.gradient_steps
-    updates = _count(counters.get("n_updates"), "counters.n_updates", where, most_updates)
-    returns, lengths = history.get("episode_returns"), history.get("episode_lengths")
-    if (
-        not isinstance(returns, list)
-        or not isinstance(lengths, list)
-        or len(returns) != len(lengths)
-    ):
-        raise InvalidInputError(f"{where}: history needs equally long return and length lists")
-    lengths = [_count(n, "history.episode_lengths[i]", where, steps) for n in lengths]
-    if sum(lengths) > steps:
-        raise InvalidInputError(
-            f"{where}: history counts {sum(lengths)} episode steps, more than num_timesteps {steps}"
-        )
-    returns = [float(r) for r in returns]
-    episode = None
-    if with_episode:
-        episode = _checked_episode(state.get("episode"), agent, steps - sum(lengths), where)
-    return {
-        "log_alpha": float(log_alpha),
-        "alpha_optimizer": alpha_opt,
-        "num_timesteps": steps,
-        "n_updates": updates,
-        "returns": returns,
-        "lengths": lengths,
-        "episode": episode,
-    }
-
-
-def _checked_episode(
-    episode: Any, agent: SAC, steps_left: int, where: str
-) -> dict[str, Any] | None:
-    """The saved episode in progress as numpy values, or None (schema 1, or none in progress)."""
-    if episode is None or episode.get("obs") is None:
-        return None
-    obs, actions, reset = episode.get("obs"), episode.get("actions"), episode.get("reset")
-    if not isinstance(obs, torch.Tensor) or obs.shape != (agent.obs_dim,):
-        raise InvalidInputError(f"{where}: episode.obs must be a ({agent.obs_dim},) tensor")
-    length = _count(episode.get("length"), "episode.length", where, steps_left)
-    if not isinstance(actions, torch.Tensor) or actions.shape != (length, agent.act_dim):
-        raise InvalidInputError(
-            f"{where}: episode.actions must be a ({length}, {agent.act_dim}) tensor"
-        )
-    if not isinstance(reset, dict) or len(reset) != 1 or not {"seed", "rng"} & set(reset):
-        raise InvalidInputError(f"{where}: episode.reset must hold a 'seed' or an 'rng' state")
-    if "seed" in reset:
-        _count(reset["seed"], "episode.reset.seed", where, 2**32 - 1)
-    ret = episode.get("return")
-    if not isinstance(ret, int | float) or not math.isfinite(ret):
-        raise InvalidInputError(f"{where}: episode.return must be a finite number, got {ret!r}")
-    return {
-        "obs": obs.numpy().astype(np.float32),
-        "actions": actions.numpy(),
-        "reset": reset,
-        "progress": (float(ret), length),
-    }
-
-
-def _space_spec(env) -> dict:
-    """obs_dim, act_dim and the action bounds of a Box/Box env, or InvalidInputError."""
-    from gymnasium import spaces
-
-    obs_space, act_space = env.observation_space, env.action_space
-    if not isinstance(obs_space, spaces.Box) or len(obs_space.shape) != 1:
-        raise InvalidInputError(f"SAC: observation space must be a 1-D Box, got {obs_space}")
-    if not isinstance(act_space, spaces.Box) or len(act_space.shape) != 1:
-        raise InvalidInputError(f"SAC: action space must be a 1-D Box, got {act_space}")
-    low, high = act_space.low.astype(np.float64), act_space.high.astype(np.float64)
-    if not (np.isfinite(low).all() and np.isfinite(high).all() and (high > low).all()):
-        raise InvalidInputError(
-            f"SAC: action space must have finite bounds low < high, got {act_space}"
-        )
-    return {
-        "obs_dim": int(obs_space.shape[0]),
-        "act_dim": int(act_space.shape[0]),
-        "low": low.tolist(),
-        "high": high.tolist(),
-    }
