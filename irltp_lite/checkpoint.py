@@ -17,14 +17,14 @@ import os
 import pickle
 import random
 import zipfile
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from irltp_lite.errors import InvalidInputError, SchemaVersionError
+from irltp_lite.errors import DivergenceError, InvalidInputError, SchemaVersionError
 from irltp_lite.fileio import atomic_write
 
 SCHEMA_VERSION = 1
@@ -187,3 +187,21 @@ def _as_python_state(state: Any) -> tuple:
     """``random.setstate`` wants tuples; a round trip may give lists."""
     version, internal, gauss = state
     return int(version), tuple(int(x) for x in internal), gauss
+
+
+def check_finite_weights(modules: Iterable[tuple[str, Any]], when: str) -> None:
+    """Raise `DivergenceError` naming the first non-finite tensor of the given torch modules.
+
+    Trainers and commands call it before every save: a diverged state must never replace a
+    good checkpoint.
+
+    Args:
+        modules: ``(prefix, torch module)`` pairs; tensors are named ``prefix.name``.
+        when: where the run stands, for the message (e.g. ``"env step 200"``).
+    """
+    import torch
+
+    for prefix, module in modules:
+        for name, tensor in module.state_dict().items():
+            if not torch.isfinite(tensor).all():
+                raise DivergenceError(f"network weight {prefix}.{name} is not finite at {when}")

@@ -268,7 +268,7 @@ def test_nan_reward_stops_with_quantity_step_and_keeps_last_good_checkpoint(
     assert "last good checkpoint" in err and "(step 200)" in err
     assert not (out / "result.json").exists()
     c = ck.load_checkpoint(out / "checkpoint.pt", kind=train.KIND)
-    agent = train._agent_from_state(c.state["sac"], real(*_env_args()), out)
+    agent = SAC.from_state(c.state["sac"], real(*_env_args()))
     assert agent.num_timesteps == 200
     assert all(torch.isfinite(p).all() for p in agent.actor.parameters())
     assert np.isfinite(agent.predict(np.zeros(agent.obs_dim, np.float32))).all()
@@ -357,12 +357,12 @@ def test_nan_in_q_values_or_actions_is_named(module, message):
 def test_poisoned_weights_never_replace_the_last_good_checkpoint(tmp_path):
     agent = _small_agent()
     agent.learn(12, progress=False)
-    train._save(agent, tmp_path, {"run": 1})
+    train.save_sac_checkpoint(agent, tmp_path, {"run": 1})
     good = (tmp_path / "checkpoint.pt").read_bytes()
     with torch.no_grad():
         next(agent.critic.parameters())[0] = float("inf")
     with pytest.raises(DivergenceError, match=r"network weight .* is not finite at env step 12"):
-        train._save(agent, tmp_path, {"run": 1})
+        train.save_sac_checkpoint(agent, tmp_path, {"run": 1})
     assert (tmp_path / "checkpoint.pt").read_bytes() == good
     assert sorted(p.name for p in tmp_path.iterdir()) == ["checkpoint.pt"]
 
@@ -438,7 +438,8 @@ def test_irltp_paused_saved_and_loaded_equals_uninterrupted(tmp_path, irltp_expe
     seen = {}
 
     def pause_after_first(tr, log):
-        seen["t"], seen["pending"] = tr.recorder._t, len(tr.recorder._rows)  # noqa: SLF001
+        recorded = tr.recorder.state_dict()
+        seen["t"], seen["pending"] = recorded["t"], recorded["rows"]
         tr.save_checkpoint(path, extra={"note": "mine"})
         seen["draws"] = (random.random(), torch.rand(2))  # the global RNGs go on after the save
         return False
@@ -446,14 +447,15 @@ def test_irltp_paused_saved_and_loaded_equals_uninterrupted(tmp_path, irltp_expe
     first = IRLTP(_irltp_env(), irltp_expert_tr, IRLTP_TINY, goal_radius=GOAL_RADIUS)
     first.train(callback=pause_after_first)
     assert first.iteration == 1 and first.selected_iteration is None  # paused, not finished
-    assert seen["t"] > 0 and seen["pending"] == 0  # saved mid-episode, at an outer boundary
+    assert seen["t"] > 0 and seen["pending"] is None  # saved mid-episode, at an outer boundary
     random.random(), torch.rand(5)  # move the global RNGs on
     resumed = IRLTP.load_checkpoint(path, _irltp_env(), irltp_expert_tr)  # fresh env, object
     assert (random.random(), *torch.rand(2).tolist()) == (seen["draws"][0], *seen["draws"][1])
     assert resumed.iteration == 1 and resumed.checkpoint_extra == {"note": "mine"}
-    assert resumed.recorder._t == seen["t"]  # noqa: SLF001 (the episode in progress replayed)
-    (score, actor, it), saved = resumed._best, first._best  # noqa: SLF001 (model selection)
-    assert (score, it) == saved[::2] and all(map(torch.equal, actor, saved[1]))
+    assert resumed.recorder.state_dict()["t"] == seen["t"]  # the episode in progress replayed
+    best, saved = resumed.state_dict()["best"], first.state_dict()["best"]  # model selection
+    assert (best["score"], best["iteration"]) == (saved["score"], saved["iteration"])
+    assert all(map(torch.equal, best["actor"], saved["actor"]))
     resumed.train()
     assert resumed.iteration == 3 and resumed.selected_iteration is not None
     assert _irltp_fingerprint(resumed) == _irltp_fingerprint(full)

@@ -265,14 +265,11 @@ def sb3_logging(model, setup: TrainSetup, method: str):  # noqa: ANN001, ANN201
 
 
 def sb3_predict_one(policy) -> Callable[[np.ndarray], np.ndarray]:
-    """Single-observation deterministic inference of an SB3 policy: one torch ``no_grad``
-    forward of ``policy._predict`` (SB3's ``predict`` minus its numpy/space checks)."""
-    import torch
+    """Single-observation deterministic inference of an SB3 policy through its public
+    ``predict`` (continuous actions clipped to the action space, as SB3 returns them)."""
 
     def predict(obs: np.ndarray) -> np.ndarray:
-        with torch.no_grad():
-            x = torch.as_tensor(np.asarray(obs, dtype=np.float32)[None])
-            return policy._predict(x, deterministic=True)[0].numpy()
+        return policy.predict(np.asarray(obs, dtype=np.float32), deterministic=True)[0]
 
     return predict
 

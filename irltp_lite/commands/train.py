@@ -117,17 +117,18 @@ def _agent_from_state(state: dict, env, path: Path):
     return SAC.from_state(state, env, where=f"checkpoint {path}")
 
 
-def _save(agent, out: Path, run: dict) -> Path:
-    import torch
+def save_sac_checkpoint(agent, out: Path, run: dict) -> Path:
+    """Write ``out/checkpoint.pt`` (kind `KIND`) for a SAC run, refusing non-finite weights.
 
-    from irltp_lite.checkpoint import save_checkpoint
+    Raises:
+        DivergenceError: a non-finite actor or critic weight (the old checkpoint is kept).
+    """
+    from irltp_lite.checkpoint import check_finite_weights, save_checkpoint
 
-    for module in (agent.actor, agent.critic, agent.critic_target):
-        for name, p in module.state_dict().items():
-            if not torch.isfinite(p).all():  # never let a diverged state replace a good one
-                raise DivergenceError(
-                    f"network weight {name} is not finite at env step {agent.num_timesteps}"
-                )
+    modules = (("actor", agent.actor), ("critic", agent.critic))
+    check_finite_weights(
+        (*modules, ("critic_target", agent.critic_target)), f"env step {agent.num_timesteps}"
+    )
     return save_checkpoint(
         out / CHECKPOINT,
         {"run": run, "sac": agent.state_dict(), "step": agent.num_timesteps},
@@ -249,7 +250,7 @@ def _train_sac(args: argparse.Namespace) -> int:
             agent.learn(n, callback=tick, progress=False, logger=logger)
             if args.checkpoint_every == 0:
                 continue
-            _save(agent, out, run)
+            save_sac_checkpoint(agent, out, run)
             last_good = agent.num_timesteps
             bar.set_postfix(checkpoint=last_good, refresh=False)
     except DivergenceError as err:

@@ -20,10 +20,10 @@ from torch import nn
 from irltp_lite.errors import DivergenceError, InvalidInputError
 from irltp_lite.irl.maxent import (
     IrlProblem,
-    _progress,
     evaluate_reward,
     expert_weights,
     precision_dtype,
+    progress_bar,
     row_gradient,
 )
 
@@ -184,7 +184,7 @@ def deep_maxent_irl(
         history["val_nll_per_step"] = []
     best = (np.inf, copy.deepcopy(net.state_dict()), 0)
     stale, converged, it = 0, False, 0
-    bar = _progress(config.iterations, progress, "deep maxent")
+    bar = progress_bar(config.iterations, progress, "deep maxent")
     for it in range(1, config.iterations + 1):
         r_rows = net(x)
         reward = problem.reward(r_rows.detach().double().numpy())

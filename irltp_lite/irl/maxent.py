@@ -767,7 +767,7 @@ def maxent_irl(
         precision=config.precision,
     )
     converged, it, stale, best = False, 0, 0, (np.inf, theta.copy())
-    bar = _progress(config.iterations, progress, "maxent")
+    bar = progress_bar(config.iterations, progress, "maxent")
     for it in range(1, config.iterations + 1):
         nll, grad, gap = linear_objective(problem, theta, **kw)  # Eq. 10: ∇_θ L = μ_E − μ_π
         grad = grad + config.l2 * theta
@@ -880,7 +880,8 @@ def _maxent_lbfgs(
     return MaxEntResult(np.asarray(theta), history, converged, int(res.nit))
 
 
-def _progress(total: int, enabled: bool, desc: str):  # noqa: ANN202
+def progress_bar(total: int, enabled: bool, desc: str):  # noqa: ANN202
+    """A tqdm bar over ``total`` iterations (disabled unless ``enabled``; gone when done)."""
     from tqdm.auto import tqdm
 
     return tqdm(total=total, disable=not enabled, desc=desc, leave=False)

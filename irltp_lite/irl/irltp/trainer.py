@@ -38,7 +38,12 @@ import gymnasium as gym
 import numpy as np
 import torch
 
-from irltp_lite.checkpoint import load_checkpoint, restore_rng_states, save_checkpoint
+from irltp_lite.checkpoint import (
+    check_finite_weights,
+    load_checkpoint,
+    restore_rng_states,
+    save_checkpoint,
+)
 from irltp_lite.errors import DivergenceError, InvalidInputError, SchemaVersionError
 from irltp_lite.irl.irltp.config import IRLTPConfig, config_from_dict
 from irltp_lite.irl.irltp.recorder import TrajectoryRecorder
@@ -399,13 +404,8 @@ class IRLTP:
             ("critic_target", self.agent.critic_target),
             ("reward_net", self.reward_net),
         )
-        for prefix, module in modules:
-            for name, p in module.state_dict().items():
-                if not torch.isfinite(p).all():
-                    raise DivergenceError(
-                        f"network weight {prefix}.{name} is not finite at outer iteration "
-                        f"{self.iteration} (env step {self.agent.num_timesteps})"
-                    )
+        when = f"outer iteration {self.iteration} (env step {self.agent.num_timesteps})"
+        check_finite_weights(modules, when)
 
     def state_dict(self) -> dict[str, Any]:
         """The whole training state (tensors, numbers, strings, containers): config, SAC (weights,
