@@ -33,7 +33,7 @@ import numpy as np
 import torch
 from bench_sac import our_config
 
-from irltp_lite.transitions import Transitions
+from irltp_lite.demos.transitions import Transitions
 
 PENDULUM = "Pendulum-v1"
 EVAL_SEED = 10_000
@@ -110,7 +110,7 @@ def versus_zoo(key: str, returns: list[float], steps: int, seconds: float) -> di
 def dqn_cartpole(seeds: range, steps: int, episodes: int) -> dict:
     from stable_baselines3 import DQN
 
-    from irltp_lite.baselines.rl import sb3_quiet
+    from irltp_lite.experiments.baselines.rl_methods import sb3_quiet
 
     returns, c0 = [], time.process_time()
     for seed in seeds:
@@ -126,7 +126,7 @@ def ppo_pendulum(seeds: range, steps: int, episodes: int) -> dict:
     from stable_baselines3 import PPO
     from stable_baselines3.common.env_util import make_vec_env
 
-    from irltp_lite.baselines.rl import sb3_quiet
+    from irltp_lite.experiments.baselines.rl_methods import sb3_quiet
 
     returns, c0 = [], time.process_time()
     for seed in seeds:
@@ -320,7 +320,7 @@ def proportional_hop_action(obs: np.ndarray, size: float, params) -> np.ndarray:
 
     ``v_des = k · e`` capped at the cruise speed (``e`` = vector to the waypoint), then
     ``a = k_v (v_des − v) + drag · v`` scaled by ``1 / max_accel`` (`uav.TrackingGains`)."""
-    from irltp_lite.uav import TrackingGains
+    from irltp_lite.geo.uav import TrackingGains
 
     gains = TrackingGains()
     e = obs[:3] * 2.0 * size  # HopObservation: vector to the waypoint ÷ (2 · size)
@@ -336,8 +336,8 @@ def proportional_hop_action(obs: np.ndarray, size: float, params) -> np.ndarray:
 def fly_hops(act: Callable, scenarios, cfg) -> dict:
     """Success rate and mean fraction of the hops (waypoints after the start) reached flying
     the A* hop chains with ``act``."""
-    from irltp_lite.baselines.rrt_rl import HopObservation, astar_planner
-    from irltp_lite.evaluate import scenario_env
+    from irltp_lite.experiments.baselines.rrt_rl import HopObservation, astar_planner
+    from irltp_lite.experiments.evaluate import scenario_env
 
     success, hops = [], []
     for sc in scenarios:
@@ -353,9 +353,9 @@ def fly_hops(act: Callable, scenarios, cfg) -> dict:
 
 
 def hop_reference(steps: int, seeds: int, episodes: int) -> dict:
-    from irltp_lite.baselines.base import TrainSetup
-    from irltp_lite.baselines.rrt_rl import train_rrt_rl
-    from irltp_lite.evaluate import EvalConfig, eval_scenarios
+    from irltp_lite.experiments.baselines.base import TrainSetup
+    from irltp_lite.experiments.baselines.rrt_rl import train_rrt_rl
+    from irltp_lite.experiments.evaluate import EvalConfig, eval_scenarios
 
     cfg = EvalConfig(shape=HOP_SHAPE, density="simple", episodes=episodes)
     scenarios = eval_scenarios(cfg)
@@ -383,8 +383,8 @@ def hop_reference(steps: int, seeds: int, episodes: int) -> dict:
 # --- (e) ``--curves``: held-out success against the env-step budget, per learner and seed ------
 def curve_point(name: str, setup, cfg, demos) -> dict:
     """Train ``name`` from scratch on ``setup`` and score it on the held-out scenarios."""
-    from irltp_lite.baselines.registry import get
-    from irltp_lite.evaluate import evaluate
+    from irltp_lite.experiments.baselines.registry import get
+    from irltp_lite.experiments.evaluate import evaluate
 
     c0 = time.process_time()
     trained = get(name).train(setup, demos if get(name).uses_demos else None)
@@ -400,10 +400,10 @@ def learning_curves(args: argparse.Namespace) -> dict:
     """Success against env steps for every learner in ``args.curve_methods``: each budget is a
     fresh training run (``--budgets``), ``--curve-seeds`` seeds, scored on the same held-out
     scenarios; written to ``curves.json`` after every point and plotted to ``curves.png``."""
-    from irltp_lite.baselines.base import TrainSetup
-    from irltp_lite.evaluate import EvalConfig
-    from irltp_lite.experts import generate_experts
-    from irltp_lite.fileio import atomic_write_json
+    from irltp_lite.demos.experts import generate_experts
+    from irltp_lite.experiments.baselines.base import TrainSetup
+    from irltp_lite.experiments.evaluate import EvalConfig
+    from irltp_lite.infra.fileio import atomic_write_json
 
     shape = tuple(args.curve_shape)
     cfg = EvalConfig(shape=shape, density=args.curve_density, episodes=args.curve_episodes)
@@ -459,7 +459,7 @@ def plot_curves(result: dict, path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from irltp_lite.fileio import atomic_write
+    from irltp_lite.infra.fileio import atomic_write
     from irltp_lite.viz.mpl import plot_learning_curves
 
     budgets = result["budgets"]

@@ -34,15 +34,15 @@ import time  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-from irltp_lite.envs.corridor import shortest_waypoints  # noqa: E402
-from irltp_lite.evaluate import corridor_area  # noqa: E402
-from irltp_lite.experts import plan_expert_path, scenario_seeds  # noqa: E402
-from irltp_lite.features import clearance, distance_to_obstacles  # noqa: E402
+from irltp_lite.demos.experts import plan_expert_path, scenario_seeds  # noqa: E402
+from irltp_lite.experiments.evaluate import corridor_area  # noqa: E402
+from irltp_lite.experiments.metrics import corridor_cells  # noqa: E402
+from irltp_lite.geo.features import clearance, distance_to_obstacles  # noqa: E402
+from irltp_lite.geo.world import make_scenario  # noqa: E402
 from irltp_lite.irl.cell_reward import CellCase, fit_cell_reward  # noqa: E402
+from irltp_lite.irl.corridor import shortest_waypoints  # noqa: E402
 from irltp_lite.irl.reward_planner import plan_on_reward  # noqa: E402
-from irltp_lite.metrics import corridor_cells  # noqa: E402
 from irltp_lite.viz.meshcat import resample_polyline  # noqa: E402
-from irltp_lite.world import make_scenario  # noqa: E402
 
 SHAPE, DENSITY, D_SAFE = (10, 10, 5), "dense", 2
 

@@ -33,24 +33,16 @@ from dataclasses import asdict, replace  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-from irltp_lite import planners  # noqa: E402
+from irltp_lite import planning as planners  # noqa: E402
+from irltp_lite.demos.experts import ExpertConfig, clearance_speed_profile, plan_expert_path  # noqa: E402
 from irltp_lite.envs.disturbances import (  # noqa: E402
     PRESETS,
     DisturbanceConfig,
     resolve_disturbance,
 )
-from irltp_lite.evaluate import (  # noqa: E402
-    EvalConfig,
-    eval_scenarios,
-    fly_waypoints,
-)
-from irltp_lite.experts import (  # noqa: E402
-    ExpertConfig,
-    clearance_speed_profile,
-    plan_expert_path,
-)
-from irltp_lite.metrics import Episode, wilson_interval  # noqa: E402
-from irltp_lite.world import Scenario  # noqa: E402
+from irltp_lite.experiments.evaluate import EvalConfig, eval_scenarios, fly_waypoints  # noqa: E402
+from irltp_lite.experiments.metrics import Episode, wilson_interval  # noqa: E402
+from irltp_lite.geo.world import Scenario  # noqa: E402
 
 TARGET = {"constant_speed_unit_astar_min_collisions": 5, "expert_max_collisions": 2}
 # (gust_sigma m/s², gust_tau s) of the calibration sweep; noise and lag as in ``gusty``

@@ -21,7 +21,7 @@ import gymnasium as gym
 import numpy as np
 
 import irltp_lite.envs  # noqa: F401  (registers the ids)
-from irltp_lite.provenance import run_provenance
+from irltp_lite.infra.provenance import run_provenance
 
 
 def measure(env: gym.Env, n_steps: int, seed: int = 0) -> dict[str, float]:

@@ -23,9 +23,9 @@ import time  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-from irltp_lite.experts import expert_demonstration, scenario_seeds  # noqa: E402
-from irltp_lite.provenance import run_provenance  # noqa: E402
-from irltp_lite.world import make_scenario  # noqa: E402
+from irltp_lite.demos.experts import expert_demonstration, scenario_seeds  # noqa: E402
+from irltp_lite.geo.world import make_scenario  # noqa: E402
+from irltp_lite.infra.provenance import run_provenance  # noqa: E402
 
 TARGET_S = 60.0
 

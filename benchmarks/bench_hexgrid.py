@@ -22,8 +22,8 @@ import platform  # noqa: E402
 import numpy as np  # noqa: E402
 from timing import best_of  # noqa: E402
 
-from irltp_lite.hexgrid import HexLayout  # noqa: E402
-from irltp_lite.provenance import run_provenance  # noqa: E402
+from irltp_lite.geo.hexgrid import HexLayout  # noqa: E402
+from irltp_lite.infra.provenance import run_provenance  # noqa: E402
 
 TARGET_S = 0.5
 

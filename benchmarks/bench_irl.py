@@ -31,10 +31,10 @@ import platform  # noqa: E402
 import numpy as np  # noqa: E402
 from timing import best_of  # noqa: E402
 
+from irltp_lite.geo.mdp import TabularMDP  # noqa: E402
+from irltp_lite.geo.world import HexWorld, generate_obstacles  # noqa: E402
+from irltp_lite.infra.provenance import run_provenance  # noqa: E402
 from irltp_lite.irl.maxent import expected_svf, soft_value_iteration  # noqa: E402
-from irltp_lite.mdp import TabularMDP  # noqa: E402
-from irltp_lite.provenance import run_provenance  # noqa: E402
-from irltp_lite.world import HexWorld, generate_obstacles  # noqa: E402
 
 TARGET_S = 2.0
 N_ACTIONS = 8

@@ -33,14 +33,14 @@ import time
 import numpy as np
 import torch
 
-from irltp_lite.ablations import quick_setup
-from irltp_lite.baselines.base import TrainSetup
-from irltp_lite.baselines.irltp_method import IRLTPConfig, train_irltp
-from irltp_lite.baselines.registry import METHODS
-from irltp_lite.evaluate import EvalConfig, eval_scenarios, evaluate, inference_ms
-from irltp_lite.experts import generate_experts
-from irltp_lite.metrics import convergence_episode, two_proportion_test, wilson_interval
-from irltp_lite.provenance import run_provenance
+from irltp_lite.demos.experts import generate_experts
+from irltp_lite.experiments.ablations import quick_setup
+from irltp_lite.experiments.baselines.base import TrainSetup
+from irltp_lite.experiments.baselines.irltp_method import IRLTPConfig, train_irltp
+from irltp_lite.experiments.baselines.registry import METHODS
+from irltp_lite.experiments.evaluate import EvalConfig, eval_scenarios, evaluate, inference_ms
+from irltp_lite.experiments.metrics import convergence_episode, two_proportion_test, wilson_interval
+from irltp_lite.infra.provenance import run_provenance
 
 IRLTP_ROWS = ("irltp", "irltp_zero_reward")
 TARGETS = {"success_rate": 0.976, "collisions_per_100": 2.0, "p_value": 0.05}

@@ -34,7 +34,7 @@ import gymnasium as gym
 import numpy as np
 import torch
 
-from irltp_lite.provenance import run_provenance
+from irltp_lite.infra.provenance import run_provenance
 from irltp_lite.rl import SAC, SACConfig
 
 ENV_ID = "Pendulum-v1"
@@ -92,7 +92,7 @@ def our_config(seed: int) -> SACConfig:
 def sb3_model(seed: int):
     from stable_baselines3 import SAC as SB3SAC
 
-    from irltp_lite.baselines.rl import sb3_quiet
+    from irltp_lite.experiments.baselines.rl_methods import sb3_quiet
 
     return sb3_quiet(
         SB3SAC(
@@ -209,9 +209,9 @@ def inference(agent: SAC, calls: int) -> dict:
 
 def hexnav(steps: int, episodes: int, seed: int = 0) -> dict:
     """(d): the ``sac`` baseline on held-out ``simple`` HexNav3D scenarios."""
-    from irltp_lite.baselines.base import TrainSetup
-    from irltp_lite.baselines.rl import train_sac
-    from irltp_lite.evaluate import EvalConfig, evaluate
+    from irltp_lite.experiments.baselines.base import TrainSetup
+    from irltp_lite.experiments.baselines.rl_methods import train_sac
+    from irltp_lite.experiments.evaluate import EvalConfig, evaluate
 
     shape = (6, 6, 4)
     setup = TrainSetup(

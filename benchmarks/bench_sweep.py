@@ -23,11 +23,11 @@ import tempfile
 import time
 from pathlib import Path
 
-from irltp_lite.provenance import run_provenance
+from irltp_lite.infra.provenance import run_provenance
 
 
 def _spec(n_cells: int, n_sources: int):
-    from irltp_lite.sweep import parse_spec
+    from irltp_lite.experiments.sweep import parse_spec
 
     grid = {"seed": list(range(n_cells))}
     fixed = {"shape": [40, 40, 8], "density": "dense", "n_sources": n_sources}
@@ -36,8 +36,8 @@ def _spec(n_cells: int, n_sources: int):
 
 def _timed_run(spec, backend: str, workers: int) -> dict:
     """One sweep into a fresh folder: wall seconds, mean cell wall/CPU seconds, merged rows."""
-    from irltp_lite.sweep import expand, result_path, run_sweep
-    from irltp_lite.sweep.merge import merge_records
+    from irltp_lite.experiments.sweep import expand, result_path, run_sweep
+    from irltp_lite.experiments.sweep.merge import merge_records
 
     with tempfile.TemporaryDirectory() as tmp:
         start = time.perf_counter()

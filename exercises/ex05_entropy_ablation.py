@@ -59,7 +59,7 @@ from irltp_lite.exercises.ablation import (  # noqa: F401
     EntropyAblationConfig,
     ablation_env,
 )
-from irltp_lite.metrics import smoothness  # noqa: F401
+from irltp_lite.experiments.metrics import smoothness  # noqa: F401
 from irltp_lite.rl import SAC  # noqa: F401
 
 EXERCISES = ["entropy_ablation"]

@@ -23,10 +23,10 @@
 #
 # This notebook runs the first link of that chain in a few seconds:
 #
-# 1. a *dense* scenario (`irltp_lite.world.make_scenario`, Eq. 15–16);
-# 2. the safety-aware expert (`irltp_lite.experts.expert_demonstration`): clearance-weighted A*
+# 1. a *dense* scenario (`irltp_lite.geo.world.make_scenario`, Eq. 15–16);
+# 2. the safety-aware expert (`irltp_lite.demos.experts.expert_demonstration`): clearance-weighted A*
 #    on the hex grid, shortcut smoothing, and a tracking controller flying a point-mass UAV;
-# 3. the flight's metrics, defined once in `irltp_lite.metrics` (the columns of Tables 1–2);
+# 3. the flight's metrics, defined once in `irltp_lite.experiments.metrics` (the columns of Tables 1–2);
 # 4. the hex maps of every level in the paper's colours (obstacles red, free space light blue,
 #    the expert's cells amber, the flown trajectory dark blue).
 #
@@ -38,11 +38,11 @@ import os
 import matplotlib.pyplot as plt
 import numpy as np
 
-from irltp_lite import metrics
-from irltp_lite.experts import expert_demonstration, summarize_demonstrations
-from irltp_lite.features import distance_to_obstacles
+from irltp_lite.demos.experts import expert_demonstration, summarize_demonstrations
+from irltp_lite.experiments import metrics
+from irltp_lite.geo.features import distance_to_obstacles
+from irltp_lite.geo.world import expected_obstacle_fraction, make_scenario, resolve_density
 from irltp_lite.viz import plot_level, plot_levels
-from irltp_lite.world import expected_obstacle_fraction, make_scenario, resolve_density
 
 QUICK = os.environ.get("IRLTP_QUICK") == "1"
 SEED = 0

@@ -39,11 +39,11 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 import irltp_lite.envs  # noqa: F401  (registers the irltp_lite/ environments)
-from irltp_lite.hexgrid import CUBE_DIRECTIONS, MOVE_NAMES, SQRT3, HexLayout
-from irltp_lite.planners import astar
-from irltp_lite.uav import TrackingController, TrackingGains, UAVParams
+from irltp_lite.geo.hexgrid import CUBE_DIRECTIONS, MOVE_NAMES, SQRT3, HexLayout
+from irltp_lite.geo.uav import TrackingController, TrackingGains, UAVParams
+from irltp_lite.geo.world import HexWorld
+from irltp_lite.planning.grid import astar
 from irltp_lite.viz import plot_level
-from irltp_lite.world import HexWorld
 
 QUICK = os.environ.get("IRLTP_QUICK") == "1"
 rng = np.random.default_rng(0)

@@ -41,7 +41,9 @@ import os
 import matplotlib.pyplot as plt
 import numpy as np
 
-from irltp_lite.features import CELL_FEATURE_NAMES, cell_features
+from irltp_lite.geo.features import CELL_FEATURE_NAMES, cell_features
+from irltp_lite.geo.mdp import TabularMDP
+from irltp_lite.geo.world import bfs_distances, make_scenario
 from irltp_lite.irl.maxent import (
     MaxEntConfig,
     build_problem,
@@ -52,9 +54,7 @@ from irltp_lite.irl.maxent import (
     soft_value_iteration,
     start_distribution,
 )
-from irltp_lite.mdp import TabularMDP
 from irltp_lite.viz import plot_level, plot_potential_map
-from irltp_lite.world import bfs_distances, make_scenario
 
 QUICK = os.environ.get("IRLTP_QUICK") == "1"
 rng = np.random.default_rng(0)

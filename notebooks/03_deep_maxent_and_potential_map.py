@@ -42,14 +42,14 @@ import numpy as np
 import torch
 from IPython.display import Image, display
 
-from irltp_lite.experts import expert_demonstration
-from irltp_lite.features import CELL_FEATURE_NAMES, cell_features, clearance
+from irltp_lite.demos.experts import expert_demonstration
+from irltp_lite.geo.features import CELL_FEATURE_NAMES, cell_features, clearance
+from irltp_lite.geo.mdp import TabularMDP, trajectory_from_cells
+from irltp_lite.geo.world import make_scenario
 from irltp_lite.irl.deep import DeepMaxEntConfig, deep_maxent_irl, predict
 from irltp_lite.irl.maxent import MaxEntConfig, build_problem, evaluate_reward, maxent_irl
-from irltp_lite.mdp import TabularMDP, trajectory_from_cells
 from irltp_lite.viz import plot_potential_map
 from irltp_lite.viz.widgets import ExperimentConfig, ScenarioExplorer
-from irltp_lite.world import make_scenario
 
 QUICK = os.environ.get("IRLTP_QUICK") == "1"
 torch.set_num_threads(1)

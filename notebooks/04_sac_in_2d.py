@@ -47,12 +47,12 @@ import numpy as np
 import torch
 
 import irltp_lite.envs  # noqa: F401  (registers the irltp_lite/ environments)
-from irltp_lite import metrics
-from irltp_lite.planners import astar
+from irltp_lite.experiments import metrics
+from irltp_lite.geo.uav import TrackingController, TrackingGains, UAVParams
+from irltp_lite.geo.world import make_scenario
+from irltp_lite.planning.grid import astar
 from irltp_lite.rl import SAC, SACConfig
-from irltp_lite.uav import TrackingController, TrackingGains, UAVParams
 from irltp_lite.viz import plot_learning_curves, plot_level
-from irltp_lite.world import make_scenario
 
 QUICK = os.environ.get("IRLTP_QUICK") == "1"
 torch.set_num_threads(1)

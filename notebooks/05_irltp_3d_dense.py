@@ -32,7 +32,7 @@
 # (see `irl.irltp`'s docstring for why a learned reward needs them; by default their rewards
 # bound the learned per-step reward, `IRLTPConfig.terminal`). We train it and a
 # plain SAC baseline (the hand-made reward, no expert) on the same dense scenarios with the same
-# budget, and score both with the one evaluation harness (`irltp_lite.evaluate`) on held-out
+# budget, and score both with the one evaluation harness (`irltp_lite.experiments.evaluate`) on held-out
 # scenarios, next to the expert.
 #
 # Quick mode trains for a few hundred steps: it shows the pipeline, not the paper's numbers.
@@ -44,12 +44,12 @@ import os
 import matplotlib.pyplot as plt
 import numpy as np
 
-from irltp_lite import paper
-from irltp_lite.baselines.base import TrainSetup
-from irltp_lite.baselines.irltp_method import IRLTPConfig, train_irltp
-from irltp_lite.baselines.rl import train_sac
-from irltp_lite.evaluate import EvalConfig, PlannerMethod, eval_scenarios, evaluate
-from irltp_lite.experts import generate_experts, plan_expert_path, summarize_demonstrations
+from irltp_lite.demos.experts import generate_experts, plan_expert_path, summarize_demonstrations
+from irltp_lite.experiments import paper
+from irltp_lite.experiments.baselines.base import TrainSetup
+from irltp_lite.experiments.baselines.irltp_method import IRLTPConfig, train_irltp
+from irltp_lite.experiments.baselines.rl_methods import train_sac
+from irltp_lite.experiments.evaluate import EvalConfig, PlannerMethod, eval_scenarios, evaluate
 from irltp_lite.viz import plot_learning_curves, plot_levels, plot_metric_bars
 
 QUICK = os.environ.get("IRLTP_QUICK") == "1"

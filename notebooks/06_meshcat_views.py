@@ -39,13 +39,13 @@ import matplotlib.pyplot as plt
 import numpy as np
 from IPython.display import HTML, display
 
-from irltp_lite import metrics
-from irltp_lite.experts import expert_demonstration, fly, safe_smooth
-from irltp_lite.features import clearance, distance_to_obstacles
+from irltp_lite.demos.experts import expert_demonstration, fly, safe_smooth
+from irltp_lite.experiments import metrics
+from irltp_lite.geo.features import clearance, distance_to_obstacles
+from irltp_lite.geo.mdp import TabularMDP, trajectory_from_cells
+from irltp_lite.geo.world import make_scenario
 from irltp_lite.irl.maxent import MaxEntConfig, build_problem, maxent_irl, soft_value_iteration
-from irltp_lite.mdp import TabularMDP, trajectory_from_cells
 from irltp_lite.viz import MeshcatServerError, Scene, plot_levels, scenario_scene
-from irltp_lite.world import make_scenario
 
 QUICK = os.environ.get("IRLTP_QUICK") == "1"
 SHAPE = (10, 10, 5)

@@ -43,10 +43,10 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from irltp_lite.datasets import describe, format_summary, load_cases, locate_dataset, validate
+from irltp_lite.geo.world import HexWorld
+from irltp_lite.infra.training_log import ScalarLogger, read_scalars
 from irltp_lite.irl.fit import run_fit
-from irltp_lite.training_log import ScalarLogger, read_scalars
 from irltp_lite.viz import plot_level, plot_metric_bars
-from irltp_lite.world import HexWorld
 
 QUICK = os.environ.get("IRLTP_QUICK") == "1"
 # Found in the package's order: $IRLTP_DATASET, the user cache, a shared/data folder beside the

@@ -22,7 +22,7 @@
 # fastest corridor generation with the largest safe area (Fig. 5), and 1.6× / 1.3× the RL
 # baselines' task reward early / late in training (abstract, Fig. 4).
 #
-# `irltp_lite.reproduce.reproduce(config, out)` (the `irltp reproduce` command) trains every
+# `irltp_lite.experiments.reproduce.reproduce(config, out)` (the `irltp reproduce` command) trains every
 # method on the same scenarios with the same budget, scores all of them with one evaluation
 # harness on the same held-out scenarios, and writes the tables with **the paper's values
 # beside ours, labelled as the paper's**. The paper's simulator is not public: compare rankings
@@ -44,9 +44,9 @@ import numpy as np
 from IPython import get_ipython
 from IPython.display import Image, Markdown, display
 
-from irltp_lite import paper
-from irltp_lite.baselines.base import TrainSetup
-from irltp_lite.reproduce import ReproduceConfig, reproduce
+from irltp_lite.experiments import paper
+from irltp_lite.experiments.baselines.base import TrainSetup
+from irltp_lite.experiments.reproduce import ReproduceConfig, reproduce
 from irltp_lite.viz import plot_metric_bars
 
 QUICK = os.environ.get("IRLTP_QUICK") == "1"

@@ -1,4 +1,4 @@
-"""Tests of the IRL-TP ablations (`irltp_lite.ablations`, `irltp ablate`)."""
+"""Tests of the IRL-TP ablations (`irltp_lite.experiments.ablations`, `irltp ablate`)."""
 
 from __future__ import annotations
 
@@ -8,10 +8,10 @@ import math
 
 import pytest
 
-from irltp_lite import ablations
-from irltp_lite.baselines.base import TrainSetup
 from irltp_lite.errors import InvalidInputError
-from irltp_lite.evaluate import EvalConfig
+from irltp_lite.experiments import ablations
+from irltp_lite.experiments.baselines.base import TrainSetup
+from irltp_lite.experiments.evaluate import EvalConfig
 from irltp_lite.irl.irltp import IRLTPConfig
 from irltp_lite.irl.reward_net import ALL_GROUPS
 
@@ -68,6 +68,6 @@ def test_run_ablation_writes_tables(tmp_path):
 
 
 def test_ablation_cell_is_registered_for_sweeps():
-    from irltp_lite.sweep.cells import get_cell
+    from irltp_lite.experiments.sweep.cells import get_cell
 
-    assert get_cell("irltp_lite.ablations:ablation") is ablations.ablation_cell
+    assert get_cell("irltp_lite.experiments.ablations:ablation") is ablations.ablation_cell

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 import torch
 
+from irltp_lite.demos.transitions import Transitions
 from irltp_lite.irl.adversarial import (
     AdversarialConfig,
     AdversarialImitation,
@@ -16,7 +17,6 @@ from irltp_lite.irl.adversarial import (
     discriminator_loss,
 )
 from irltp_lite.rl import SACConfig
-from irltp_lite.transitions import Transitions
 
 
 def _damping_expert(episodes: int = 3) -> Transitions:

@@ -6,14 +6,14 @@ import numpy as np
 import pytest
 import torch
 
-from irltp_lite import planners
-from irltp_lite.baselines.base import TrainSetup
-from irltp_lite.baselines.registry import METHODS, get, table_methods
-from irltp_lite.baselines.rl import CellPathMethod, discrete_scenario_env
+from irltp_lite import planning as planners
+from irltp_lite.demos.experts import generate_experts
 from irltp_lite.errors import InvalidInputError
-from irltp_lite.evaluate import EvalConfig, evaluate, scenario_env
-from irltp_lite.experts import generate_experts
-from irltp_lite.world import HexWorld, Scenario, make_scenario
+from irltp_lite.experiments.baselines.base import TrainSetup
+from irltp_lite.experiments.baselines.registry import METHODS, get, table_methods
+from irltp_lite.experiments.baselines.rl_methods import CellPathMethod, discrete_scenario_env
+from irltp_lite.experiments.evaluate import EvalConfig, evaluate, scenario_env
+from irltp_lite.geo.world import HexWorld, Scenario, make_scenario
 
 SHAPE = (4, 4, 2)
 SETUP = TrainSetup(
@@ -130,7 +130,7 @@ def test_qlearning_finds_a_shortest_path(seed):
 
 
 def test_behaviour_cloning_fits_the_expert(demos):
-    from irltp_lite.baselines.il import expert_pairs
+    from irltp_lite.experiments.baselines.il import expert_pairs
     from irltp_lite.rl.bc import BCConfig, BCPolicy
 
     torch.set_num_threads(1)
@@ -157,8 +157,8 @@ def _auc(pos: np.ndarray, neg: np.ndarray) -> float:
 
 def _random_pairs(n: int, seed: int):
     """Transitions of a uniformly random policy in fresh training episodes."""
-    from irltp_lite.baselines.base import TrainLog
-    from irltp_lite.baselines.rl import training_env
+    from irltp_lite.experiments.baselines.base import TrainLog
+    from irltp_lite.experiments.baselines.rl_methods import training_env
 
     env, rng = training_env(SETUP, TrainLog()), np.random.default_rng(seed)
     rows, (obs, _) = [], env.reset(seed=seed)
@@ -173,9 +173,9 @@ def _random_pairs(n: int, seed: int):
 @pytest.mark.slow
 @pytest.mark.parametrize("kind", ["gail", "airl"])
 def test_discriminator_separates_expert_from_random_pairs(demos, kind):
-    from irltp_lite.baselines.base import TrainLog
-    from irltp_lite.baselines.il import expert_pairs
-    from irltp_lite.baselines.rl import sac_config, training_env
+    from irltp_lite.experiments.baselines.base import TrainLog
+    from irltp_lite.experiments.baselines.il import expert_pairs
+    from irltp_lite.experiments.baselines.rl_methods import sac_config, training_env
     from irltp_lite.irl.adversarial import AdversarialConfig, AdversarialImitation
 
     torch.set_num_threads(1)
@@ -231,7 +231,7 @@ def test_airl_f_is_a_shaped_reward():
 
 
 def test_hop_observation_points_at_the_current_waypoint_and_switches():
-    from irltp_lite.baselines.rrt_rl import HopObservation, astar_planner
+    from irltp_lite.experiments.baselines.rrt_rl import HopObservation, astar_planner
 
     world = HexWorld.empty((6, 1, 1))
     sc = Scenario(world, np.array([0, 0, 0]), np.array([5, 0, 0]))

@@ -6,17 +6,17 @@ import numpy as np
 import pytest
 import torch
 
-from irltp_lite.baselines.base import TrainSetup
-from irltp_lite.baselines.registry import get
-from irltp_lite.baselines.rl import (
+from irltp_lite.demos.experts import generate_experts
+from irltp_lite.experiments.baselines.base import TrainSetup
+from irltp_lite.experiments.baselines.registry import get
+from irltp_lite.experiments.baselines.rl_methods import (
     CellPathMethod,
     discrete_rollout,
     discrete_scenario_env,
     max_moves_of,
     policy_env,
 )
-from irltp_lite.evaluate import EvalConfig, PolicyMethod, evaluate
-from irltp_lite.experts import generate_experts
+from irltp_lite.experiments.evaluate import EvalConfig, PolicyMethod, evaluate
 
 SHAPE = (6, 6, 4)
 CFG = EvalConfig(shape=SHAPE, density="simple", episodes=40, seed=0)

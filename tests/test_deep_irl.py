@@ -8,6 +8,8 @@ import pytest
 torch = pytest.importorskip("torch")
 
 from irltp_lite.errors import DivergenceError  # noqa: E402
+from irltp_lite.geo.mdp import TabularMDP  # noqa: E402
+from irltp_lite.geo.world import HexWorld  # noqa: E402
 from irltp_lite.irl.deep import (  # noqa: E402
     DeepMaxEntConfig,
     RewardNet,
@@ -22,8 +24,6 @@ from irltp_lite.irl.maxent import (  # noqa: E402
     problem_from_occupancy,
     soft_value_iteration,
 )
-from irltp_lite.mdp import TabularMDP  # noqa: E402
-from irltp_lite.world import HexWorld  # noqa: E402
 
 torch.set_num_threads(1)
 

@@ -10,7 +10,13 @@ import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 
-from irltp_lite.baselines.base import TrainLog, TrainSetup, train_env
+from irltp_lite.demos.experts import (
+    ExpertConfig,
+    clearance_speed_profile,
+    expert_demonstration,
+    fly,
+    plan_expert_path,
+)
 from irltp_lite.envs.disturbances import (
     PRESETS,
     Disturbance,
@@ -20,16 +26,10 @@ from irltp_lite.envs.disturbances import (
 from irltp_lite.envs.hexnav2d import HexNav2DEnv
 from irltp_lite.envs.hexnav3d import HexNav3DEnv
 from irltp_lite.errors import InvalidInputError
-from irltp_lite.evaluate import EvalConfig, eval_scenarios, scenario_env
-from irltp_lite.experts import (
-    ExpertConfig,
-    clearance_speed_profile,
-    expert_demonstration,
-    fly,
-    plan_expert_path,
-)
-from irltp_lite.features import local_obstacle_distance
-from irltp_lite.uav import TrackingController, TrackingGains, UAVParams, step_point_mass
+from irltp_lite.experiments.baselines.base import TrainLog, TrainSetup, train_env
+from irltp_lite.experiments.evaluate import EvalConfig, eval_scenarios, scenario_env
+from irltp_lite.geo.features import local_obstacle_distance
+from irltp_lite.geo.uav import TrackingController, TrackingGains, UAVParams, step_point_mass
 
 # sha256 of `_rollout_digest` computed at commit 1df199a, before disturbances existed.
 CALM_DIGEST = "d4223e21c63ccfa8dd6d6f0a94ffb4a479840e658e08937cbe6b0e9b76a66bd2"
@@ -264,7 +264,7 @@ def test_2d_env_calm_is_unchanged_and_gusty_is_seeded_and_checked():
 
 def test_cli_experts_generate_under_gusty(tmp_path, capsys):
     from irltp_lite.cli import main
-    from irltp_lite.experts import load_demonstrations
+    from irltp_lite.demos.storage import load_demonstrations
 
     out = tmp_path / "g.npz"
     args = ["experts", "generate", "--n", "2", "--out", str(out), "--no-progress", "--json"]
@@ -278,8 +278,8 @@ def test_cli_experts_generate_under_gusty(tmp_path, capsys):
 
 
 def test_gusty_demonstration_replays_in_the_env_and_survives_saving(tmp_path):
-    from irltp_lite.experts import load_demonstrations, save_demonstrations
-    from irltp_lite.transitions import demo_env, replay
+    from irltp_lite.demos.storage import load_demonstrations, save_demonstrations
+    from irltp_lite.demos.transitions import demo_env, replay
 
     scenario = _dense_scenarios(1)[0]
     demo = expert_demonstration(scenario, disturbance="gusty")
@@ -322,7 +322,7 @@ def test_bench_disturbances_runs_end_to_end(capsys):
 
 
 def test_corridor_observation_reads_the_sensed_position():
-    from irltp_lite.envs.corridor import N_CORRIDOR_FEATURES, CorridorObservation
+    from irltp_lite.irl.corridor import N_CORRIDOR_FEATURES, CorridorObservation
 
     scenario = _dense_scenarios(1)[0]
     cfg = EvalConfig(episodes=1, disturbance="gusty")
@@ -341,8 +341,8 @@ CALM_FLY_DIGEST = "550074940a096638c7f9367bab19640f7ad7d37ae0a834d85aff4d70fbdfb
 
 
 def test_calm_planner_flights_are_unchanged():
-    from irltp_lite import planners
-    from irltp_lite.world import make_scenario
+    from irltp_lite import planning as planners
+    from irltp_lite.geo.world import make_scenario
 
     h = hashlib.sha256()
     for s in range(5):

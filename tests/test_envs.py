@@ -1,5 +1,5 @@
 """Tests of the gymnasium environments: API conformance, determinism, physics and the fast paths
-against the reference implementations in `irltp_lite.uav` and `irltp_lite.features`."""
+against the reference implementations in `irltp_lite.geo.uav` and `irltp_lite.geo.features`."""
 
 from __future__ import annotations
 
@@ -21,10 +21,10 @@ from irltp_lite.envs.hexnav3d import (
     WorldTables,
 )
 from irltp_lite.envs.rewards import HandMadeReward
-from irltp_lite.features import distance_to_obstacles, ray_distances
-from irltp_lite.hexgrid import MOVE_NAMES, HexLayout
-from irltp_lite.uav import TrackingController, UAVParams, first_collision, step_point_mass
-from irltp_lite.world import HexWorld, bfs_distances, make_scenario
+from irltp_lite.geo.features import distance_to_obstacles, ray_distances
+from irltp_lite.geo.hexgrid import MOVE_NAMES, HexLayout
+from irltp_lite.geo.uav import TrackingController, UAVParams, first_collision, step_point_mass
+from irltp_lite.geo.world import HexWorld, bfs_distances, make_scenario
 
 ENV_IDS = ["irltp_lite/HexNav2D-v0", "irltp_lite/HexNav3D-v0", "irltp_lite/HexNav3DDiscrete-v0"]
 

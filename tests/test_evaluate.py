@@ -4,9 +4,10 @@ heuristic baseline end to end."""
 import numpy as np
 import pytest
 
-from irltp_lite.baselines.heuristic import heuristic_methods
+from irltp_lite.demos.experts import scenario_seeds
 from irltp_lite.errors import InvalidInputError
-from irltp_lite.evaluate import (
+from irltp_lite.experiments.baselines.heuristic import heuristic_methods
+from irltp_lite.experiments.evaluate import (
     EvalConfig,
     PlannerMethod,
     corridor_area,
@@ -15,8 +16,7 @@ from irltp_lite.evaluate import (
     evaluate,
     fly_waypoints,
 )
-from irltp_lite.experts import scenario_seeds
-from irltp_lite.world import HexWorld, Scenario
+from irltp_lite.geo.world import HexWorld, Scenario
 
 CFG = EvalConfig(shape=(6, 6, 3), episodes=4, seed=1)
 

@@ -7,23 +7,22 @@ import json
 import numpy as np
 import pytest
 
-from irltp_lite import planners
-from irltp_lite.augment import random_augmentations, reflect, reverse, rotate
-from irltp_lite.errors import DatasetError, NoPathError, SchemaVersionError
-from irltp_lite.experts import (
+from irltp_lite import planning as planners
+from irltp_lite.demos.augment import random_augmentations, reflect, reverse, rotate
+from irltp_lite.demos.experts import (
     Demonstration,
     expert_demonstration,
     generate_experts,
-    load_demonstrations,
     safe_smooth,
-    save_demonstrations,
     scenario_seeds,
     summarize_demonstrations,
 )
-from irltp_lite.features import clearance, distance_to_obstacles
-from irltp_lite.hexgrid import HexLayout
-from irltp_lite.uav import trajectory_collision
-from irltp_lite.world import HexWorld, Scenario, make_scenario
+from irltp_lite.demos.storage import load_demonstrations, save_demonstrations
+from irltp_lite.errors import DatasetError, NoPathError, SchemaVersionError
+from irltp_lite.geo.features import clearance, distance_to_obstacles
+from irltp_lite.geo.hexgrid import HexLayout
+from irltp_lite.geo.uav import trajectory_collision
+from irltp_lite.geo.world import HexWorld, Scenario, make_scenario
 
 
 @pytest.fixture(scope="module")
@@ -167,7 +166,7 @@ def test_rotations_and_reflections_are_isometries(offset):
 
 
 def test_random_augmentations(demos):
-    from irltp_lite import experts
+    from irltp_lite import demos as experts
 
     assert experts.rotate is rotate  # re-exported for convenience
     out = random_augmentations(demos[1], rng=0)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from irltp_lite.features import (
+from irltp_lite.geo.features import (
     CELL_FEATURE_NAMES,
     STATE_FEATURE_NAMES,
     cell_features,
@@ -19,8 +19,8 @@ from irltp_lite.features import (
     state_feature_names,
     state_features,
 )
-from irltp_lite.hexgrid import HexLayout
-from irltp_lite.world import HexWorld, bfs_distances, make_scenario
+from irltp_lite.geo.hexgrid import HexLayout
+from irltp_lite.geo.world import HexWorld, bfs_distances, make_scenario
 
 
 def _random_world(rng, shape, offset="odd-q", p=0.2) -> HexWorld:

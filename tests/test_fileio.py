@@ -5,7 +5,7 @@ import json
 import pytest
 
 from irltp_lite.errors import InvalidInputError
-from irltp_lite.fileio import atomic_write, atomic_write_json, atomic_write_text
+from irltp_lite.infra.fileio import atomic_write, atomic_write_json, atomic_write_text
 
 
 def test_write_and_replace(tmp_path):

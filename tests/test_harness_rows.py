@@ -7,27 +7,27 @@ import json
 import numpy as np
 import pytest
 
-from irltp_lite.baselines.base import TrainLog, TrainSetup, corridor_of
-from irltp_lite.baselines.pursuit import PursuitMethod, pursuit_action
-from irltp_lite.baselines.registry import METHODS
-from irltp_lite.baselines.rl import (
+from irltp_lite.errors import InvalidInputError
+from irltp_lite.experiments.baselines.base import TrainLog, TrainSetup, corridor_of
+from irltp_lite.experiments.baselines.pursuit import PursuitMethod, pursuit_action
+from irltp_lite.experiments.baselines.registry import METHODS
+from irltp_lite.experiments.baselines.rl_methods import (
     CORRIDOR_SOURCE,
     discrete_policy_env,
     policy_env,
     rl_training_env,
 )
-from irltp_lite.envs.corridor import CORRIDOR_FEATURE_NAMES, CorridorObservation
-from irltp_lite.errors import InvalidInputError
-from irltp_lite.evaluate import EvalConfig, evaluate, scenario_env
-from irltp_lite.reproduce import (
+from irltp_lite.experiments.evaluate import EvalConfig, evaluate, scenario_env
+from irltp_lite.experiments.reproduce import (
     MethodResult,
     ReproduceConfig,
     reference_return,
     reproduce,
     reward_ratios,
 )
-from irltp_lite.uav import UAVParams
-from irltp_lite.world import make_scenario
+from irltp_lite.geo.uav import UAVParams
+from irltp_lite.geo.world import make_scenario
+from irltp_lite.irl.corridor import CORRIDOR_FEATURE_NAMES, CorridorObservation
 
 TINY = TrainSetup(
     shape=(4, 4, 2),
@@ -72,8 +72,8 @@ class _Negated:
         self.inner, self.name, self.family = inner, inner.name, inner.family
 
     def episode(self, scenario, cfg):
-        from irltp_lite.baselines.pursuit import source_env
-        from irltp_lite.evaluate import rollout
+        from irltp_lite.experiments.baselines.pursuit import source_env
+        from irltp_lite.experiments.evaluate import rollout
 
         env = source_env(scenario, cfg, "shortest")
         reach = env.lookahead + env.size
@@ -191,9 +191,9 @@ def test_new_rows_run_end_to_end_through_reproduce(tmp_path):
 @pytest.mark.slow
 @pytest.mark.parametrize("name", ["gail_init", "pursuit_learned", "irltp_zero_reward"])
 def test_learning_rows_run_at_a_tiny_budget(name):
-    from irltp_lite.baselines.base import ExpertInit
-    from irltp_lite.baselines.irltp_method import IRLTPConfig
-    from irltp_lite.experts import generate_experts
+    from irltp_lite.demos.experts import generate_experts
+    from irltp_lite.experiments.baselines.base import ExpertInit
+    from irltp_lite.experiments.baselines.irltp_method import IRLTPConfig
 
     demos = generate_experts(TINY.n_scenarios, TINY.shape, TINY.density, 0, progress=False)
     if name == "gail_init":

@@ -6,7 +6,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from irltp_lite.errors import InvalidInputError
-from irltp_lite.hexgrid import (
+from irltp_lite.geo.hexgrid import (
     CUBE_DIRECTIONS,
     HexLayout,
     cube_distance,

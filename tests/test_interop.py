@@ -1,13 +1,13 @@
-"""irltp_lite.interop: imitation and Minari round trips, and SB3's evaluate_policy on our SAC."""
+"""irltp_lite.demos.interop: imitation and Minari round trips, and SB3's evaluate_policy on our SAC."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from irltp_lite import interop
+from irltp_lite.demos import interop
+from irltp_lite.demos.experts import Demonstration, generate_experts
 from irltp_lite.errors import InvalidInputError
-from irltp_lite.experts import Demonstration, generate_experts
 
 ARRAYS = ("cells", "waypoints", "positions", "velocities", "actions", "accelerations")
 

@@ -9,19 +9,19 @@ import pytest
 import torch
 from gymnasium.utils.env_checker import check_env
 
-from irltp_lite.baselines.base import TrainLog, TrainSetup, train_env
-from irltp_lite.baselines.irltp_method import (
+from irltp_lite.demos.experts import generate_experts
+from irltp_lite.envs.hexnav3d import HexNav3DEnv
+from irltp_lite.errors import DivergenceError, InvalidInputError
+from irltp_lite.experiments.baselines.base import TrainLog, TrainSetup, train_env
+from irltp_lite.experiments.baselines.irltp_method import (
     GOAL_RADIUS,
     IRLTPConfig,
     irltp_expert,
     setup_config,
     train_irltp,
 )
-from irltp_lite.envs.corridor import CORRIDOR_FEATURE_NAMES, Corridor, CorridorObservation
-from irltp_lite.envs.hexnav3d import HexNav3DEnv
-from irltp_lite.errors import DivergenceError, InvalidInputError
-from irltp_lite.experts import generate_experts
-from irltp_lite.features import polyline_distance
+from irltp_lite.geo.features import polyline_distance
+from irltp_lite.irl.corridor import CORRIDOR_FEATURE_NAMES, Corridor, CorridorObservation
 from irltp_lite.irl.irltp import IRLTP, Samples, reward_loss, reward_values
 from irltp_lite.irl.reward_net import (
     ALL_GROUPS,

@@ -9,15 +9,6 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from irltp_lite.baselines.base import TrainScenarios, TrainSetup
-from irltp_lite.baselines.irltp_method import (
-    GOAL_RADIUS,
-    PolicyCorridor,
-    demo_scenarios,
-    irltp_expert,
-    setup_config,
-    train_irltp,
-)
 from irltp_lite.cli import main
 from irltp_lite.datasets import load_cases
 from irltp_lite.datasets.demonstrations import (
@@ -25,12 +16,22 @@ from irltp_lite.datasets.demonstrations import (
     cases_to_demonstrations,
     read_demonstrations,
 )
+from irltp_lite.demos.experts import generate_experts
+from irltp_lite.demos.storage import save_demonstrations
+from irltp_lite.demos.transitions import demo_env, replay, split_heldout
 from irltp_lite.envs.hexnav3d import HexNav3DEnv
 from irltp_lite.errors import InvalidInputError
-from irltp_lite.experts import generate_experts, save_demonstrations
+from irltp_lite.experiments.baselines.base import TrainScenarios, TrainSetup
+from irltp_lite.experiments.baselines.irltp_method import (
+    GOAL_RADIUS,
+    PolicyCorridor,
+    demo_scenarios,
+    irltp_expert,
+    setup_config,
+    train_irltp,
+)
 from irltp_lite.irl.irltp import IRLTP, IRLTPConfig, config_from_dict
 from irltp_lite.rl import SACConfig
-from irltp_lite.transitions import demo_env, replay, split_heldout
 
 SHAPE = (5, 5, 3)
 TINY = IRLTPConfig().updated(

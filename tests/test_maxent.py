@@ -8,6 +8,8 @@ import numpy as np
 import pytest
 
 from irltp_lite.errors import DivergenceError, InvalidInputError
+from irltp_lite.geo.mdp import TabularMDP
+from irltp_lite.geo.world import HexWorld
 from irltp_lite.irl import maxent_reference
 from irltp_lite.irl.maxent import (
     MaxEntConfig,
@@ -24,8 +26,6 @@ from irltp_lite.irl.maxent import (
     soft_value_iteration,
 )
 from irltp_lite.irl.optim import SGD, Adam, ExpGradient
-from irltp_lite.mdp import TabularMDP
-from irltp_lite.world import HexWorld
 
 
 def random_mdp(

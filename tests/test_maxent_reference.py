@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from irltp_lite.geo.mdp import TabularMDP
+from irltp_lite.geo.world import HexWorld
 from irltp_lite.irl import maxent, maxent_reference
-from irltp_lite.mdp import TabularMDP
-from irltp_lite.world import HexWorld
 
 
 def hex_mdp(slip: float) -> TabularMDP:

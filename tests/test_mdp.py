@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from irltp_lite.errors import InvalidInputError
-from irltp_lite.hexgrid import MOVE_NAMES, HexLayout
-from irltp_lite.mdp import TabularMDP, hex_goal_features, stack_mdps, trajectory_from_cells
-from irltp_lite.world import HexWorld, bfs_distances
+from irltp_lite.geo.hexgrid import MOVE_NAMES, HexLayout
+from irltp_lite.geo.mdp import TabularMDP, hex_goal_features, stack_mdps, trajectory_from_cells
+from irltp_lite.geo.world import HexWorld, bfs_distances
 
 
 def small_world(offset: str = "odd-q") -> HexWorld:

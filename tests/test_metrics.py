@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from irltp_lite.errors import InvalidInputError
-from irltp_lite.metrics import (
+from irltp_lite.experiments.metrics import (
     Episode,
     convergence_episode,
     corridor_cells,
@@ -16,7 +16,7 @@ from irltp_lite.metrics import (
     two_proportion_test,
     wilson_interval,
 )
-from irltp_lite.world import HexWorld
+from irltp_lite.geo.world import HexWorld
 
 
 def test_length_instability_smoothness_by_hand():

@@ -8,11 +8,11 @@ import functools
 import numpy as np
 import pytest
 
-from irltp_lite import planners as P
+from irltp_lite import planning as P
 from irltp_lite.errors import InvalidInputError, NoPathError
-from irltp_lite.hexgrid import HexLayout
-from irltp_lite.planners_mip import corridor_cells
-from irltp_lite.world import HexWorld, bfs_distances, make_scenario
+from irltp_lite.geo.hexgrid import HexLayout
+from irltp_lite.geo.world import HexWorld, bfs_distances, make_scenario
+from irltp_lite.planning.mip import corridor_cells
 
 SHAPES = [(6, 6, 3), (7, 5, 4), (8, 8, 2)]
 DENSITIES = ["simple", "medium", "dense", 0.2]

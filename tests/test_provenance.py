@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from irltp_lite import __version__
-from irltp_lite.provenance import git_commit, package_versions, run_provenance
+from irltp_lite.infra.provenance import git_commit, package_versions, run_provenance
 
 REPO = Path(__file__).resolve().parents[1]
 

@@ -117,7 +117,7 @@ def _size_and_spec_files(root: Path, good: dict) -> None:
         "ok.json": {**ok, "grid": {"seed": [0]}},
         "modspec.json": {
             **ok,
-            "cell": "irltp_lite.sweep.cells:scenario_stats",
+            "cell": "irltp_lite.experiments.sweep.cells:scenario_stats",
             "grid": {"seed": [0]},
         },
         "cellbomb.json": {**ok, "grid": {"seed": list(range(1000)), "n": list(range(1000))}},
@@ -168,8 +168,9 @@ def _size_and_spec_files(root: Path, good: dict) -> None:
 
 
 def _other_schema_files(root: Path) -> None:
-    from irltp_lite.commands.train import make_env
-    from irltp_lite.experts import generate_experts, save_demonstrations
+    from irltp_lite.cli.commands.train import make_env
+    from irltp_lite.demos.experts import generate_experts
+    from irltp_lite.demos.storage import save_demonstrations
     from irltp_lite.rl import SAC, SACConfig
 
     save_demonstrations(root / "demos.npz", generate_experts(1, (4, 4, 2), "simple", 0))
@@ -629,7 +630,7 @@ def _tampered_runs(G):  # noqa: N803
         (G / f"t_{name}").mkdir()
         torch.save(payload, G / f"t_{name}" / "checkpoint.pt")
     code = (  # another process holds three outputs (the lock is re-entrant within one)
-        "import time; from irltp_lite.outlock import output_lock as lock; "
+        "import time; from irltp_lite.infra.outlock import output_lock as lock; "
         f"held = [lock(p, d) for p, d in (({str(G / 'held')!r}, True), "
         f"({str(G / 'held.npz')!r}, False), ({str(G / 'held.html')!r}, False))]; "
         "[h.__enter__() for h in held]; "
@@ -640,7 +641,7 @@ def _tampered_runs(G):  # noqa: N803
         [sys.executable, "-c", code], env=env, stdout=subprocess.PIPE, text=True
     )
     assert holder.stdout.readline().strip() == "held"
-    from irltp_lite.outlock import OutputLockedError, output_lock
+    from irltp_lite.infra.outlock import OutputLockedError, output_lock
 
     with pytest.raises(OutputLockedError):  # really held, or the rows would run real work
         output_lock(G / "held").__enter__()
@@ -723,7 +724,7 @@ def _cases(spec, **kw):
 
 
 def _demos(path):
-    from irltp_lite.experts import load_demonstrations
+    from irltp_lite.demos.storage import load_demonstrations
 
     return load_demonstrations(path)
 
@@ -735,19 +736,19 @@ def _sac_load(path):
 
 
 def _spec(path):
-    from irltp_lite.sweep import load_spec
+    from irltp_lite.experiments.sweep import load_spec
 
     return load_spec(path)
 
 
 def _ckpt(path):
-    from irltp_lite.checkpoint import load_checkpoint
+    from irltp_lite.infra.checkpoint import load_checkpoint
 
     return load_checkpoint(path, kind="train-sac")
 
 
 def _agent():
-    from irltp_lite.commands.train import make_env
+    from irltp_lite.cli.commands.train import make_env
     from irltp_lite.rl import SAC, SACConfig
 
     return SAC(
@@ -765,7 +766,7 @@ def _env():
 
 
 def _walled():
-    from irltp_lite.world import HexWorld
+    from irltp_lite.geo.world import HexWorld
 
     occ = np.zeros((5, 5, 3), bool)
     occ[2] = True  # a wall across every row and level
@@ -791,20 +792,20 @@ def _deep_config(**kw):
 
 
 def _setup(**kw):
-    from irltp_lite.baselines.base import TrainSetup
+    from irltp_lite.experiments.baselines.base import TrainSetup
 
     return TrainSetup(**kw)
 
 
 def _astar(world, start, goal):
-    from irltp_lite.planners import astar
+    from irltp_lite.planning.grid import astar
 
     return astar(world, np.array(start), np.array(goal))
 
 
 def _env_at(start, goal):
     from irltp_lite.envs.hexnav3d import HexNav3DEnv
-    from irltp_lite.world import HexWorld
+    from irltp_lite.geo.world import HexWorld
 
     occ = np.zeros((4, 4, 2), bool)
     occ[1, 1, 0] = True

@@ -20,27 +20,27 @@ import torch
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from irltp_lite import checkpoint as ck
-from irltp_lite.baselines.base import TrainLog, TrainSetup, train_env
-from irltp_lite.baselines.irltp_method import (
+from irltp_lite.cli import main
+from irltp_lite.cli.commands import train
+from irltp_lite.demos.experts import generate_experts
+from irltp_lite.errors import DivergenceError, InvalidInputError, SchemaVersionError
+from irltp_lite.experiments.baselines.base import TrainLog, TrainSetup, train_env
+from irltp_lite.experiments.baselines.irltp_method import (
     GOAL_RADIUS,
     IRLTPConfig,
     irltp_expert,
     setup_config,
 )
-from irltp_lite.cli import main
-from irltp_lite.commands import train
-from irltp_lite.envs.corridor import CorridorObservation
-from irltp_lite.errors import DivergenceError, InvalidInputError, SchemaVersionError
-from irltp_lite.experts import generate_experts
-from irltp_lite.irl.irltp import CHECKPOINT_KIND, IRLTP
-from irltp_lite.resources import (
+from irltp_lite.infra import checkpoint as ck
+from irltp_lite.infra.resources import (
     ResourceError,
     available_memory_bytes,
     check_memory,
     check_sac_memory,
     replay_buffer_nbytes,
 )
+from irltp_lite.irl.corridor import CorridorObservation
+from irltp_lite.irl.irltp import CHECKPOINT_KIND, IRLTP
 from irltp_lite.rl import SAC, ReplayBuffer, SACConfig
 
 torch.set_num_threads(1)

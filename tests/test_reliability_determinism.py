@@ -62,7 +62,7 @@ def _sac() -> dict:
     import numpy as np
     import torch
 
-    from irltp_lite.commands.train import make_env, weights_sha256
+    from irltp_lite.cli.commands.train import make_env, weights_sha256
     from irltp_lite.rl import SAC, SACConfig
 
     torch.set_num_threads(1)
@@ -83,10 +83,10 @@ def _sac() -> dict:
 def _baseline(name: str) -> dict:
     import torch
 
-    from irltp_lite.baselines.base import TrainSetup
-    from irltp_lite.baselines.registry import METHODS
-    from irltp_lite.evaluate import EvalConfig, evaluate
-    from irltp_lite.experts import generate_experts
+    from irltp_lite.demos.experts import generate_experts
+    from irltp_lite.experiments.baselines.base import TrainSetup
+    from irltp_lite.experiments.baselines.registry import METHODS
+    from irltp_lite.experiments.evaluate import EvalConfig, evaluate
 
     torch.set_num_threads(1)
     setup = TrainSetup(
@@ -167,7 +167,7 @@ def test_another_seed_changes_the_numbers():
     """The fingerprint is sensitive: a different seed gives a different SAC run."""
     import torch
 
-    from irltp_lite.commands.train import make_env, weights_sha256
+    from irltp_lite.cli.commands.train import make_env, weights_sha256
     from irltp_lite.rl import SAC, SACConfig
 
     torch.set_num_threads(1)

@@ -29,10 +29,10 @@ def _sha(*modules) -> str:
 def fingerprint(seed: int = 1) -> dict:
     import torch
 
-    from irltp_lite.baselines.base import TrainSetup
-    from irltp_lite.baselines.registry import METHODS
-    from irltp_lite.evaluate import EvalConfig, evaluate
-    from irltp_lite.experts import generate_experts
+    from irltp_lite.demos.experts import generate_experts
+    from irltp_lite.experiments.baselines.base import TrainSetup
+    from irltp_lite.experiments.baselines.registry import METHODS
+    from irltp_lite.experiments.evaluate import EvalConfig, evaluate
     from irltp_lite.irl.irltp import IRLTPConfig
 
     torch.set_num_threads(1)

@@ -12,10 +12,12 @@ import gymnasium
 import pytest
 import torch
 
-from irltp_lite import cliargs
+from irltp_lite.cli import args as cliargs
 from irltp_lite.cli import build_parser, main
 from irltp_lite.errors import InvalidInputError, IrltpError
-from irltp_lite.resources import (
+from irltp_lite.experiments.sweep import load_spec
+from irltp_lite.experiments.sweep.backends import check_reachable, make_backend
+from irltp_lite.infra.resources import (
     ResourceError,
     check_grid,
     check_sac_memory,
@@ -23,8 +25,6 @@ from irltp_lite.resources import (
     sac_network_nbytes,
 )
 from irltp_lite.rl import SAC, SACConfig
-from irltp_lite.sweep import load_spec
-from irltp_lite.sweep.backends import check_reachable, make_backend
 
 
 def _case(cols: int, rows: int) -> dict:
@@ -107,7 +107,7 @@ def test_spec_expanding_to_a_billion_cells_is_refused_in_under_2_s(tmp_path):
 def test_module_cells_need_allow_import(tmp_path, capsys):
     path = tmp_path / "mod.json"
     spec = {
-        "cell": "irltp_lite.sweep.cells:scenario_stats",
+        "cell": "irltp_lite.experiments.sweep.cells:scenario_stats",
         "grid": {"seed": [0]},
         "fixed": {"shape": [4, 4, 2], "density": "simple"},
     }

@@ -16,11 +16,11 @@ from pathlib import Path
 
 import pytest
 
-from irltp_lite import fileio
 from irltp_lite.cli import main
 from irltp_lite.errors import InvalidInputError
-from irltp_lite.outlock import LOCK_NAME, OutputLockedError, lock_path, output_lock
-from irltp_lite.sweep import read_result
+from irltp_lite.experiments.sweep import read_result
+from irltp_lite.infra import fileio
+from irltp_lite.infra.outlock import LOCK_NAME, OutputLockedError, lock_path, output_lock
 
 ROOT = Path(__file__).resolve().parents[1]
 ENV = {**os.environ, "PYTHONPATH": str(ROOT)}
@@ -36,7 +36,7 @@ def _err_lines(err: str) -> list[str]:
 def _hold(target: Path) -> subprocess.Popen:
     """Another process holding the lock of ``target`` until killed."""
     code = (
-        "import sys, time; from irltp_lite.outlock import output_lock; "
+        "import sys, time; from irltp_lite.infra.outlock import output_lock; "
         f"l = output_lock({str(target)!r}); l.__enter__(); print('held', flush=True); "
         "time.sleep(60)"
     )
@@ -251,7 +251,7 @@ def test_read_only_output_is_one_line_exit_2(tmp_path, capsys):
 
 
 def test_lock_is_reentrant_in_one_process_and_run_sweep_takes_it(tmp_path):
-    from irltp_lite.sweep import parse_spec, run_sweep
+    from irltp_lite.experiments.sweep import parse_spec, run_sweep
 
     out = tmp_path / "sw"
     spec = parse_spec({"cell": "thread_probe", "grid": {"seed": [0]}})

@@ -13,9 +13,9 @@ import sys
 
 import pytest
 
-from irltp_lite.baselines.base import TrainSetup
 from irltp_lite.cli import main
-from irltp_lite.reproduce import ReproduceConfig, reproduce
+from irltp_lite.experiments.baselines.base import TrainSetup
+from irltp_lite.experiments.reproduce import ReproduceConfig, reproduce
 
 JSON_FILES = ("table1.json", "fig5.json", "reward_ratios.json", "config.json")
 ARGS = ["reproduce", "--quick", "--methods", "astar,dp", "--no-progress", "--seed", "4"]

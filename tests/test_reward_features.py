@@ -8,22 +8,22 @@ import numpy as np
 import pytest
 
 from irltp_lite.cli import main
-from irltp_lite.envs.corridor import CorridorObservation
 from irltp_lite.envs.hexnav3d import HexNav3DEnv
 from irltp_lite.errors import InvalidInputError, NoPathError
-from irltp_lite.hexgrid import MOVE_NAMES
+from irltp_lite.geo.hexgrid import MOVE_NAMES
+from irltp_lite.geo.mdp import TabularMDP, trajectory_from_cells
+from irltp_lite.geo.world import HexWorld, make_scenario
 from irltp_lite.irl.cell_reward import CellCase, CellReward, LinearCellReward, fit_cell_reward
+from irltp_lite.irl.corridor import CorridorObservation
 from irltp_lite.irl.maxent import most_likely_paths
-from irltp_lite.irl.reward_planner import plan_on_reward
-from irltp_lite.mdp import TabularMDP, trajectory_from_cells
-from irltp_lite.planners import astar
-from irltp_lite.reward_features import (
+from irltp_lite.irl.reward_features import (
     REWARD_FEATURE_NAMES,
     deep_inputs,
     feature_names,
     reward_features,
 )
-from irltp_lite.world import HexWorld, make_scenario
+from irltp_lite.irl.reward_planner import plan_on_reward
+from irltp_lite.planning.grid import astar
 
 UP, DOWN, EAST = MOVE_NAMES.index("up"), MOVE_NAMES.index("down"), MOVE_NAMES.index("+q")
 
@@ -37,7 +37,7 @@ def corridor_world() -> HexWorld:
     """5×1×3 axial strip with one obstacle at (2, 0, 0): values below are hand-computed."""
     occ = np.zeros((5, 1, 3), dtype=bool)
     occ[2, 0, 0] = True
-    from irltp_lite.hexgrid import HexLayout
+    from irltp_lite.geo.hexgrid import HexLayout
 
     return HexWorld(occ, HexLayout(offset="axial"))
 
@@ -127,7 +127,7 @@ def shortest_cases(seeds, shape=(6, 6, 3)):
 
 
 def test_fit_cell_reward_on_demonstrations_and_cases():
-    from irltp_lite.experts import generate_experts
+    from irltp_lite.demos.experts import generate_experts
 
     demos = generate_experts(8, (6, 6, 3), "dense", seed=0, progress=False)
     reward = fit_cell_reward(demos, method="tabular")
@@ -228,7 +228,8 @@ def test_deep_cell_reward_sees_its_input_group(corridor_world):
 
 
 def test_cli_fits_an_experts_npz(tmp_path, capsys):
-    from irltp_lite.experts import generate_experts, save_demonstrations
+    from irltp_lite.demos.experts import generate_experts
+    from irltp_lite.demos.storage import save_demonstrations
 
     npz = tmp_path / "demos.npz"
     save_demonstrations(npz, generate_experts(8, (6, 6, 3), "dense", seed=0, progress=False))

@@ -69,7 +69,7 @@ def test_bench_outside_the_source_tree_says_it_needs_it(tmp_path, monkeypatch, c
 
     from irltp_lite.cli import main
 
-    bench = importlib.import_module("irltp_lite.commands.bench")
+    bench = importlib.import_module("irltp_lite.cli.commands.bench")
     monkeypatch.setattr(bench, "BENCH_DIR", tmp_path / "site-packages" / "benchmarks")
     monkeypatch.chdir(tmp_path)
     assert main(["bench", "hexgrid"]) == 2

@@ -17,11 +17,18 @@ import pytest
 
 from irltp_lite import cli
 from irltp_lite.errors import InvalidInputError, IrltpError
-from irltp_lite.sweep import cell_id, expand, load_spec, parse_spec, result_path, run_sweep
-from irltp_lite.sweep.backends import RayBackend, run_cell
-from irltp_lite.sweep.cells import get_cell, register_cell, scenario_stats
-from irltp_lite.sweep.merge import t_interval
-from irltp_lite.world import bfs_distances, make_scenario
+from irltp_lite.experiments.sweep import (
+    cell_id,
+    expand,
+    load_spec,
+    parse_spec,
+    result_path,
+    run_sweep,
+)
+from irltp_lite.experiments.sweep.backends import RayBackend, run_cell
+from irltp_lite.experiments.sweep.cells import get_cell, register_cell, scenario_stats
+from irltp_lite.experiments.sweep.merge import t_interval
+from irltp_lite.geo.world import bfs_distances, make_scenario
 
 IN_CI = os.environ.get("CI", "").lower() in ("1", "true", "yes")
 GRID_2X2X2 = {
@@ -178,13 +185,13 @@ def test_bad_specs_name_the_bad_key(data, key):
 def test_a_cell_can_be_named_with_its_module():
     spec = parse_spec(
         {
-            "cell": "irltp_lite.sweep.cells:scenario_stats",
+            "cell": "irltp_lite.experiments.sweep.cells:scenario_stats",
             "grid": {"seed": [2]},
             "fixed": {"shape": [5, 5, 3], "density": "dense"},
         },
         allow_import=True,
     )
-    record = run_cell(spec.cell, "irltp_lite.sweep.cells", expand(spec)[0].params)
+    record = run_cell(spec.cell, "irltp_lite.experiments.sweep.cells", expand(spec)[0].params)
     assert record["result"] == scenario_stats([5, 5, 3], "dense", 2)
     with pytest.raises(
         InvalidInputError, match="spec key 'cell': cannot import cell module 'nope_mod'"
@@ -285,7 +292,7 @@ def test_local_workers_run_torch_with_one_thread(tmp_path):
 
 def test_local_backend_never_imports_ray(tmp_path):
     code = (
-        "import sys; from irltp_lite.sweep import parse_spec, run_sweep; "
+        "import sys; from irltp_lite.experiments.sweep import parse_spec, run_sweep; "
         "run_sweep(parse_spec({'cell': 'scenario_stats', 'fixed': {'shape': [4, 4, 2]}, "
         f"'grid': {{'density': ['simple'], 'seed': [0]}}}}), {str(tmp_path)!r}, merge=False); "
         "assert 'ray' not in sys.modules, 'ray imported'"
@@ -299,7 +306,10 @@ def test_ray_backend_without_ray_says_how_to_install(monkeypatch):
     with pytest.raises(IrltpError, match=r"pip install 'irltp_lite\[ray\]'"):
         list(
             RayBackend(2).run(
-                cells, "scenario_stats", "irltp_lite.sweep.cells", parse_spec(GRID_2X2X2).resources
+                cells,
+                "scenario_stats",
+                "irltp_lite.experiments.sweep.cells",
+                parse_spec(GRID_2X2X2).resources,
             )
         )
 

@@ -9,7 +9,7 @@ import pytest
 import torch
 
 from irltp_lite.cli import main
-from irltp_lite.training_log import ScalarLogger, read_scalars, tensorboard_available
+from irltp_lite.infra.training_log import ScalarLogger, read_scalars, tensorboard_available
 
 torch.set_num_threads(1)
 
@@ -95,8 +95,8 @@ def test_every_training_command_has_log_dir(command, capsys):
 
 
 def test_reproduce_setup_log_dir_reaches_sac_and_the_sb3_baselines(tmp_path):
-    from irltp_lite.baselines.base import TrainSetup
-    from irltp_lite.baselines.registry import METHODS
+    from irltp_lite.experiments.baselines.base import TrainSetup
+    from irltp_lite.experiments.baselines.registry import METHODS
 
     setup = TrainSetup(
         shape=(4, 4, 3),

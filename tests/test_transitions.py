@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
+from irltp_lite.demos.experts import generate_experts
+from irltp_lite.demos.transitions import concatenate, demo_env, expert_transitions, replay
 from irltp_lite.errors import InvalidInputError
-from irltp_lite.experts import generate_experts
-from irltp_lite.transitions import concatenate, demo_env, expert_transitions, replay
 
 
 @pytest.fixture(scope="module")

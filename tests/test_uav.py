@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from irltp_lite.errors import InvalidInputError
-from irltp_lite.uav import (
+from irltp_lite.geo.uav import (
     GRAVITY,
     TrackingController,
     UAVParams,
@@ -18,7 +18,7 @@ from irltp_lite.uav import (
     step_point_mass,
     trajectory_collision,
 )
-from irltp_lite.world import HexWorld
+from irltp_lite.geo.world import HexWorld
 
 
 def test_step_point_mass_matches_semi_implicit_euler():
@@ -118,7 +118,7 @@ def test_tracking_controller_reaches_goal_on_polyline():
     ctrl = TrackingController(waypoints, params)
     pos, vel = waypoints[0].copy(), np.zeros(3)
     worst = 0.0
-    from irltp_lite.features import polyline_distance
+    from irltp_lite.geo.features import polyline_distance
 
     for _ in range(600):
         action = ctrl(pos, vel)

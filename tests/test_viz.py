@@ -31,6 +31,7 @@ from matplotlib.container import BarContainer  # noqa: E402
 
 from irltp_lite.cli import main as cli_main  # noqa: E402
 from irltp_lite.errors import InvalidInputError  # noqa: E402
+from irltp_lite.geo.world import HexWorld, bfs_distances, make_scenario  # noqa: E402
 from irltp_lite.viz import mpl  # noqa: E402
 from irltp_lite.viz.meshcat import (  # noqa: E402
     MeshcatServer,
@@ -42,7 +43,6 @@ from irltp_lite.viz.meshcat import (  # noqa: E402
     tube_mesh,
 )
 from irltp_lite.viz.widgets import ExperimentConfig, ScenarioExplorer, quick_experiment  # noqa: E402
-from irltp_lite.world import HexWorld, bfs_distances, make_scenario  # noqa: E402
 
 CI = os.environ.get("CI", "").lower() in ("1", "true", "yes")
 

@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from irltp_lite.errors import InvalidInputError, NoPathError
-from irltp_lite.hexgrid import HexLayout
-from irltp_lite.world import (
+from irltp_lite.geo.hexgrid import HexLayout
+from irltp_lite.geo.world import (
     PRESETS,
     HexWorld,
     bfs_distances,

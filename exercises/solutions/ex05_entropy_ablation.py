@@ -5,7 +5,7 @@ import dataclasses
 import numpy as np
 
 from irltp_lite.exercises.ablation import ALPHAS, CellCoverage, ablation_env
-from irltp_lite.metrics import smoothness
+from irltp_lite.experiments.metrics import smoothness
 from irltp_lite.rl import SAC
 
 EXERCISES = ["entropy_ablation"]

@@ -31,8 +31,8 @@ from pathlib import Path, PurePosixPath
 import numpy as np
 
 from irltp_lite.errors import DatasetError, InvalidInputError
-from irltp_lite.hexgrid import OFFSETS, HexLayout
-from irltp_lite.world import HexWorld
+from irltp_lite.geo.hexgrid import OFFSETS, HexLayout
+from irltp_lite.geo.world import HexWorld
 
 REQUIRED_KEYS = ("case_id", "grid", "start", "goal", "obstacles", "path", "smooth_path")
 HEX_SIZE = 5.0  # circumradius of the dataset's hexagons (m), docs/dataset.md

@@ -16,15 +16,10 @@ from pathlib import Path
 import numpy as np
 
 from irltp_lite.datasets.cases import Case, load_cases
+from irltp_lite.demos.experts import Demonstration, ExpertConfig, fly_demonstration, safe_smooth
+from irltp_lite.demos.storage import load_demonstrations
 from irltp_lite.errors import InvalidInputError
-from irltp_lite.experts import (
-    Demonstration,
-    ExpertConfig,
-    fly_demonstration,
-    load_demonstrations,
-    safe_smooth,
-)
-from irltp_lite.uav import UAVParams
+from irltp_lite.geo.uav import UAVParams
 
 
 def case_waypoints(case: Case, config: ExpertConfig = ExpertConfig()) -> np.ndarray:

@@ -15,8 +15,8 @@ from pathlib import Path
 import numpy as np
 
 from irltp_lite.datasets.cases import Case, CaseSet, load_cases, step_pairs
-from irltp_lite.hexgrid import SQRT3, HexLayout
-from irltp_lite.world import bfs_distances
+from irltp_lite.geo.hexgrid import SQRT3, HexLayout
+from irltp_lite.geo.world import bfs_distances
 
 BOUNDARY_EPS = 1e-6  # m: a point this close to a cell's edge or level face touches both cells
 

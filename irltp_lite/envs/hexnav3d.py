@@ -1,6 +1,6 @@
 """Gymnasium environments of UAV flight in a 3D hex world of obstacle prisms (IRL-TP §3.1, §4).
 
-`HexNav3DEnv` flies a point mass with bounded acceleration commands (`irltp_lite.uav`) between
+`HexNav3DEnv` flies a point mass with bounded acceleration commands (`irltp_lite.geo.uav`) between
 hexagonal obstacle prisms; `HexNav3DDiscreteEnv` moves cell to cell with the 8 hex moves. The
 paper's simulator is not public; these are our documented stand-ins (docs/architecture.md).
 
@@ -23,10 +23,10 @@ from gymnasium import spaces
 from irltp_lite.envs.disturbances import Disturbance, DisturbanceConfig, resolve_disturbance
 from irltp_lite.envs.rewards import HandMadeReward, RewardFn
 from irltp_lite.errors import InvalidInputError
-from irltp_lite.features import CELL_FEATURE_NAMES, cell_features
-from irltp_lite.hexgrid import MOVE_NAMES, N_MOVES, SQRT3, HexLayout
-from irltp_lite.uav import UAVParams
-from irltp_lite.world import HexWorld, Scenario, make_scenario, sample_start_goal
+from irltp_lite.geo.features import CELL_FEATURE_NAMES, cell_features
+from irltp_lite.geo.hexgrid import MOVE_NAMES, N_MOVES, SQRT3, HexLayout
+from irltp_lite.geo.uav import UAVParams
+from irltp_lite.geo.world import HexWorld, Scenario, make_scenario, sample_start_goal
 
 N_PLANAR_RAYS = 12
 # Planar rays: towards the 6 neighbour centres (MOVE_NAMES order, azimuths 30°, -30°, -90°, 210°,
@@ -243,7 +243,7 @@ class WorldTables(CellLocator):
     def first_collision(
         self, p0: tuple, p1: tuple, max_step: float
     ) -> tuple[float | None, int, tuple]:
-        """As `irltp_lite.uav.first_collision`: sample ``t = k/n`` (``p0`` assumed free).
+        """As `irltp_lite.geo.uav.first_collision`: sample ``t = k/n`` (``p0`` assumed free).
 
         Returns ``(t, n, cell)``: the first colliding fraction (``None`` if none), the number of
         sub-segments ``n`` and `locate` of ``p1`` (only meaningful when ``t`` is ``None``).
@@ -386,13 +386,13 @@ class _HexNavBase(gym.Env):
 class HexNav3DEnv(_HexNavBase):
     """A point-mass UAV flying between hexagonal obstacle prisms to a goal cell.
 
-    Each episode's world is generated with Eq. 15–16 (`irltp_lite.world.make_scenario`, from
+    Each episode's world is generated with Eq. 15–16 (`irltp_lite.geo.world.make_scenario`, from
     ``self.np_random``) unless a ``world`` or ``case`` is given; ``reset(options={"scenario_seed":
     k})`` picks the held-out scenario ``k``. The UAV starts at rest at the start cell's centre.
 
     ## Action space
     ``Box(-1, 1, (3,), float32)``: the commanded acceleration in units of ``params.max_accel``
-    (4 m/s²), integrated by `irltp_lite.uav.step_point_mass` (linear drag, speed limit 5 m/s,
+    (4 m/s²), integrated by `irltp_lite.geo.uav.step_point_mass` (linear drag, speed limit 5 m/s,
     ``dt`` = 0.1 s).
 
     ## Observation space
@@ -400,7 +400,7 @@ class HexNav3DEnv(_HexNavBase):
     ``(goal - p) / world extent`` (3, in [-1, 1]); velocity ``/ max_speed`` (3); 12 planar ray
     distances (6 towards the neighbour centres in ``MOVE_NAMES`` order, 6 towards the hexagon
     corners) then up and down, ``/ ray_range`` (default ``2·size`` = 10 m), in [0, 1]; the current
-    cell's features `irltp_lite.features.cell_features` (11, in [-1, 1]). A ray stops at an
+    cell's features `irltp_lite.geo.features.cell_features` (11, in [-1, 1]). A ray stops at an
     obstacle or at the grid's edge; planar rays are quantised to the 0.1·size march step.
 
     ## Disturbances
@@ -556,7 +556,7 @@ class HexNav3DDiscreteEnv(_HexNavBase):
     """The same worlds with the 8 hex moves as actions (for DQN, PPO, Q-learning).
 
     ## Action space
-    ``Discrete(8)`` in ``irltp_lite.hexgrid.MOVE_NAMES`` order: the 6 planar neighbours, up, down.
+    ``Discrete(8)`` in ``irltp_lite.geo.hexgrid.MOVE_NAMES`` order: the 6 planar neighbours, up, down.
 
     ## Observation space
     As `HexNav3DEnv`, from the current cell's centre; the velocity slot holds the last move's

@@ -23,7 +23,7 @@ def render_rgb(
     """Draw the world from above with the trail of positions.
 
     Args:
-        world: a `irltp_lite.world.HexWorld`.
+        world: a `irltp_lite.geo.world.HexWorld`.
         start, goal: cells ``(3,)``.
         trail: positions ``(T, 2)`` or ``(T, 3)`` in metres (only x, y drawn).
         size_px: image ``(width, height)`` in pixels.

@@ -24,9 +24,9 @@ import gymnasium as gym
 import numpy as np
 
 from irltp_lite.exercises.core import ExerciseFailed
-from irltp_lite.metrics import smoothness
+from irltp_lite.experiments.metrics import smoothness
+from irltp_lite.experiments.sweep.merge import t_interval
 from irltp_lite.rl.config import SACConfig
-from irltp_lite.sweep.merge import t_interval
 
 ALPHAS: dict[str, float | str] = {
     "alpha_auto": "auto",
@@ -34,7 +34,7 @@ ALPHAS: dict[str, float | str] = {
     "alpha_0.05": 0.05,
     "alpha_0.2": 0.2,
 }
-"""The variants of `irltp_lite.ablations.variants("entropy")`: name -> `SACConfig.alpha`."""
+"""The variants of `irltp_lite.experiments.ablations.variants("entropy")`: name -> `SACConfig.alpha`."""
 ENTROPY_METRICS = ("success", "coverage", "action_spread", "action_jerk", "final_alpha")
 
 
@@ -91,7 +91,7 @@ class CellCoverage(gym.Wrapper):
 def ablation_env(config: EntropyAblationConfig) -> gym.Env:
     """The exercise's `HexNav3DEnv`, fixed to the world, start and goal of ``config``."""
     from irltp_lite.envs.hexnav3d import HexNav3DEnv
-    from irltp_lite.world import make_scenario
+    from irltp_lite.geo.world import make_scenario
 
     sc = make_scenario(config.shape, config.density, config.world_seed)
     return HexNav3DEnv(world=sc.world, start=sc.start, goal=sc.goal, max_steps=config.max_steps)

@@ -19,12 +19,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from irltp_lite.evaluate import EvalConfig, PlannerMethod, evaluate
 from irltp_lite.exercises.core import ExerciseFailed
+from irltp_lite.experiments.evaluate import EvalConfig, PlannerMethod, evaluate
+from irltp_lite.geo.world import make_scenario
 from irltp_lite.irl.cell_reward import CellCase, FitConfig, fit_cell_reward
 from irltp_lite.irl.preference_experts import mean_clearance, preference_cases
 from irltp_lite.irl.reward_planner import LearnedCorridor, plan_on_reward
-from irltp_lite.world import make_scenario
 
 FEATURE_VARIANTS: dict[str, str] = {"all_features": "all", "no_clearance": "no_clearance"}
 """Variant name -> the `reward_features.FEATURE_GROUPS` entry its reward is fitted on."""

@@ -7,12 +7,12 @@ from collections.abc import Callable
 import numpy as np
 
 from irltp_lite.exercises.core import ExerciseFailed
-from irltp_lite.hexgrid import cube_distance
-from irltp_lite.hexgrid import cube_round as reference_round
+from irltp_lite.geo.hexgrid import cube_distance
+from irltp_lite.geo.hexgrid import cube_round as reference_round
 
 
 def check_hex_round(fn: Callable, *, seed: int = 0, n: int = 200) -> int:
-    """Compare ``fn(frac (3,)) -> (3,) int`` with `irltp_lite.hexgrid.cube_round`."""
+    """Compare ``fn(frac (3,)) -> (3,) int`` with `irltp_lite.geo.hexgrid.cube_round`."""
     rng = np.random.default_rng(seed)
     qr = rng.uniform(-20, 20, (n, 2))
     # half of the cases sit near a rounding boundary, where a naive round breaks q + r + s = 0
@@ -38,7 +38,7 @@ def check_hex_round(fn: Callable, *, seed: int = 0, n: int = 200) -> int:
 
 
 def check_hex_distance(fn: Callable, *, seed: int = 0, n: int = 200) -> int:
-    """Compare ``fn(a (3,), b (3,)) -> int`` with `irltp_lite.hexgrid.cube_distance`."""
+    """Compare ``fn(a (3,), b (3,)) -> int`` with `irltp_lite.geo.hexgrid.cube_distance`."""
     rng = np.random.default_rng(seed)
     for _ in range(n):
         qr = rng.integers(-30, 30, (2, 2))

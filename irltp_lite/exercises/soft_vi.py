@@ -16,8 +16,8 @@ import numpy as np
 
 from irltp_lite.exercises.core import ExerciseFailed
 from irltp_lite.exercises.svf import random_mdp
+from irltp_lite.geo.mdp import TabularMDP
 from irltp_lite.irl.maxent import soft_value_iteration
-from irltp_lite.mdp import TabularMDP
 
 TOL = dict(rtol=1e-6, atol=1e-8)
 

@@ -2,7 +2,7 @@
 IRL-TP §3.2, the μ_π of Eq. 7 and the gradient of Eq. 10).
 
 The reference is `irltp_lite.irl.maxent.expected_svf` on random small hex MDPs
-(`irltp_lite.mdp.TabularMDP.from_world`) with time-varying soft-optimal policies. When the
+(`irltp_lite.geo.mdp.TabularMDP.from_world`) with time-varying soft-optimal policies. When the
 student's answer differs, it is compared with the classic wrong variants to name the mistake.
 """
 
@@ -13,9 +13,9 @@ from collections.abc import Callable
 import numpy as np
 
 from irltp_lite.exercises.core import ExerciseFailed
+from irltp_lite.geo.mdp import TabularMDP
+from irltp_lite.geo.world import make_scenario
 from irltp_lite.irl.maxent import expected_svf, soft_value_iteration
-from irltp_lite.mdp import TabularMDP
-from irltp_lite.world import make_scenario
 
 
 def random_mdp(rng: np.random.Generator, shape: tuple[int, int, int] = (4, 4, 2)) -> TabularMDP:

@@ -36,9 +36,9 @@ import numpy as np
 import torch
 from torch import nn
 
+from irltp_lite.demos.transitions import Transitions
 from irltp_lite.errors import DivergenceError, InvalidInputError
 from irltp_lite.rl.networks import squashed_gaussian_log_prob
-from irltp_lite.transitions import Transitions
 
 KINDS = ("gail", "airl")
 

@@ -27,6 +27,8 @@ from typing import TYPE_CHECKING, NamedTuple, Protocol, runtime_checkable
 import numpy as np
 
 from irltp_lite.errors import InvalidInputError
+from irltp_lite.geo.mdp import TabularMDP, trajectory_from_cells
+from irltp_lite.geo.world import HexWorld
 from irltp_lite.irl.maxent import (
     IrlProblem,
     MaxEntConfig,
@@ -35,8 +37,7 @@ from irltp_lite.irl.maxent import (
     evaluate_reward,
     maxent_irl,
 )
-from irltp_lite.mdp import TabularMDP, trajectory_from_cells
-from irltp_lite.reward_features import (
+from irltp_lite.irl.reward_features import (
     FEATURE_GROUPS,
     FEATURE_SETS,
     REWARD_FEATURE_NAMES,
@@ -44,10 +45,9 @@ from irltp_lite.reward_features import (
     feature_map,
     feature_names,
 )
-from irltp_lite.world import HexWorld
 
 if TYPE_CHECKING:
-    from irltp_lite.training_log import ScalarLogger
+    from irltp_lite.infra.training_log import ScalarLogger
 
 METHODS = tuple(FEATURE_SETS)  # "tabular", "deep", "step_cost"
 

@@ -28,7 +28,7 @@ from irltp_lite.irl.maxent import (
 )
 
 if TYPE_CHECKING:
-    from irltp_lite.training_log import ScalarLogger
+    from irltp_lite.infra.training_log import ScalarLogger
 
 
 class RewardNet(nn.Module):

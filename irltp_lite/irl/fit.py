@@ -3,7 +3,7 @@
 The experiment behind ``irltp irl fit`` (the CLI contract of docs/architecture.md): tabular (Ziebart 2008/2010) or deep
 (Wulfmeier 2015) MaxEnt IRL, as in IRL-TP §3.2, on the hex MDP of every case (its own obstacles,
 start and goal; axial topology, absorbing goal), one reward shared by all training cases,
-on the named features of `irltp_lite.reward_features` (`irl.cell_reward.fit_cell_reward`).
+on the named features of `irltp_lite.irl.reward_features` (`irl.cell_reward.fit_cell_reward`).
 ``--save-plans`` writes the most likely cell path of every evaluation case under that reward.
 """
 
@@ -18,6 +18,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from irltp_lite.errors import InvalidInputError
+from irltp_lite.infra.provenance import run_provenance
 from irltp_lite.irl.cell_reward import (
     METHODS,
     CellCase,
@@ -28,12 +29,11 @@ from irltp_lite.irl.cell_reward import (
     fit_cell_reward,
     row_reward_of,
 )
-from irltp_lite.provenance import run_provenance
 
 if TYPE_CHECKING:
-    from irltp_lite.training_log import ScalarLogger
+    from irltp_lite.infra.training_log import ScalarLogger
 from irltp_lite.irl.maxent import IrlProblem, most_likely_paths, soft_value_iteration
-from irltp_lite.reward_features import DEEP_STATE_COLUMNS
+from irltp_lite.irl.reward_features import DEEP_STATE_COLUMNS
 
 __all__ = [
     "DEEP_STATE_COLUMNS",
@@ -198,7 +198,7 @@ def load_demos(spec: str | os.PathLike, *, strict: bool = False) -> tuple[list[o
 
     path, lo, hi = parse_spec(spec)
     if path.suffix == ".npz":
-        from irltp_lite.experts import load_demonstrations
+        from irltp_lite.demos.storage import load_demonstrations
 
         demos = load_demonstrations(path)
         lo, hi = (0, len(demos) - 1) if lo is None else (lo, hi)
@@ -233,7 +233,7 @@ def run_fit(
     With ``save_plans`` the most likely cell path of every EVAL case under the learned reward
     is written there (`plans_jsonl`, atomically), after everything else succeeded.
     """
-    from irltp_lite.fileio import atomic_write_text
+    from irltp_lite.infra.fileio import atomic_write_text
 
     t0 = time.perf_counter()
     config = config or FitConfig(method=method, seed=seed)

@@ -23,10 +23,10 @@ import numpy as np
 from scipy import sparse
 
 from irltp_lite.errors import DivergenceError, InvalidInputError
-from irltp_lite.mdp import TabularMDP
+from irltp_lite.geo.mdp import TabularMDP
 
 if TYPE_CHECKING:
-    from irltp_lite.training_log import ScalarLogger
+    from irltp_lite.infra.training_log import ScalarLogger
 
 Trajectory = tuple[np.ndarray, np.ndarray]  # (states (L+1,), actions (L,))
 
@@ -530,7 +530,7 @@ def build_problem(
             ="state_action"``) or ``state_features`` (``kind="state"``).
         kind: which default features to use.
     """
-    from irltp_lite.mdp import stack_mdps
+    from irltp_lite.geo.mdp import stack_mdps
 
     if isinstance(mdps, TabularMDP):
         mdps, trajectories = [mdps], [trajectories]  # type: ignore[list-item]

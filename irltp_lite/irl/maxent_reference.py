@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.special import logsumexp
 
-from irltp_lite.mdp import TabularMDP
+from irltp_lite.geo.mdp import TabularMDP
 
 
 def soft_value_iteration(

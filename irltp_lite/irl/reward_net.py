@@ -1,7 +1,7 @@
 """Reward features φ(s, a) and reward networks r_θ(φ(s), a) of IRL-TP (paper §3.2, Eq. 3–7).
 
 `TransitionFeatures` turns batches of ``(obs, action, next_obs)`` of the corridor-wrapped
-`HexNav3D-v0` (`irltp_lite.envs.corridor`) into the paper's features, in named groups that the
+`HexNav3D-v0` (`irltp_lite.irl.corridor`) into the paper's features, in named groups that the
 ablations can drop:
 
 * ``clearance`` (clearance/risk): the 14 ray distances (minimum obstacle distance in various

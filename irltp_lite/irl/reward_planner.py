@@ -16,10 +16,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from irltp_lite.errors import NoPathError
+from irltp_lite.geo.mdp import TabularMDP
+from irltp_lite.geo.world import HexWorld, bfs_distances
 from irltp_lite.irl.cell_reward import CellReward
 from irltp_lite.irl.maxent import most_likely_paths, soft_value_iteration
-from irltp_lite.mdp import TabularMDP
-from irltp_lite.world import HexWorld, bfs_distances
 
 
 @dataclass(frozen=True)
@@ -103,7 +103,7 @@ def plan_on_reward(
     Raises:
         NoPathError: the goal is unreachable.
     """
-    from irltp_lite.experts import safe_smooth
+    from irltp_lite.demos.experts import safe_smooth
 
     t0 = time.perf_counter()
     cells, log_prob = most_likely_cells(world, start, goal, reward, horizon=horizon)

@@ -3,7 +3,7 @@ Tables 1–2: supervised regression of the expert's actions on its observations.
 
 The policy is a deterministic MLP ``a = tanh(MLP(s))`` in the env's normalised action box
 [-1, 1]^A, fitted by mean squared error on expert pairs ``(s_E, a_E)``
-(`irltp_lite.transitions.expert_transitions`). Nothing corrects the compounding of its errors
+(`irltp_lite.demos.transitions.expert_transitions`). Nothing corrects the compounding of its errors
 once it drifts off the expert's states (the distribution shift the paper blames for BC's
 collisions, §4).
 """

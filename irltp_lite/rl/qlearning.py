@@ -6,7 +6,7 @@ of the 8 hex moves. The update is the one-step off-policy TD rule
     Q(s, a) ← Q(s, a) + lr · (r + γ (1 − terminated) max_a' Q(s', a') − Q(s, a)),
 
 with ε-greedy exploration decayed linearly over the episodes. A table over cells knows nothing
-of other worlds, so it is learnt per scenario (see `irltp_lite.baselines.rl.train_qlearning`).
+of other worlds, so it is learnt per scenario (see `irltp_lite.experiments.baselines.rl_methods.train_qlearning`).
 """
 
 from __future__ import annotations
@@ -16,8 +16,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from irltp_lite.errors import InvalidInputError
-from irltp_lite.hexgrid import N_MOVES
-from irltp_lite.world import HexWorld
+from irltp_lite.geo.hexgrid import N_MOVES
+from irltp_lite.geo.world import HexWorld
 
 
 @dataclass(frozen=True)

@@ -28,8 +28,8 @@ import torch
 from tqdm.auto import tqdm
 
 from irltp_lite.errors import DivergenceError, InvalidInputError
-from irltp_lite.fileio import atomic_write
-from irltp_lite.resources import check_sac_memory
+from irltp_lite.infra.fileio import atomic_write
+from irltp_lite.infra.resources import check_sac_memory
 from irltp_lite.rl.buffer import ReplayBuffer
 from irltp_lite.rl.config import SACConfig
 from irltp_lite.rl.losses import actor_loss, critic_loss, polyak_update, soft_bellman_target
@@ -47,7 +47,7 @@ from irltp_lite.rl.sac_state import (
 from irltp_lite.rl.scalar_adam import ScalarAdam
 
 if TYPE_CHECKING:
-    from irltp_lite.training_log import ScalarLogger
+    from irltp_lite.infra.training_log import ScalarLogger
 
 RewardFn = Callable[[np.ndarray, np.ndarray, np.ndarray, np.ndarray], Any]
 

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 import torch
@@ -15,9 +15,6 @@ from gymnasium import spaces
 
 from irltp_lite.errors import InvalidInputError, SchemaVersionError
 from irltp_lite.rl.config import SACConfig
-
-if TYPE_CHECKING:
-    from irltp_lite.rl.sac import SAC
 
 SCHEMA_VERSION = 2
 """2: the episode in progress (`SAC.state_dict`'s ``"episode"``); 1 (no episode) still loads."""
@@ -66,7 +63,7 @@ def checked_count(value: Any, name: str, where: str, high: int = MAX_COUNTER) ->
 
 
 def checked_state(
-    state: Mapping[str, Any], agent: SAC, where: str, with_episode: bool
+    state: Mapping[str, Any], agent: Any, where: str, with_episode: bool
 ) -> dict[str, Any]:
     """Check every field of a `SAC.state_dict` against ``agent`` (its config, spaces and
     networks; the episode in progress only ``with_episode``); return the plain values to
@@ -138,7 +135,7 @@ def checked_state(
     }
 
 
-def checked_episode(episode: Any, agent: SAC, steps_left: int, where: str) -> dict[str, Any] | None:
+def checked_episode(episode: Any, agent: Any, steps_left: int, where: str) -> dict[str, Any] | None:
     """The saved episode in progress as numpy values, or None (schema 1, or none in progress)."""
     if episode is None or episode.get("obs") is None:
         return None

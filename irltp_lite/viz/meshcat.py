@@ -49,8 +49,8 @@ with warnings.catch_warnings():  # meshcat 0.3.2 imports the deprecated zmq.even
     from meshcat.servers.tree import SceneTree, find_node, walk
 
 from irltp_lite.errors import InvalidInputError, IrltpError
-from irltp_lite.fileio import atomic_write_text
-from irltp_lite.hexgrid import HexLayout
+from irltp_lite.geo.hexgrid import HexLayout
+from irltp_lite.infra.fileio import atomic_write_text
 
 LOOPBACK = "127.0.0.1"
 VIEWER_JS = Path(meshcat.__file__).parent / "viewer" / "dist" / "main.min.js"

@@ -21,7 +21,7 @@ from matplotlib.colors import Normalize, to_rgba
 from matplotlib.figure import Figure
 
 from irltp_lite.errors import InvalidInputError
-from irltp_lite.world import HexWorld
+from irltp_lite.geo.world import HexWorld
 
 COLORS: dict[str, str] = {
     "obstacle": "#d7301f",  # red: high-risk zones (paper, Fig. 2)

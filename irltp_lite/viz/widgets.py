@@ -22,12 +22,12 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from irltp_lite.errors import InvalidInputError, IrltpError
-from irltp_lite.features import CELL_FEATURE_NAMES, cell_features, clearance
+from irltp_lite.geo.features import CELL_FEATURE_NAMES, cell_features, clearance
+from irltp_lite.geo.mdp import TabularMDP
+from irltp_lite.geo.world import Scenario, make_scenario, resolve_density
 from irltp_lite.irl.maxent import expected_svf, soft_value_iteration
-from irltp_lite.mdp import TabularMDP
-from irltp_lite.planners import astar, clearance_cost
+from irltp_lite.planning.grid import astar, clearance_cost
 from irltp_lite.viz.mpl import plot_level, plot_potential_map
-from irltp_lite.world import Scenario, make_scenario, resolve_density
 
 # Default weight w_k of each toggleable cell feature (features.CELL_FEATURE_NAMES); >0 attracts.
 DEFAULT_WEIGHTS: dict[str, float] = {

@@ -8,8 +8,8 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
-from irltp_lite.envs.corridor import CORRIDOR_SOURCES
 from irltp_lite.errors import InvalidInputError
+from irltp_lite.irl.corridor import CORRIDOR_SOURCES
 from irltp_lite.irl.reward_net import ALL_GROUPS
 from irltp_lite.rl import SACConfig
 

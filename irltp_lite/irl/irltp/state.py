@@ -7,7 +7,7 @@ import hashlib
 
 import numpy as np
 
-from irltp_lite.transitions import Transitions
+from irltp_lite.demos.transitions import Transitions
 
 CHECKPOINT_KIND = "irltp"
 """`checkpoint.save_checkpoint` kind of `IRLTP.save_checkpoint` files."""

@@ -14,7 +14,7 @@ success: goal and crash terminals are told apart from the agent's own goal-vecto
 
 Checkpoints. `IRLTP.save_checkpoint` between outer iterations writes the whole state of
 Algorithm 1 (SAC with its replay buffer and RNGs, r_θ and its Adam, history, model selection)
-atomically (`irltp_lite.checkpoint`); `IRLTP.load_checkpoint` continues bit-identically to a run
+atomically (`irltp_lite.infra.checkpoint`); `IRLTP.load_checkpoint` continues bit-identically to a run
 never interrupted. The env's episode in progress is not cut: the `TrajectoryRecorder` keeps the
 env RNG states at that episode's reset and its actions, and the load replays them.
 
@@ -38,13 +38,14 @@ import gymnasium as gym
 import numpy as np
 import torch
 
-from irltp_lite.checkpoint import (
+from irltp_lite.demos.transitions import Transitions, split_heldout
+from irltp_lite.errors import DivergenceError, InvalidInputError, SchemaVersionError
+from irltp_lite.infra.checkpoint import (
     check_finite_weights,
     load_checkpoint,
     restore_rng_states,
     save_checkpoint,
 )
-from irltp_lite.errors import DivergenceError, InvalidInputError, SchemaVersionError
 from irltp_lite.irl.irltp.config import IRLTPConfig, config_from_dict
 from irltp_lite.irl.irltp.recorder import TrajectoryRecorder
 from irltp_lite.irl.irltp.reward import (
@@ -63,10 +64,9 @@ from irltp_lite.irl.irltp.state import (
 )
 from irltp_lite.irl.reward_net import TransitionFeatures, make_reward_net
 from irltp_lite.rl import SAC
-from irltp_lite.transitions import Transitions, split_heldout
 
 if TYPE_CHECKING:
-    from irltp_lite.training_log import ScalarLogger
+    from irltp_lite.infra.training_log import ScalarLogger
 
 
 class IRLTP:

@@ -1,0 +1,72 @@
+"""`irltp reproduce [--quick|--full] --out DIR`: the paper's Tables 1–2 and Figs. 4–5."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from dataclasses import replace
+
+from irltp_lite.errors import InvalidInputError
+
+
+def _run(args: argparse.Namespace) -> int:
+    from irltp_lite.experiments.reproduce import ReproduceConfig, reproduce, with_methods
+    from irltp_lite.experiments.sweep.backends import make_backend
+
+    make_backend(args.backend, args.workers, args.address)  # a bad backend fails before any file
+    cfg = ReproduceConfig.full(args.seed) if args.full else ReproduceConfig.quick(args.seed)
+    if args.methods:
+        names = [m.strip() for m in args.methods.split(",") if m.strip()]
+        if not names:
+            raise InvalidInputError("--methods names no method")
+        cfg = with_methods(cfg, names)
+    if args.log_dir is not None:
+        cfg = replace(cfg, setup=replace(cfg.setup, log_dir=str(args.log_dir)))
+    results = reproduce(
+        cfg,
+        args.out,
+        progress=not args.no_progress,
+        backend=args.backend,
+        workers=args.workers,
+        address=args.address,
+    )
+    failed = [m for m in cfg.methods if m not in results]
+    if failed:
+        print(
+            f"irltp: {len(failed)} method(s) failed: {', '.join(failed)}; see {args.out}/sweep/cells",
+            file=sys.stderr,
+        )
+        return 1
+    return 0
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    from irltp_lite.cli import args as cliargs
+    from irltp_lite.cli import writes
+    from irltp_lite.cli.commands.sweep import RESUME_HINT, add_backend_flags
+
+    p = subparsers.add_parser(
+        "reproduce", help="reproduce Tables 1-2 and Figs. 4-5 (ours beside the paper's)"
+    )
+    mode = p.add_mutually_exclusive_group()
+    mode.add_argument(
+        "--quick", action="store_true", help="small worlds and budgets, <= 10 min (default)"
+    )
+    mode.add_argument("--full", action="store_true", help="the full run, <= 3 h on 2 cores")
+    p.add_argument("--out", required=True, help="output folder (created if needed)")
+    p.add_argument("--seed", type=cliargs.seed, default=0, help="master seed")
+    p.add_argument(
+        "--methods",
+        default="",
+        help="comma-separated methods (default: Tables 1-2 with the pursuit and r=0 rows), "
+        "e.g. astar,pursuit_shortest,irltp or a variant such as gail_init",
+    )
+    add_backend_flags(p, "methods")
+    p.add_argument("--no-progress", action="store_true", help="no progress bars")
+    p.add_argument(
+        "--log-dir",
+        default=None,
+        help="write training scalars (CSV, TensorBoard if installed) of SAC and IRL-TP into "
+        "LOG_DIR/<method>/ (default: none)",
+    )
+    p.set_defaults(func=_run, resume_hint=RESUME_HINT, **writes("out"))

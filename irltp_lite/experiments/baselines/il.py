@@ -1,0 +1,159 @@
+"""Imitation-learning baselines of Tables 1–2 (IRL-TP paper §4): BC, GAIL and AIRL.
+
+All three learn from the same expert demonstrations, replayed in the policy's observation space
+(`transitions.expert_transitions` in the corridor-wrapped env, success radius 1 m, as IRL-TP),
+and fly `HexNav3D-v0` with the same observation in evaluation (`baselines.rl.policy_env`).
+
+* **BC**: `irltp_lite.rl.bc.BCPolicy` fitted on the expert pairs; after every epoch the current
+  policy flies one training scenario (logged), so BC has a learning curve in *epochs* and uses
+  at most ``setup.env_steps`` env steps for it.
+* **GAIL / AIRL**: `irltp_lite.irl.adversarial.AdversarialImitation`, our SAC as generator,
+  ``setup.env_steps`` env steps.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+
+from irltp_lite.demos.experts import Demonstration
+from irltp_lite.demos.transitions import Transitions, demo_env, expert_transitions
+from irltp_lite.errors import InvalidInputError
+from irltp_lite.experiments.baselines.base import ExpertInit, TrainedMethod, TrainLog, TrainSetup
+from irltp_lite.experiments.baselines.rl_methods import (
+    GOAL_RADIUS,
+    observation_wrapper,
+    policy_env,
+    sac_config,
+    training_env,
+)
+from irltp_lite.experiments.evaluate import PolicyMethod
+
+GRAD_PENALTY = 10.0
+"""Gradient-penalty weight of the GAIL/AIRL discriminators (DAC's)."""
+
+
+def expert_pairs(demos: Sequence[Demonstration]) -> Transitions:
+    """The successful demonstrations replayed in the corridor-wrapped env (success within 1 m)."""
+    if not demos:
+        raise InvalidInputError("the imitation baselines need expert demonstrations")
+    return expert_transitions(
+        demos, lambda d: observation_wrapper(demo_env(d, goal_radius=GOAL_RADIUS))
+    )
+
+
+def _fly_once(env, act, seed: int) -> None:
+    """One deterministic episode of ``act`` in ``env`` (the recorder inside logs it)."""
+    obs, _ = env.reset(seed=seed)
+    done = False
+    while not done:
+        obs, _, terminated, truncated, _ = env.step(act(obs))
+        done = terminated or truncated
+
+
+def train_bc(
+    setup: TrainSetup,
+    demos: Sequence[Demonstration],
+    *,
+    progress: bool = False,
+    epochs: int = 30,
+) -> TrainedMethod:
+    """Behaviour cloning (Tables 1–2 "BC") on the expert pairs of ``demos``.
+
+    Args:
+        epochs: passes over the expert pairs; after each one the policy flies one training
+            scenario (logged) while ``setup.env_steps`` allows.
+    """
+    import torch
+    from tqdm.auto import tqdm
+
+    from irltp_lite.rl.bc import BCConfig, BCPolicy
+
+    torch.set_num_threads(1)
+    t0, log = time.perf_counter(), TrainLog()
+    expert = expert_pairs(demos)
+    env = training_env(setup, log)
+    cfg = BCConfig(
+        hidden_sizes=tuple(setup.hidden_sizes),
+        epochs=epochs,
+        batch_size=setup.batch_size,
+        seed=setup.seed,
+    )
+    policy = BCPolicy(expert.obs.shape[1], expert.actions.shape[1], cfg)
+    bar = tqdm(total=epochs, desc="BC", disable=not progress)
+
+    def after_epoch(epoch: int, loss: float) -> None:
+        bar.update(1), bar.set_postfix(loss=f"{loss:.4f}", refresh=False)
+        if log.env_steps < setup.env_steps:
+            _fly_once(env, policy.predict, setup.seed + epoch)
+
+    policy.losses = policy.fit(expert.obs, expert.actions, callback=after_epoch)
+    bar.close()
+    log.seconds = time.perf_counter() - t0
+    method = PolicyMethod("bc", policy.predict, family="il", make_env=policy_env)
+    method.policy = policy
+    return TrainedMethod(method, log, policy.predict)
+
+
+def _train_adversarial(
+    kind: str,
+    setup: TrainSetup,
+    demos: Sequence[Demonstration],
+    progress: bool,
+    config,
+    expert_init: ExpertInit | None = None,
+) -> TrainedMethod:
+    from irltp_lite.irl.adversarial import AdversarialConfig, AdversarialImitation
+
+    t0, log = time.perf_counter(), TrainLog()
+    base = config or AdversarialConfig(grad_penalty=GRAD_PENALTY, airl_reward="f")
+    cfg = AdversarialConfig(
+        **{
+            **base.__dict__,
+            "kind": kind,
+            "seed": setup.seed,
+            "batch_size": setup.batch_size,
+            "round_steps": min(base.round_steps, setup.env_steps),
+        }
+    )
+    expert = expert_pairs(demos)
+    overrides = expert_init.sac_overrides() if expert_init else {}
+    learner = AdversarialImitation(
+        training_env(setup, log), expert, cfg, sac_config(setup, **overrides)
+    )
+    if expert_init:
+        expert_init.apply(learner.agent, expert)
+    learner.train(setup.env_steps, progress=progress)
+    log.seconds = time.perf_counter() - t0
+    method = PolicyMethod(kind, learner.predict, family="il", make_env=policy_env)
+    method.learner = learner
+    return TrainedMethod(method, log, learner.agent.predict)
+
+
+def train_gail(
+    setup: TrainSetup,
+    demos: Sequence[Demonstration],
+    *,
+    progress: bool = False,
+    config=None,
+    expert_init: ExpertInit | None = None,
+) -> TrainedMethod:
+    """GAIL with SAC as generator (Tables 1–2 "GAIL"); ``config`` an `AdversarialConfig`;
+    ``expert_init`` the expert-based initialisation (`base.ExpertInit`; None: none)."""
+    return _train_adversarial("gail", setup, demos, progress, config, expert_init)
+
+
+def train_airl(
+    setup: TrainSetup,
+    demos: Sequence[Demonstration],
+    *,
+    progress: bool = False,
+    config=None,
+    expert_init: ExpertInit | None = None,
+) -> TrainedMethod:
+    """AIRL with SAC as generator (tuned in the paper's §4 text, in neither table);
+    ``expert_init`` as `train_gail`'s."""
+    return _train_adversarial("airl", setup, demos, progress, config, expert_init)
+
+
+__all__ = ["expert_pairs", "train_airl", "train_bc", "train_gail"]
