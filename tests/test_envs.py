@@ -13,13 +13,9 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import irltp_lite.envs  # noqa: F401  (registers the ids)
+from irltp_lite.envs.geometry import PLANAR_RAY_AZIMUTHS_DEG, WorldTables
 from irltp_lite.envs.hexnav2d import HexNav2DEnv
-from irltp_lite.envs.hexnav3d import (
-    PLANAR_RAY_AZIMUTHS_DEG,
-    HexNav3DDiscreteEnv,
-    HexNav3DEnv,
-    WorldTables,
-)
+from irltp_lite.envs.hexnav3d import HexNav3DDiscreteEnv, HexNav3DEnv
 from irltp_lite.envs.rewards import HandMadeReward
 from irltp_lite.geo.features import distance_to_obstacles, ray_distances
 from irltp_lite.geo.hexgrid import MOVE_NAMES, HexLayout

@@ -26,7 +26,7 @@ from irltp_lite.envs.disturbances import (
     disturbance_label,
     resolve_disturbance,
 )
-from irltp_lite.envs.hexnav3d import RAY_NAMES
+from irltp_lite.envs.geometry import RAY_NAMES
 from irltp_lite.errors import InvalidInputError
 from irltp_lite.geo.features import clearance, local_obstacle_distance
 from irltp_lite.geo.hexgrid import HexLayout

@@ -16,7 +16,8 @@ import pymunk
 from gymnasium import spaces
 
 from irltp_lite.envs.disturbances import Disturbance, DisturbanceConfig, resolve_disturbance
-from irltp_lite.envs.hexnav3d import PLANAR_RAY_AZIMUTHS_DEG, CellLocator, ScenarioSource
+from irltp_lite.envs.geometry import PLANAR_RAY_AZIMUTHS_DEG, CellLocator
+from irltp_lite.envs.hexnav3d import ScenarioSource
 from irltp_lite.envs.rewards import HandMadeReward, RewardFn
 from irltp_lite.errors import InvalidInputError
 from irltp_lite.geo.features import CELL_FEATURE_NAMES, cell_features
