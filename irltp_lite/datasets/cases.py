@@ -12,6 +12,9 @@ centres, and says which it picked in `CaseSet.layout_note`.
 
 Bad files never raise a raw exception: each becomes an ``invalid`` entry naming the file and
 the reason, or, in strict mode, a one-line `DatasetError`.
+
+It stays whole: reading, the layout choice and the conversion to our worlds share the parsed case
+and its checks.
 """
 
 from __future__ import annotations

@@ -9,6 +9,9 @@ it slows down where the path's clearance is small (`clearance_speed_profile`) an
 with a disturbance observer on its own sensed state (`ExpertConfig.gains`); it can fly under the
 environments' disturbances (`irltp_lite.envs.disturbances`). Augmentation (§4) lives in
 `demos.augment`, storage in `demos.storage`.
+
+It stays whole: planning the expert's path, its speed profile and flying it share the expert's
+configuration and margins.
 """
 
 from __future__ import annotations

@@ -6,6 +6,9 @@ paper's simulator is not public; these are our documented stand-ins (docs/archit
 
 Speed: ``step`` avoids numpy on 3-vectors (pure-Python floats are ~10× cheaper there) and answers
 every geometric query from the tables of `envs.geometry`, built once per world at ``reset``.
+
+It stays whole: the continuous and the discrete env share their base class, scenario source and
+observation layout.
 """
 
 from __future__ import annotations

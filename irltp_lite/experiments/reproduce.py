@@ -20,6 +20,9 @@ last an oracle), and IRL-TP with r_θ ≡ 0.
 
 The paper's values stand beside ours in every table, labelled as the paper's; they come from a
 simulator that is not public, so only rankings and ratios are comparable.
+
+It stays whole: the tables, the figures and the configuration file are written from one run's
+results.
 """
 
 from __future__ import annotations

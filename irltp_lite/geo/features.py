@@ -6,6 +6,9 @@ distance, bearing and level difference, altitude. Per continuous UAV state (`sta
 the SAC agent and Eq. 6–7 on flown trajectories): distances to obstacles along many ray
 directions, distance to the corridor centre line, heading-to-goal angle, remaining distance,
 velocity and acceleration. Every feature is named and normalised to [0, 1] or [-1, 1].
+
+It stays whole: the per-cell and the per-state features share the clearance, density and ray
+computations they are built from.
 """
 
 from __future__ import annotations

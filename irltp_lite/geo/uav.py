@@ -4,6 +4,9 @@ The IRL-TP paper (§3.2) describes actions as "velocity or axial acceleration" c
 policies by energy and flight time (§4, Tables 1–2) without publishing its simulator; this module
 is our documented stand-in. The energy metric uses a momentum-theory quadrotor power model
 (see `power`).
+
+It stays whole: the dynamics, the collision checks, the power model and the tracking controller
+share one state layout and one set of UAV parameters.
 """
 
 from __future__ import annotations

@@ -9,6 +9,8 @@ dispatches by name (`planning.plan`).
 
 Cost model shared by every grid planner: a move into cell ``v`` costs ``1 + cell_cost[v]``
 (``cell_cost`` = 0 gives unit costs); the cost of a path is the sum over its moves.
+
+It stays whole: every search shares the `Path` type, the cost model and the neighbour-table walk.
 """
 
 from __future__ import annotations

@@ -4,6 +4,8 @@ RRT* follows Karaman & Frazzoli (2011) (the sampling-based planners of the IRL-T
 work [19]); smoothing is shortcutting plus a centripetal Catmull-Rom curve, the "smooth path" of
 the published expert cases (docs/dataset.md). Free space is the set of points whose cell Hex(p)
 (Eq. 1) is inside the grid and not an obstacle (`HexWorld.points_free`).
+
+It stays whole: RRT* and the smoothing are built on the same segment collision checks.
 """
 
 from __future__ import annotations

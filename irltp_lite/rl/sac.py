@@ -9,8 +9,8 @@ update, actor loss, temperature). Rewards can come from a callable evaluated whe
 mini-batch is sampled, so an IRL outer loop can change them between SAC steps (Alg. 1 line 12).
 
 Beside it: `rl.sac_expert` (prefill, behaviour cloning), `rl.sac_state` (checkpoint checks),
-`rl.scalar_adam`. The agent itself stays one class of ~500 lines because acting, learning and
-`state_dict` share its RNGs and the episode in progress, which must round-trip together.
+`rl.scalar_adam`. The agent stays whole: acting, learning and `state_dict` share its RNGs and
+the episode in progress, which must round-trip together.
 """
 
 from __future__ import annotations

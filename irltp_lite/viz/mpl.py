@@ -5,6 +5,9 @@ potential zones"; expert trajectories drawn as lines). Each level is one vectori
 `PolyCollection` built from `HexLayout.corners`, never one patch per cell. Every function takes
 ``ax=None`` (a new figure through pyplot, so notebooks show it) and returns the Axes it drew on,
 or the Figure for multi-panel plots. Works under the Agg backend.
+
+It stays whole: every figure shares the palette, the per-level hex collection and the ``ax=None``
+convention.
 """
 
 from __future__ import annotations

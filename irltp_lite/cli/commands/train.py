@@ -19,6 +19,8 @@ model selection on held-out demonstrations), with a checkpoint (`IRLTP.save_chec
 a resumed run is bit-identical to one never interrupted, whatever ``--checkpoint-every``;
 ``--outer-iterations`` may be raised on ``--resume`` to extend a finished run. Same files and
 exit codes as ``train sac``.
+
+It stays whole: both sub-commands share the flags, the checkpoint loop and the exit codes.
 """
 
 from __future__ import annotations

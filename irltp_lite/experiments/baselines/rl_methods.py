@@ -17,6 +17,9 @@ env's own task reward (`envs.rewards.HandMadeReward`) like every other learner's
 Every learned policy sees the same observation (`observation_wrapper`: the shortest corridor,
 since none of these learns a reward usable on cells) in training and evaluation. This module also holds what the other baseline modules share: `CellPathMethod`,
 `policy_env`, `TqdmCallback`.
+
+It stays whole: the four methods share one training setup, one reward and one rollout per method
+family, and each runner is a few dozen lines.
 """
 
 from __future__ import annotations

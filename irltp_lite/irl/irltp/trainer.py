@@ -20,6 +20,9 @@ env RNG states at that episode's reset and its actions, and the load replays the
 
 The module stays whole (~500 lines) because `IRLTP.state_dict` / `IRLTP.from_state` must see
 every attribute the loop sets; the maths, config, recorder and selection live beside it.
+
+It stays whole: the outer loop, its checkpoint and its model selection read and write the same
+training state.
 """
 
 from __future__ import annotations
