@@ -35,17 +35,25 @@ def module_files() -> dict[str, Path]:
 
 
 def import_graph(files: dict[str, Path]) -> dict[str, set[str]]:
-    """Module -> the package modules it imports anywhere (module level, functions, TYPE_CHECKING)."""
+    """Module -> the package modules it imports anywhere (module level, functions, TYPE_CHECKING).
+
+    ``from pkg import sub`` is an arrow to ``pkg.sub`` only; ``from pkg import name`` (a name
+    defined in ``pkg``'s ``__init__``) is an arrow to ``pkg``. The root package (version, alias
+    finder) is left out: every import runs it first.
+    """
     graph: dict[str, set[str]] = {}
     for name, path in files.items():
         targets: set[str] = set()
         for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
             if isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
-                targets |= {node.module} | {f"{node.module}.{a.name}" for a in node.names}
+                subs = {f"{node.module}.{a.name}" for a in node.names} & set(files)
+                if len(subs) < len(node.names):
+                    targets.add(node.module)
+                targets |= subs
             elif isinstance(node, ast.Import):
                 targets |= {a.name for a in node.names}
-        # importing a package's own ancestors is how Python loads a submodule: not an arrow
-        graph[name] = {t for t in targets if t in files and not (name + ".").startswith(t + ".")}
+        graph[name] = targets & set(files) - {name, "irltp_lite"}
+    graph.pop("irltp_lite", None)
     return graph
 
 
@@ -107,7 +115,7 @@ def test_no_import_circle():
 def test_imports_run_down_the_layers():
     graph = import_graph(module_files())
     up = sorted(
-        f"{a} -> {b}" for a, targets in graph.items() if a != "irltp_lite" for b in targets
+        f"{a} -> {b}" for a, targets in graph.items() for b in targets
         if layer(b) > layer(a)
     )  # fmt: skip
     assert up == [], "imports running up the layers:\n" + "\n".join(up)

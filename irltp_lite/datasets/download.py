@@ -19,6 +19,8 @@ import urllib.parse
 import urllib.request
 from pathlib import Path
 
+from tqdm.auto import tqdm
+
 from irltp_lite.errors import DatasetError
 
 FILENAME = "Expert_data_UAV.zip"
@@ -75,7 +77,6 @@ def _target(dest: str | Path | None) -> Path:
 
 def _fetch(url: str, target: Path, timeout: float, progress: bool) -> None:
     """Stream ``url`` into a temporary file next to ``target`` with a progress bar."""
-    from tqdm.auto import tqdm
 
     fd, tmp_name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".part", dir=target.parent)
     tmp = Path(tmp_name)

@@ -21,6 +21,7 @@ from dataclasses import dataclass, field, replace
 from functools import cached_property
 
 import numpy as np
+from tqdm.auto import tqdm
 
 from irltp_lite import planning as planners
 from irltp_lite.envs.disturbances import (
@@ -42,6 +43,7 @@ from irltp_lite.geo.uav import (
     trajectory_collision,
 )
 from irltp_lite.geo.world import HexWorld, Scenario, make_scenario
+from irltp_lite.planning.sampling import catmull_rom
 
 
 @dataclass(frozen=True)
@@ -240,7 +242,6 @@ def safe_smooth(
     Returns:
         ``(K, 3)`` waypoints, first and last equal to the input's.
     """
-    from irltp_lite.planning.sampling import catmull_rom
 
     pts = np.asarray(points, dtype=np.float64).reshape(-1, 3)
     if len(pts) < 3:
@@ -551,7 +552,6 @@ def generate_experts(
     """
     if n < 0:
         raise InvalidInputError(f"n must be >= 0, got {n}")
-    from tqdm.auto import tqdm
 
     demos = []
     for s in tqdm(scenario_seeds(n, seed), desc="experts", disable=not progress, unit="demo"):

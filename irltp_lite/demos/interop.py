@@ -21,9 +21,11 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
+import gymnasium
 import numpy as np
 
 from irltp_lite.demos.experts import Demonstration
+from irltp_lite.demos.transitions import demo_env, replay
 from irltp_lite.errors import InvalidInputError
 from irltp_lite.geo.hexgrid import HexLayout
 
@@ -70,7 +72,6 @@ def _flight(demo: Demonstration, kind: str) -> tuple[np.ndarray, int, bool]:
         return np.hstack([demo.positions, demo.velocities]).astype(np.float32), n, ended
     if kind != "env":
         raise InvalidInputError(f"observations must be one of {OBSERVATIONS}, got {kind!r}")
-    from irltp_lite.demos.transitions import demo_env, replay
 
     steps = replay(demo_env(demo), demo)
     obs = np.vstack([steps.obs, steps.next_obs[-1:]])
@@ -248,7 +249,6 @@ def demonstrations_to_minari(
         from minari.data_collector import EpisodeBuffer
     except ImportError as err:
         raise ImportError(f"minari is needed: pip install 'irltp_lite[minari]' ({err})") from None
-    import gymnasium
 
     if not demos:
         raise InvalidInputError("no demonstrations to convert")

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from irltp_lite.demos.experts import Demonstration
+from irltp_lite.envs.hexnav3d import HexNav3DEnv
 from irltp_lite.errors import InvalidInputError
 
 
@@ -118,7 +119,6 @@ def expert_transitions(
 
 def demo_env(demo: Demonstration, **env_kwargs):
     """A `HexNav3DEnv` fixed to the demonstration's world, start, goal and disturbance."""
-    from irltp_lite.envs.hexnav3d import HexNav3DEnv
 
     env_kwargs.setdefault("max_steps", len(demo.actions) + 1)
     env_kwargs.setdefault("disturbance", demo.disturbance)

@@ -22,10 +22,13 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from irltp_lite.demos.experts import generate_experts
 from irltp_lite.errors import InvalidInputError
 from irltp_lite.experiments.baselines.base import TrainSetup
+from irltp_lite.experiments.baselines.irltp_method import train_irltp
 from irltp_lite.experiments.evaluate import EvalConfig, eval_scenarios, evaluate
 from irltp_lite.experiments.metrics import convergence_episode
+from irltp_lite.experiments.reproduce import ReproduceConfig
 from irltp_lite.infra.fileio import atomic_write_text
 from irltp_lite.infra.provenance import run_provenance
 from irltp_lite.irl.irltp import IRLTPConfig
@@ -109,8 +112,6 @@ def run_ablation(
         demos: expert demonstrations of the setup's scenarios (generated when None).
         only: restrict to these variant names.
     """
-    from irltp_lite.demos.experts import generate_experts
-    from irltp_lite.experiments.baselines.irltp_method import train_irltp
 
     chosen = variants(kind)
     if only:
@@ -210,7 +211,6 @@ def quick_setup(seed: int = 0, *, quick: bool = True) -> tuple[TrainSetup, EvalC
             EvalConfig(shape=(6, 6, 4), episodes=30, seed=seed),
             IRLTPConfig(steps_per_iteration=1000, bc_epochs=15, reward_steps=20, reward_lr=3e-3),
         )
-    from irltp_lite.experiments.reproduce import ReproduceConfig
 
     setup = ReproduceConfig.full(seed).setup
     eval_cfg = EvalConfig(episodes=100, seed=seed, disturbance=setup.disturbance)

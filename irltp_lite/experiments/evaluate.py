@@ -17,9 +17,11 @@ from dataclasses import dataclass, field
 from typing import Any, Protocol
 
 import numpy as np
+from tqdm.auto import tqdm
 
 from irltp_lite.demos.experts import fly, scenario_seeds
 from irltp_lite.envs.disturbances import DisturbanceConfig, resolve_disturbance
+from irltp_lite.envs.hexnav3d import HexNav3DEnv
 from irltp_lite.errors import InvalidInputError, NoPathError
 from irltp_lite.experiments.metrics import Episode, corridor_cells, summarize
 from irltp_lite.geo.features import clearance, distance_to_obstacles
@@ -220,7 +222,6 @@ def scenario_seed(scenario: Scenario) -> int:
 def scenario_env(scenario: Scenario, cfg: EvalConfig, **env_kwargs):
     """A `HexNav3DEnv` fixed to ``scenario`` with the harness's UAV, goal radius, step limit and
     disturbance."""
-    from irltp_lite.envs.hexnav3d import HexNav3DEnv
 
     env_kwargs.setdefault("disturbance", cfg.disturbance)
     return HexNav3DEnv(
@@ -293,8 +294,6 @@ def evaluate(
     `metrics.summarize` of them."""
     scenarios = eval_scenarios(cfg) if scenarios is None else scenarios
     if progress:
-        from tqdm.auto import tqdm
-
         scenarios = tqdm(scenarios, desc=f"eval {method.name}", leave=False)
     episodes = [method.episode(sc, cfg) for sc in scenarios]
     return episodes, summarize(episodes)

@@ -10,6 +10,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy.stats import fisher_exact, norm
 
 from irltp_lite.errors import InvalidInputError
 from irltp_lite.geo.world import bfs_layers
@@ -130,7 +131,6 @@ def wilson_interval(successes: int, n: int, *, confidence: float = 0.95) -> tupl
     Raises:
         InvalidInputError: ``successes`` outside ``[0, n]`` or ``confidence`` outside (0, 1).
     """
-    from scipy.stats import norm
 
     if n < 0 or not 0 <= successes <= n:
         raise InvalidInputError(f"wilson_interval needs 0 <= successes <= n, got {successes}/{n}")
@@ -183,7 +183,6 @@ def two_proportion_test(
         InvalidInputError: counts outside ``[0, n]``, an empty sample, or an unknown
             ``alternative``/``method``.
     """
-    from scipy.stats import fisher_exact, norm
 
     for k, n in ((k1, n1), (k2, n2)):
         if n < 1 or not 0 <= k <= n:

@@ -23,6 +23,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import torch
 
 from irltp_lite.errors import DivergenceError, InvalidInputError, SchemaVersionError
 from irltp_lite.infra.fileio import atomic_write
@@ -53,7 +54,6 @@ class Checkpoint:
 
 def rng_states(generators: Generators | None = None) -> dict:
     """The global Python and torch RNG states plus those of the named ``generators``."""
-    import torch
 
     out: dict[str, Any] = {"python": random.getstate(), "torch": torch.get_rng_state()}
     for name, gen in (generators or {}).items():
@@ -69,7 +69,6 @@ def restore_rng_states(rng: Mapping, generators: Generators | None = None) -> No
     Raises:
         InvalidInputError: a named generator has no saved state.
     """
-    import torch
 
     random.setstate(_as_python_state(rng["python"]))
     torch.set_rng_state(rng["torch"])
@@ -100,7 +99,6 @@ def save_checkpoint(
     Returns:
         ``path`` as a `Path`.
     """
-    import torch
 
     if not kind:
         raise InvalidInputError("save_checkpoint: kind must be a non-empty string")
@@ -129,7 +127,6 @@ def load_checkpoint(
             another kind, or its state lacks a required key (one line naming the file).
         SchemaVersionError: written with another `SCHEMA_VERSION`.
     """
-    import torch
 
     path = Path(path)
     if not path.is_file():
@@ -199,7 +196,6 @@ def check_finite_weights(modules: Iterable[tuple[str, Any]], when: str) -> None:
         modules: ``(prefix, torch module)`` pairs; tensors are named ``prefix.name``.
         when: where the run stands, for the message (e.g. ``"env step 200"``).
     """
-    import torch
 
     for prefix, module in modules:
         for name, tensor in module.state_dict().items():

@@ -29,6 +29,7 @@ import numpy as np
 from irltp_lite.errors import InvalidInputError
 from irltp_lite.geo.mdp import TabularMDP, trajectory_from_cells
 from irltp_lite.geo.world import HexWorld
+from irltp_lite.irl.deep import DeepMaxEntConfig, deep_maxent_irl, predict
 from irltp_lite.irl.maxent import (
     IrlProblem,
     MaxEntConfig,
@@ -118,7 +119,6 @@ class DeepCellReward:
         return deep_feature_groups()[self.group]
 
     def cell_move_reward(self, world: HexWorld, goal: np.ndarray) -> np.ndarray:
-        from irltp_lite.irl.deep import predict
 
         phi = feature_map("deep")(world, goal)
         table, index = compact_features(phi.features[..., : len(self.feature_names)])
@@ -288,7 +288,6 @@ def _fit_deep_candidates(
 ) -> DeepCellReward:
     """Deep MaxEnt once per ``config.deep_candidates`` input group (a prefix of the input
     columns); keep the best held-out NLL."""
-    from irltp_lite.irl.deep import DeepMaxEntConfig, deep_maxent_irl
 
     if not config.deep_candidates:
         raise InvalidInputError("FitConfig.deep_candidates is empty")
@@ -376,6 +375,5 @@ def row_reward_of(reward: LinearCellReward | DeepCellReward, table: np.ndarray) 
     """Reward ``(U,)`` of compact feature rows ``(U, G)`` of ``reward``'s own feature map."""
     if isinstance(reward, LinearCellReward):
         return np.asarray(table) @ reward.theta
-    from irltp_lite.irl.deep import predict
 
     return predict(reward.net, table[:, : len(reward.feature_names)])  # type: ignore[arg-type]

@@ -17,7 +17,11 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from irltp_lite.datasets import load_cases
+from irltp_lite.datasets.cases import parse_spec
+from irltp_lite.demos.storage import load_demonstrations
 from irltp_lite.errors import InvalidInputError
+from irltp_lite.infra.fileio import atomic_write_text
 from irltp_lite.infra.provenance import run_provenance
 from irltp_lite.irl.cell_reward import (
     METHODS,
@@ -193,13 +197,9 @@ def load_demos(spec: str | os.PathLike, *, strict: bool = False) -> tuple[list[o
     Raises:
         InvalidInputError: no valid case in the range, or an invalid one with ``strict``.
     """
-    from irltp_lite.datasets import load_cases
-    from irltp_lite.datasets.cases import parse_spec
 
     path, lo, hi = parse_spec(spec)
     if path.suffix == ".npz":
-        from irltp_lite.demos.storage import load_demonstrations
-
         demos = load_demonstrations(path)
         lo, hi = (0, len(demos) - 1) if lo is None else (lo, hi)
         picked = [(i, d) for i, d in enumerate(demos) if lo <= i <= hi]
@@ -233,7 +233,6 @@ def run_fit(
     With ``save_plans`` the most likely cell path of every EVAL case under the learned reward
     is written there (`plans_jsonl`, atomically), after everything else succeeded.
     """
-    from irltp_lite.infra.fileio import atomic_write_text
 
     t0 = time.perf_counter()
     config = config or FitConfig(method=method, seed=seed)

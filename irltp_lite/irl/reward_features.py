@@ -33,6 +33,7 @@ from irltp_lite.geo.features import CELL_FEATURE_NAMES, CLEARANCE_CAP, cell_feat
 from irltp_lite.geo.hexgrid import MOVE_NAMES
 from irltp_lite.geo.mdp import hex_goal_features
 from irltp_lite.geo.world import HexWorld
+from irltp_lite.irl.deep import state_action_inputs
 
 # Features of the successor cell that enter φ(s, a): clearance and risk from obstacles only
 # (as the `cell_features` columns of those names, with the grid's edge not counted as blocked),
@@ -154,7 +155,6 @@ def deep_inputs(world: HexWorld, goal: np.ndarray) -> CellMoveFeatures:
     one-hot, the BFS and hex distance-change one-hots, then the successor-cell and goal
     features of `reward_features` (the network learns the move × optimal-move interactions).
     """
-    from irltp_lite.irl.deep import state_action_inputs
 
     goal = np.asarray(goal, dtype=np.int64).reshape(3)
     state, state_names, sa, _ = hex_goal_features(world, goal)

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from irltp_lite.demos.experts import safe_smooth
 from irltp_lite.errors import NoPathError
 from irltp_lite.geo.mdp import TabularMDP
 from irltp_lite.geo.world import HexWorld, bfs_distances
@@ -103,7 +104,6 @@ def plan_on_reward(
     Raises:
         NoPathError: the goal is unreachable.
     """
-    from irltp_lite.demos.experts import safe_smooth
 
     t0 = time.perf_counter()
     cells, log_prob = most_likely_cells(world, start, goal, reward, horizon=horizon)

@@ -12,6 +12,8 @@ import time
 from typing import TYPE_CHECKING
 
 import numpy as np
+from scipy import sparse
+from scipy.optimize import Bounds, LinearConstraint, milp
 
 from irltp_lite.errors import InvalidInputError, NoPathError
 from irltp_lite.planning.grid import Path, astar, check_endpoint, grid_path, step_costs
@@ -76,8 +78,6 @@ def mip_plan(
         InvalidInputError: bad start/goal/cell_cost/corridor.
         NoPathError: the goal is not reachable (the MIP is infeasible).
     """
-    from scipy import sparse
-    from scipy.optimize import Bounds, LinearConstraint, milp
 
     t0 = time.perf_counter()
     start, goal = check_endpoint(world, start, "start"), check_endpoint(world, goal, "goal")

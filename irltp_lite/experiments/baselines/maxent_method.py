@@ -21,6 +21,9 @@ from irltp_lite.experiments.baselines.base import TrainedMethod, TrainLog, Train
 from irltp_lite.experiments.baselines.rl_methods import CellPathMethod, max_moves_of
 from irltp_lite.experiments.evaluate import EvalConfig
 from irltp_lite.geo.world import HexWorld, Scenario
+from irltp_lite.irl.cell_reward import FitConfig, LinearCellReward, as_cell_cases, fit_cell_reward
+from irltp_lite.irl.maxent import MaxEntConfig
+from irltp_lite.irl.reward_planner import most_likely_cells
 
 
 def soft_greedy_cells(
@@ -31,8 +34,6 @@ def soft_greedy_cells(
 
     Returns ``(cells, False)``.
     """
-    from irltp_lite.irl.cell_reward import LinearCellReward
-    from irltp_lite.irl.reward_planner import most_likely_cells
 
     reward = LinearCellReward(np.asarray(theta, dtype=np.float64), "tabular", horizon)
     return most_likely_cells(world, start, goal, reward, horizon=horizon)[0], False
@@ -60,8 +61,6 @@ def train_maxent(
 
     The trained method's ``reward`` is the `LinearCellReward` (a learned cell reward).
     """
-    from irltp_lite.irl.cell_reward import FitConfig, as_cell_cases, fit_cell_reward
-    from irltp_lite.irl.maxent import MaxEntConfig
 
     t0 = time.perf_counter()
     cases = [c for c in as_cell_cases(demos) if len(c.path) >= 2][:max_cases]

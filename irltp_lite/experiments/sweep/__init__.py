@@ -15,13 +15,22 @@ rerun retries failures and recomputes cells whose spec changed.
 
 from __future__ import annotations
 
-import json
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from irltp_lite.experiments.sweep.backends import make_backend
+from irltp_lite.experiments.sweep.cells import cell_module
+from irltp_lite.experiments.sweep.merge import write_summary
+from irltp_lite.experiments.sweep.results import (
+    SCHEMA,
+    is_done,
+    read_result,
+    result_path,
+    write_result,
+)
 from irltp_lite.experiments.sweep.spec import (
     Cell,
     SweepSpec,
@@ -30,6 +39,7 @@ from irltp_lite.experiments.sweep.spec import (
     load_spec,
     parse_spec,
 )
+from irltp_lite.infra.outlock import output_lock
 
 __all__ = [
     "Cell",
@@ -46,8 +56,6 @@ __all__ = [
     "run_sweep",
     "write_result",
 ]
-
-SCHEMA = 1
 
 
 @dataclass(frozen=True)
@@ -70,40 +78,6 @@ class SweepSummary:
     @property
     def ok(self) -> bool:
         return self.failed == 0
-
-
-def result_path(out_dir: str | Path, cid: str) -> Path:
-    """Where the record of cell ``cid`` lives: ``OUT/cells/<id>.json``."""
-    return Path(out_dir) / "cells" / f"{cid}.json"
-
-
-def write_result(path: Path, record: dict[str, Any]) -> None:
-    """Write JSON atomically (`irltp_lite.infra.fileio.atomic_write`: no temp file survives a failed
-    write, e.g. a full disk)."""
-    from irltp_lite.infra.fileio import atomic_write_text
-
-    path.parent.mkdir(parents=True, exist_ok=True)
-    atomic_write_text(path, json.dumps(record, indent=1, sort_keys=True))
-
-
-def read_result(path: Path) -> dict[str, Any] | None:
-    """The record in ``path``, or None when missing, unreadable or not a JSON object."""
-    try:
-        record = json.loads(path.read_text())
-    except (OSError, ValueError):
-        return None
-    return record if isinstance(record, dict) else None
-
-
-def is_done(record: dict[str, Any] | None, cell_name: str, cell: Cell) -> bool:
-    """True when ``record`` is an ``ok`` result of ``cell_name`` with exactly ``cell``'s params."""
-    return (
-        record is not None
-        and record.get("status") == "ok"
-        and record.get("cell") == cell_name
-        and record.get("params") == cell.params
-        and isinstance(record.get("result"), dict)
-    )
 
 
 def pending_cells(spec: SweepSpec, out_dir: str | Path) -> tuple[list[Cell], list[Cell]]:
@@ -142,8 +116,6 @@ def run_sweep(
     Returns:
         A `SweepSummary`; failed cells do not raise, they are counted there.
     """
-    from irltp_lite.experiments.sweep.backends import make_backend
-    from irltp_lite.infra.outlock import output_lock
 
     start = time.perf_counter()
     runner = make_backend(backend, workers, address) if isinstance(backend, str) else backend
@@ -162,7 +134,6 @@ def _run_locked(
     start: float,
 ) -> SweepSummary:
     """`run_sweep` once its folder's lock is held."""
-    from irltp_lite.experiments.sweep.cells import cell_module
 
     (out_dir / "cells").mkdir(parents=True, exist_ok=True)
     for stale in (out_dir / "cells").glob(".*.tmp"):  # left by a killed driver mid-write
@@ -187,8 +158,6 @@ def _run_locked(
         if on_result is not None:
             on_result(cell, record)
     if merge:
-        from irltp_lite.experiments.sweep.merge import write_summary
-
         write_summary(out_dir, spec)
     return SweepSummary(
         len(done) + len(todo),

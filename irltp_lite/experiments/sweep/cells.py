@@ -22,8 +22,10 @@ from collections.abc import Callable
 from typing import Any, TypeVar
 
 import numpy as np
+import torch
 
 from irltp_lite.errors import InvalidInputError
+from irltp_lite.geo.world import bfs_distances, make_scenario
 
 __all__ = [
     "bfs_load",
@@ -101,7 +103,6 @@ def scenario_stats(shape: list[int], density: str | float, seed: int) -> dict[st
         start-goal graph distance over the 8 moves), ``reachable_fraction`` (share of free
         cells connected to the start).
     """
-    from irltp_lite.geo.world import bfs_distances, make_scenario
 
     scenario = make_scenario(tuple(shape), density, seed)
     world = scenario.world
@@ -124,7 +125,6 @@ def bfs_load(
     so wall time measures compute). Returns the mean and max finite BFS distance over all sources
     and the mean reachable share.
     """
-    from irltp_lite.geo.world import bfs_distances, make_scenario
 
     rng = np.random.default_rng(seed)
     world = make_scenario(tuple(shape), density, seed).world
@@ -150,7 +150,6 @@ def thread_probe(seed: int = 0) -> dict[str, Any]:
 
     ``seed`` is unused; it lets a grid hold several probes. ``pid`` is a string (not averaged).
     """
-    import torch
 
     return {
         "omp_num_threads": int(os.environ.get("OMP_NUM_THREADS", "0")),

@@ -18,8 +18,9 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from scipy.special import stdtrit
 
-from irltp_lite.experiments.sweep import is_done, read_result, result_path, write_result
+from irltp_lite.experiments.sweep.results import is_done, read_result, result_path, write_result
 from irltp_lite.experiments.sweep.spec import SweepSpec, expand, value_token
 from irltp_lite.infra.fileio import atomic_write, atomic_write_text
 from irltp_lite.infra.provenance import run_provenance
@@ -32,7 +33,6 @@ def t_interval(values: np.ndarray, level: float = 0.95) -> tuple[float, float]:
 
     Returns ``(mean, nan)`` when ``n < 2``.
     """
-    from scipy.special import stdtrit  # Student-t quantile; far lighter than scipy.stats
 
     values = np.asarray(values, dtype=np.float64)
     mean = float(values.mean())

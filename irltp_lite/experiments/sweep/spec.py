@@ -32,6 +32,7 @@ from pathlib import Path
 from typing import Any
 
 from irltp_lite.errors import InvalidInputError
+from irltp_lite.experiments.sweep.cells import get_cell
 
 __all__ = [
     "Cell",
@@ -185,9 +186,6 @@ def parse_spec(data: Any, *, source: str = "spec", allow_import: bool = False) -
     Raises:
         InvalidInputError: the message starts with ``source`` and names the bad key.
     """
-    from irltp_lite.experiments.sweep.cells import (
-        get_cell,  # the registry validates names and signatures
-    )
 
     def bad(key: str, why: str) -> InvalidInputError:
         return InvalidInputError(f"{source}: spec key {key!r}: {why}")
