@@ -52,9 +52,8 @@ class SACConfig:
     """Flush denormal floats to zero while `SAC.learn` runs (``torch.set_flush_denormal``, the
     thread's x86 FTZ/DAZ flags; switched off again when it returns, so code outside ``learn``
     computes as before). Adam's first moments of weights whose gradient is zero (dead ReLU
-    units) decay through the denormal range, where float arithmetic is ~100x slower: flushed,
-    the optimiser steps took 0.35 instead of 1.6 ms (256x256 critics) and an update 8 instead
-    of 10 ms. False leaves the flags alone (e.g. if you set them yourself)."""
+    units) decay through the denormal range, where float arithmetic is much slower (timings in
+    docs/architecture.md). False leaves the flags alone (e.g. if you set them yourself)."""
 
     def __post_init__(self) -> None:
         def bad(name: str, why: str) -> InvalidInputError:
