@@ -41,7 +41,7 @@ def git_commit() -> dict[str, object] | None:
 
     None for an installed wheel, without git, or outside a repository.
     """
-    root = Path(__file__).resolve().parents[1]
+    root = Path(__file__).resolve().parents[2]  # the folder holding irltp_lite/
     if not (root / ".git").exists():
         return None
     try:

@@ -14,7 +14,7 @@ from pathlib import Path
 
 from irltp_lite.errors import InvalidInputError
 
-BENCH_DIR = Path(__file__).resolve().parents[2] / "benchmarks"
+BENCH_DIR = Path(__file__).resolve().parents[3] / "benchmarks"  # beside irltp_lite/
 
 
 def bench_dir() -> Path:
