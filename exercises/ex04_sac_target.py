@@ -26,7 +26,7 @@
 #
 #     python -m irltp_lite.exercises exercises/ex04_sac_target.py
 #
-# The mini-batch holds everything `SAC._update` has at hand, as ``(B,)`` numpy arrays, so pick the
+# The mini-batch holds everything `SAC.update` has at hand, as ``(B,)`` numpy arrays, so pick the
 # right ones: ``reward``, ``done`` (terminated), ``truncated``, ``q1``/``q2`` (the current critics at
 # (s, a)), ``logp`` (log π of an action sampled at s, for the actor loss), ``q1_next``/``q2_next``
 # (the target critics at (s', a')) and ``logp_next`` (log π(a'|s')). The package's version is

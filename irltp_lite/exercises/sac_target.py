@@ -1,7 +1,7 @@
 """Exercise 4 checker: SAC's soft Bellman target (Haarnoja et al. 2018; IRL-TP §3.3, Eq. 12).
 
 The reference is `irltp_lite.rl.sac.soft_bellman_target` on random mini-batches laid out like the
-ones `SAC._update` holds (current and next Q-values and log-probs side by side, so each classic
+ones `SAC.update` holds (current and next Q-values and log-probs side by side, so each classic
 mix-up gives a recognisably different answer).
 """
 
