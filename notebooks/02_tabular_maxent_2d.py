@@ -40,7 +40,9 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from irltp_lite.exercises.course import by_mode, what_you_should_see
-from irltp_lite.features import CELL_FEATURE_NAMES, cell_features
+from irltp_lite.geo.features import CELL_FEATURE_NAMES, cell_features
+from irltp_lite.geo.mdp import TabularMDP
+from irltp_lite.geo.world import bfs_distances, make_scenario
 from irltp_lite.irl.maxent import (
     MaxEntConfig,
     build_problem,
@@ -51,9 +53,7 @@ from irltp_lite.irl.maxent import (
     soft_value_iteration,
     start_distribution,
 )
-from irltp_lite.mdp import TabularMDP
 from irltp_lite.viz import plot_level, plot_potential_map
-from irltp_lite.world import bfs_distances, make_scenario
 
 rng = np.random.default_rng(0)
 N_DEMOS = by_mode(100, 500)

@@ -32,7 +32,7 @@
 # (see `irl.irltp`'s docstring for why a learned reward needs them; by default their rewards
 # bound the learned per-step reward, `IRLTPConfig.terminal`). We train it and a
 # plain SAC baseline (the hand-made reward, no expert) on the same dense scenarios with the same
-# budget, and score both with the one evaluation harness (`irltp_lite.evaluate`) on held-out
+# budget, and score both with the one evaluation harness (`irltp_lite.experiments.evaluate`) on held-out
 # scenarios, next to the expert.
 #
 # Three budgets (`irltp_lite.exercises.course.by_mode`): quick mode (`IRLTP_QUICK=1`, the tests)
@@ -47,13 +47,13 @@ import matplotlib.pyplot as plt
 import numpy as np
 import torch
 
-from irltp_lite import paper
-from irltp_lite.baselines.base import TrainSetup
-from irltp_lite.baselines.irltp_method import IRLTPConfig, train_irltp
-from irltp_lite.baselines.rl import train_sac
-from irltp_lite.evaluate import EvalConfig, PlannerMethod, eval_scenarios, evaluate
+from irltp_lite.demos.experts import generate_experts, plan_expert_path, summarize_demonstrations
 from irltp_lite.exercises.course import by_mode, run_mode, what_you_should_see
-from irltp_lite.experts import generate_experts, plan_expert_path, summarize_demonstrations
+from irltp_lite.experiments import paper
+from irltp_lite.experiments.baselines.base import TrainSetup
+from irltp_lite.experiments.baselines.irltp_method import IRLTPConfig, train_irltp
+from irltp_lite.experiments.baselines.rl_methods import train_sac
+from irltp_lite.experiments.evaluate import EvalConfig, PlannerMethod, eval_scenarios, evaluate
 from irltp_lite.viz import plot_learning_curves, plot_levels, plot_metric_bars
 
 torch.set_num_threads(1)

@@ -43,10 +43,10 @@ import numpy as np
 
 from irltp_lite.datasets import describe, format_summary, load_cases, locate_dataset, validate
 from irltp_lite.exercises.course import by_mode, run_mode, what_you_should_see
+from irltp_lite.geo.world import HexWorld
+from irltp_lite.infra.training_log import ScalarLogger, read_scalars
 from irltp_lite.irl.fit import run_fit
-from irltp_lite.training_log import ScalarLogger, read_scalars
 from irltp_lite.viz import plot_level, plot_metric_bars
-from irltp_lite.world import HexWorld
 
 QUICK = run_mode() == "quick"
 # Found in the package's order: $IRLTP_DATASET, the user cache, a shared/data folder beside the

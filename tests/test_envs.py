@@ -1,5 +1,5 @@
 """Tests of the gymnasium environments: API conformance, determinism, physics and the fast paths
-against the reference implementations in `irltp_lite.uav` and `irltp_lite.features`."""
+against the reference implementations in `irltp_lite.geo.uav` and `irltp_lite.geo.features`."""
 
 from __future__ import annotations
 
@@ -13,18 +13,14 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import irltp_lite.envs  # noqa: F401  (registers the ids)
+from irltp_lite.envs.geometry import PLANAR_RAY_AZIMUTHS_DEG, WorldTables
 from irltp_lite.envs.hexnav2d import HexNav2DEnv
-from irltp_lite.envs.hexnav3d import (
-    PLANAR_RAY_AZIMUTHS_DEG,
-    HexNav3DDiscreteEnv,
-    HexNav3DEnv,
-    WorldTables,
-)
+from irltp_lite.envs.hexnav3d import HexNav3DDiscreteEnv, HexNav3DEnv
 from irltp_lite.envs.rewards import HandMadeReward
-from irltp_lite.features import distance_to_obstacles, ray_distances
-from irltp_lite.hexgrid import MOVE_NAMES, HexLayout
-from irltp_lite.uav import TrackingController, UAVParams, first_collision, step_point_mass
-from irltp_lite.world import HexWorld, bfs_distances, make_scenario
+from irltp_lite.geo.features import distance_to_obstacles, ray_distances
+from irltp_lite.geo.hexgrid import MOVE_NAMES, HexLayout
+from irltp_lite.geo.uav import TrackingController, UAVParams, first_collision, step_point_mass
+from irltp_lite.geo.world import HexWorld, bfs_distances, make_scenario
 
 ENV_IDS = ["irltp_lite/HexNav2D-v0", "irltp_lite/HexNav3D-v0", "irltp_lite/HexNav3DDiscrete-v0"]
 

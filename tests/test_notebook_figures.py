@@ -12,9 +12,9 @@ import pytest  # noqa: E402
 from matplotlib.colors import to_hex  # noqa: E402
 
 from irltp_lite.errors import InvalidInputError  # noqa: E402
+from irltp_lite.geo.world import make_scenario  # noqa: E402
 from irltp_lite.viz import COLORS, plot_level, plot_levels  # noqa: E402
 from irltp_lite.viz.mpl import LABELLED_COLORS  # noqa: E402
-from irltp_lite.world import make_scenario  # noqa: E402
 
 
 @pytest.fixture(scope="module")

@@ -12,6 +12,9 @@ centres, and says which it picked in `CaseSet.layout_note`.
 
 Bad files never raise a raw exception: each becomes an ``invalid`` entry naming the file and
 the reason, or, in strict mode, a one-line `DatasetError`.
+
+It stays whole: reading, the layout choice and the conversion to our worlds share the parsed case
+and its checks.
 """
 
 from __future__ import annotations
@@ -31,8 +34,8 @@ from pathlib import Path, PurePosixPath
 import numpy as np
 
 from irltp_lite.errors import DatasetError, InvalidInputError
-from irltp_lite.hexgrid import OFFSETS, HexLayout
-from irltp_lite.world import HexWorld
+from irltp_lite.geo.hexgrid import OFFSETS, HexLayout
+from irltp_lite.geo.world import HexWorld
 
 REQUIRED_KEYS = ("case_id", "grid", "start", "goal", "obstacles", "path", "smooth_path")
 HEX_SIZE = 5.0  # circumradius of the dataset's hexagons (m), docs/dataset.md

@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Any, TypeVar
 
 from irltp_lite.errors import InvalidInputError
-from irltp_lite.fileio import atomic_write, atomic_write_json
+from irltp_lite.infra.fileio import atomic_write, atomic_write_json
 
 T = TypeVar("T")
 MODES = ("quick", "standard", "full")

@@ -5,6 +5,9 @@ potential zones"; expert trajectories drawn as lines). Each level is one vectori
 `PolyCollection` built from `HexLayout.corners`, never one patch per cell. Every function takes
 ``ax=None`` (a new figure through pyplot, so notebooks show it) and returns the Axes it drew on,
 or the Figure for multi-panel plots. Works under the Agg backend.
+
+It stays whole: every figure shares the palette, the per-level hex collection and the ``ax=None``
+convention.
 """
 
 from __future__ import annotations
@@ -21,7 +24,7 @@ from matplotlib.colors import Normalize, to_rgba
 from matplotlib.figure import Figure
 
 from irltp_lite.errors import InvalidInputError
-from irltp_lite.world import HexWorld
+from irltp_lite.geo.world import HexWorld
 
 COLORS: dict[str, str] = {
     "obstacle": "#d7301f",  # red: high-risk zones (paper, Fig. 2)

@@ -14,12 +14,15 @@ success: goal and crash terminals are told apart from the agent's own goal-vecto
 
 Checkpoints. `IRLTP.save_checkpoint` between outer iterations writes the whole state of
 Algorithm 1 (SAC with its replay buffer and RNGs, r_θ and its Adam, history, model selection)
-atomically (`irltp_lite.checkpoint`); `IRLTP.load_checkpoint` continues bit-identically to a run
+atomically (`irltp_lite.infra.checkpoint`); `IRLTP.load_checkpoint` continues bit-identically to a run
 never interrupted. The env's episode in progress is not cut: the `TrajectoryRecorder` keeps the
 env RNG states at that episode's reset and its actions, and the load replays them.
 
 The module stays whole (~500 lines) because `IRLTP.state_dict` / `IRLTP.from_state` must see
 every attribute the loop sets; the maths, config, recorder and selection live beside it.
+
+It stays whole: the outer loop, its checkpoint and its model selection read and write the same
+training state.
 """
 
 from __future__ import annotations
@@ -38,8 +41,14 @@ import gymnasium as gym
 import numpy as np
 import torch
 
-from irltp_lite.checkpoint import load_checkpoint, restore_rng_states, save_checkpoint
+from irltp_lite.demos.transitions import Transitions, split_heldout
 from irltp_lite.errors import DivergenceError, InvalidInputError, SchemaVersionError
+from irltp_lite.infra.checkpoint import (
+    check_finite_weights,
+    load_checkpoint,
+    restore_rng_states,
+    save_checkpoint,
+)
 from irltp_lite.irl.irltp.config import IRLTPConfig, config_from_dict
 from irltp_lite.irl.irltp.recorder import TrajectoryRecorder
 from irltp_lite.irl.irltp.reward import (
@@ -58,10 +67,9 @@ from irltp_lite.irl.irltp.state import (
 )
 from irltp_lite.irl.reward_net import TransitionFeatures, make_reward_net
 from irltp_lite.rl import SAC
-from irltp_lite.transitions import Transitions, split_heldout
 
 if TYPE_CHECKING:
-    from irltp_lite.training_log import ScalarLogger
+    from irltp_lite.infra.training_log import ScalarLogger
 
 
 class IRLTP:
@@ -399,13 +407,8 @@ class IRLTP:
             ("critic_target", self.agent.critic_target),
             ("reward_net", self.reward_net),
         )
-        for prefix, module in modules:
-            for name, p in module.state_dict().items():
-                if not torch.isfinite(p).all():
-                    raise DivergenceError(
-                        f"network weight {prefix}.{name} is not finite at outer iteration "
-                        f"{self.iteration} (env step {self.agent.num_timesteps})"
-                    )
+        when = f"outer iteration {self.iteration} (env step {self.agent.num_timesteps})"
+        check_finite_weights(modules, when)
 
     def state_dict(self) -> dict[str, Any]:
         """The whole training state (tensors, numbers, strings, containers): config, SAC (weights,
