@@ -333,9 +333,9 @@ def proportional_hop_action(obs: np.ndarray, size: float, params) -> np.ndarray:
     return np.clip(a / params.max_accel, -1.0, 1.0)
 
 
-def fly_hops(act: Callable, scenarios, cfg) -> dict:
+def fly_hops(make_act: Callable, scenarios, cfg) -> dict:
     """Success rate and mean fraction of the hops (waypoints after the start) reached flying
-    the A* hop chains with ``act``."""
+    the A* hop chains with ``make_act()`` (a fresh controller per scenario)."""
     from irltp_lite.baselines.rrt_rl import HopObservation, astar_planner
     from irltp_lite.evaluate import scenario_env
 
@@ -343,7 +343,7 @@ def fly_hops(act: Callable, scenarios, cfg) -> dict:
     for sc in scenarios:
         env = HopObservation(scenario_env(sc, cfg), astar_planner)
         obs, info = env.reset()  # the start is waypoint 0, passed at reset
-        done, ok = False, False
+        done, ok, act = False, False, make_act()
         while not done:
             obs, _, terminated, truncated, info = env.step(act(obs))
             done, ok = terminated or truncated, bool(info["success"])
@@ -354,19 +354,38 @@ def fly_hops(act: Callable, scenarios, cfg) -> dict:
 
 def hop_reference(steps: int, seeds: int, episodes: int) -> dict:
     from irltp_lite.baselines.base import TrainSetup
-    from irltp_lite.baselines.rrt_rl import train_rrt_rl
+    from irltp_lite.baselines.rrt_rl import HeldAction, train_rrt_rl
     from irltp_lite.evaluate import EvalConfig, eval_scenarios
 
     cfg = EvalConfig(shape=HOP_SHAPE, density="simple", episodes=episodes)
     scenarios = eval_scenarios(cfg)
     size = float(scenarios[0].world.layout.size)
-    p_ctrl = fly_hops(lambda o: proportional_hop_action(o, size, cfg.params), scenarios, cfg)
+
+    def p_act():
+        return lambda o: proportional_hop_action(o, size, cfg.params)
+
+    p_ctrl = fly_hops(p_act, scenarios, cfg)
+    rng = np.random.default_rng(0)
+    random_ctrl = fly_hops(lambda: lambda o: rng.uniform(-1.0, 1.0, 3), scenarios, cfg)
     learnt, c0 = [], time.process_time()
     for seed in range(seeds):
         log(f"hop controller seed {seed}: {steps} steps")
+        c_seed = time.process_time()
         setup = TrainSetup(shape=HOP_SHAPE, density="simple", seed=seed, env_steps=steps)
         trained = train_rrt_rl(setup)
-        learnt.append({"seed": seed, **fly_hops(trained.predict_one, scenarios, cfg)})
+        period = trained.method.period
+
+        def learnt_act(predict=trained.predict_one, period=period):
+            return HeldAction(predict, period)
+
+        learnt.append(
+            {
+                "seed": seed,
+                "env_steps": trained.log.env_steps,
+                **fly_hops(learnt_act, scenarios, cfg),
+                "cpu_seconds": time.process_time() - c_seed,
+            }
+        )
     return {
         "shape": list(HOP_SHAPE),
         "density": "simple",
@@ -374,6 +393,7 @@ def hop_reference(steps: int, seeds: int, episodes: int) -> dict:
         "hops": "unit-cost A* cell chains of the held-out scenarios, the same for both",
         "steps": steps,
         "proportional": p_ctrl,
+        "random": random_ctrl,
         "learnt_per_seed": learnt,
         "learnt_success_rate": float(np.mean([r["success_rate"] for r in learnt])),
         "cpu_seconds": time.process_time() - c0,

@@ -6,11 +6,17 @@ waypoint to the next. Our version:
 * **global**: `planners.rrt_star` on the evaluation scenario (``rrt_iterations`` samples; if it
   finds no path, the only waypoint is the goal, so the local policy is on its own);
 * **local**: our SAC trained on the hand-made reward *of the hop*, not of the whole task:
-  `HopObservation` replaces the goal vector of the observation by the vector to the current
-  waypoint (÷ ``2·size``, clipped to [-1, 1]), gives the progress towards that waypoint as the
-  reward's progress term plus ``hop_bonus`` when it is reached (within ``switch_radius``), and
-  then switches to the next one. The policy therefore only ever learns short hops (≤ one move,
-  ~10 m), a skill that does not depend on which planner made the chain.
+  `HopObservation` gives the controller what a hop needs and nothing else — the vector to the
+  current waypoint (÷ ``2·size``, clipped to [-1, 1]) and its velocity (÷ ``max_speed``) —
+  rewards the progress towards that waypoint (the hand-made reward's progress term) plus
+  ``hop_bonus`` when it is reached (within ``switch_radius``), and then switches to the next
+  one. The policy therefore only ever learns short hops (≤ one move, ~10 m), a skill that does
+  not depend on which planner made the chain;
+* **symmetry**: the hop's dynamics (isotropic drag, a speed ball, the action box) and reward do
+  not change when the axes are permuted or flipped, so `HopSymmetry` stores every flown step
+  again under ``symmetry_copies`` random signed permutations of the axes (docs/rrt-rl.md: without
+  it the learner, ours and stable-baselines3's alike, reached 0–18 % of free-space hops at
+  3,000–10,000 steps: it sees too few hop directions to tell them apart);
 * **training hops** come from unit-cost A* cell paths of the training scenarios (milliseconds;
   RRT* costs ~1 s a scenario here), whose hops have the same length as RRT*'s (its steering
   step is one move). Episodes, success and the *task* return (hand-made reward of the whole
@@ -19,8 +25,10 @@ waypoint to the next. Our version:
 
 from __future__ import annotations
 
+import itertools
 import time
 from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 
 import gymnasium as gym
 import numpy as np
@@ -31,8 +39,9 @@ from irltp_lite.baselines.base import TrainedMethod, TrainLog, TrainSetup, train
 from irltp_lite.baselines.heuristic import rrt_star_planner
 from irltp_lite.baselines.rl import GOAL_RADIUS, sac_config
 from irltp_lite.envs.rewards import HandMadeReward
-from irltp_lite.errors import NoPathError
-from irltp_lite.evaluate import EvalConfig, PolicyMethod, scenario_env
+from irltp_lite.errors import InvalidInputError, NoPathError
+from irltp_lite.evaluate import EvalConfig, rollout, scenario_env, scenario_seed
+from irltp_lite.metrics import Episode
 from irltp_lite.world import HexWorld, Scenario
 
 Planner = Callable[[HexWorld, np.ndarray, np.ndarray], np.ndarray]
@@ -43,8 +52,25 @@ def astar_planner(world: HexWorld, start: np.ndarray, goal: np.ndarray) -> np.nd
     return planners.astar(world, start, goal).points
 
 
+HOP_INPUTS = ("goal_x", "goal_y", "goal_z", "vel_x", "vel_y", "vel_z")
+"""The env observation entries a hop controller keeps (`envs.hexnav3d.OBSERVATION_NAMES`); the
+goal vector becomes the vector to the current waypoint."""
+
+SYMMETRY_COPIES = 4
+"""Signed-permutation copies `HopSymmetry` stores per flown step in `train_rrt_rl`."""
+
+CONTROL_PERIOD = 5
+"""Env steps (of 0.1 s) each hop-controller action is held for: it decides at 2 Hz. At 10 Hz one
+action changes the velocity by at most 0.4 m/s, so its effect on the value (its advantage) is
+too small for the critic to resolve in a few thousand steps (docs/rrt-rl.md)."""
+
+
 class HopObservation(gym.Wrapper):
     """Fly a waypoint chain hop by hop: observation, reward and waypoint switching.
+
+    The observation is ``(waypoint − p) / (2·size)`` (clipped to [-1, 1]) then ``v / max_speed``
+    (`HOP_INPUTS`): a hop is a straight collision-free segment of the global plan, so the
+    controller is given the hop and its own motion, not the world's rays or the task's goal.
 
     Args:
         env: a `HexNav3DEnv` (or a wrapper of one: the episode recorder stays inside, so it
@@ -71,9 +97,13 @@ class HopObservation(gym.Wrapper):
         self.switch_radius = 0.5 * self.size if switch_radius is None else float(switch_radius)
         self.hop_bonus = float(hop_bonus)
         self.reward_fn = reward or HandMadeReward(scale=self.size)
-        self.observation_space = spaces.Box(
-            env.observation_space.low, env.observation_space.high, dtype=np.float32
-        )
+        names = tuple(getattr(base, "observation_names", ()))
+        if names[:6] != HOP_INPUTS:
+            raise InvalidInputError(
+                f"HopObservation needs an env whose observation starts with {HOP_INPUTS}, "
+                f"got {names[:6]}"
+            )
+        self.observation_space = spaces.Box(-1.0, 1.0, (len(HOP_INPUTS),), dtype=np.float32)
         self.waypoints = np.zeros((1, 3))
         self.k = 0
         self._cache: dict[tuple, np.ndarray] = {}
@@ -95,10 +125,10 @@ class HopObservation(gym.Wrapper):
         return self._cache[key]
 
     def _hop_obs(self, obs: np.ndarray, position: np.ndarray) -> np.ndarray:
-        obs = np.array(obs, dtype=np.float32)
+        out = np.array(obs[: len(HOP_INPUTS)], dtype=np.float32)  # the velocity stays
         vec = (self.waypoints[self.k] - position) / (2.0 * self.size)
-        obs[:3] = np.clip(vec, -1.0, 1.0)
-        return obs
+        out[:3] = np.clip(vec, -1.0, 1.0)
+        return out
 
     def _advance(self, position: np.ndarray) -> bool:
         """Switch past every reached intermediate waypoint; True if one was reached."""
@@ -136,27 +166,192 @@ class HopObservation(gym.Wrapper):
         return self._hop_obs(obs, position), float(reward), terminated, truncated, info
 
 
+class ActionRepeat(gym.Wrapper):
+    """Training only: each action is applied for ``period`` env steps (fewer if the episode
+    ends first); the rewards of those steps are summed. Every env step still reaches the inner
+    env (and its episode recorder)."""
+
+    def __init__(self, env: gym.Env, period: int = CONTROL_PERIOD):
+        super().__init__(env)
+        if int(period) < 1:
+            raise InvalidInputError(f"ActionRepeat period must be >= 1, got {period}")
+        self.period = int(period)
+
+    def step(self, action):
+        total = 0.0
+        for _ in range(self.period):
+            obs, reward, terminated, truncated, info = self.env.step(action)
+            total += float(reward)
+            if terminated or truncated:
+                break
+        return obs, total, terminated, truncated, info
+
+
+class HeldAction:
+    """``act(obs)`` that calls ``predict`` every ``period``-th call and repeats its action in
+    between: the `ActionRepeat` control period, flown step by step (so every env step is
+    recorded). Use a fresh one per episode."""
+
+    def __init__(self, predict: Callable[[np.ndarray], np.ndarray], period: int = CONTROL_PERIOD):
+        self.predict, self.period = predict, int(period)
+        self._calls, self._action = 0, None
+
+    def __call__(self, obs: np.ndarray) -> np.ndarray:
+        if self._calls % self.period == 0:
+            self._action = self.predict(obs)
+        self._calls += 1
+        return self._action
+
+
+@dataclass
+class HopControllerMethod:
+    """RRT-RL as the harness sees it: ``make_env`` (RRT* waypoints, `HopObservation`) flown by
+    ``predict`` at its control period (`HeldAction`, a fresh one per episode)."""
+
+    name: str
+    predict: Callable[[np.ndarray], np.ndarray]
+    make_env: Callable[[Scenario, EvalConfig], gym.Env]
+    period: int = CONTROL_PERIOD
+    family: str = "rl"
+
+    def episode(self, scenario: Scenario, cfg: EvalConfig) -> Episode:
+        env = self.make_env(scenario, cfg)
+        act = HeldAction(self.predict, self.period)
+        return rollout(env, act, cfg, seed=scenario_seed(scenario))
+
+
+AXIS_SYMMETRIES = np.array(
+    [
+        np.diag(signs) @ np.eye(3)[list(order)]
+        for order in itertools.permutations(range(3))
+        for signs in itertools.product((-1.0, 1.0), repeat=3)
+    ],
+    dtype=np.float32,
+)
+"""The 48 signed permutation matrices ``(48, 3, 3)``: the rotations and reflections that map the
+action box [-1, 1]³ onto itself."""
+
+
+def transform_hop(matrices: np.ndarray, obs: np.ndarray, action: np.ndarray):
+    """Apply ``matrices`` ``(N, 3, 3)`` to the hop vector and velocity of ``obs`` ``(N, 6)``
+    (a `HopObservation`'s) and to ``action`` ``(N, 3)``; returns new ``(obs, action)``."""
+    out = np.empty_like(obs)
+    out[:, :3] = np.einsum("nij,nj->ni", matrices, obs[:, :3])
+    out[:, 3:] = np.einsum("nij,nj->ni", matrices, obs[:, 3:])
+    return out, np.einsum("nij,nj->ni", matrices, action)
+
+
+class HopSymmetry(gym.Wrapper):
+    """Training only: after each episode, store its steps again under random axis symmetries.
+
+    A hop's dynamics (`uav.step_point_mass`: isotropic drag, a speed limit on the norm, actions
+    in a box) and its reward (progress, step cost, hop bonus) do not change when the axes of the
+    hop vector, the velocity and the action are permuted or flipped (`AXIS_SYMMETRIES`), so a
+    flown step is also a valid step of the mirrored or rotated hop. Each step of a finished
+    episode is passed to ``sink`` ``copies`` times, each under a symmetry drawn at random; steps
+    that collided are not copied (the world's obstacles have no such symmetry).
+
+    Args:
+        env: a `HopObservation` (or a wrapper of one with the same observation).
+        sink: ``sink(transitions) -> int`` storing a dict of ``obs``, ``action``, ``next_obs``,
+            ``reward``, ``terminated`` arrays (`rl.SAC.prefill`); may be set after the agent is
+            built.
+        copies: copies per step.
+        seed: seed of the symmetry draws.
+    """
+
+    def __init__(
+        self,
+        env: gym.Env,
+        sink: Callable[[dict], int] | None = None,
+        *,
+        copies: int = SYMMETRY_COPIES,
+        seed: int = 0,
+    ):
+        super().__init__(env)
+        if int(copies) < 0:
+            raise InvalidInputError(f"HopSymmetry copies must be >= 0, got {copies}")
+        self.sink = sink
+        self.copies = int(copies)
+        self.rng = np.random.default_rng(seed)
+        self._steps: list[tuple] = []
+        self._obs = np.zeros(env.observation_space.shape, np.float32)
+
+    def reset(self, **kwargs):
+        obs, info = self.env.reset(**kwargs)
+        self._obs, self._steps = obs, []
+        return obs, info
+
+    def step(self, action):
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        if not info["collision"]:
+            self._steps.append((self._obs, np.asarray(action, np.float32), obs, reward, terminated))
+        self._obs = obs
+        if (terminated or truncated) and self.sink is not None and self._steps:
+            for batch in self.copied():
+                self.sink(batch)
+        return obs, reward, terminated, truncated, info
+
+    def copied(self) -> list[dict[str, np.ndarray]]:
+        """``copies`` transformed copies of the episode's non-colliding steps so far."""
+        obs, action, next_obs, reward, terminated = (
+            np.asarray(column, dtype=np.float32) for column in zip(*self._steps, strict=True)
+        )
+        batches = []
+        for _ in range(self.copies):
+            m = AXIS_SYMMETRIES[self.rng.integers(len(AXIS_SYMMETRIES), size=len(obs))]
+            o, a = transform_hop(m, obs, action)
+            o1, _ = transform_hop(m, next_obs, action)
+            batches.append(
+                {"obs": o, "action": a, "next_obs": o1, "reward": reward, "terminated": terminated}
+            )
+        return batches
+
+
 def train_rrt_rl(
     setup: TrainSetup,
     demos: Sequence | None = None,
     *,
     progress: bool = False,
     rrt_iterations: int = 500,
+    symmetry_copies: int = SYMMETRY_COPIES,
+    period: int = CONTROL_PERIOD,
 ) -> TrainedMethod:
-    """Train the hop controller (SAC, ``setup.env_steps`` steps on A* hops of the training
-    scenarios); the method plans RRT* (``rrt_iterations`` samples) on each evaluation scenario
-    and flies its waypoints with it. The demonstrations are not used."""
+    """Train the hop controller and return RRT-RL.
+
+    SAC flies A* hops of the training scenarios for ``setup.env_steps`` env steps, deciding
+    every ``period`` steps (`ActionRepeat`; ``period`` gradient steps per decision, so one per
+    env step as every SAC learner), each decision also stored under ``symmetry_copies`` axis
+    symmetries (`HopSymmetry`). The method plans RRT* (``rrt_iterations`` samples) on each
+    evaluation scenario and flies its waypoints with the controller at the same period. The
+    demonstrations are not used."""
     from irltp_lite.rl import SAC
 
     t0, log = time.perf_counter(), TrainLog()
-    env = HopObservation(train_env(setup, log, goal_radius=GOAL_RADIUS), astar_planner)
-    agent = SAC(env, sac_config(setup))
-    agent.learn(setup.env_steps, progress=progress)
+    hops = HopObservation(train_env(setup, log, goal_radius=GOAL_RADIUS), astar_planner)
+    env = HopSymmetry(ActionRepeat(hops, period), copies=symmetry_copies, seed=setup.seed)
+    decisions = max(setup.env_steps // period, 1)
+    base = sac_config(setup)
+    config = sac_config(
+        setup,
+        buffer_size=(1 + symmetry_copies) * max(decisions, 1000),  # each decision and its copies
+        learning_starts=max(base.learning_starts // period, 1),
+        gradient_steps=period,
+    )
+    agent = SAC(env, config)
+    env.sink = agent.prefill
+    # Stop while one more decision still fits the env-step budget (an episode's last one is
+    # shorter, so there are more decisions than env_steps // period).
+    agent.learn(
+        setup.env_steps,
+        callback=lambda _: log.env_steps + period <= setup.env_steps,
+        progress=progress,
+    )
     global_planner = rrt_star_planner(rrt_iterations)
 
     def make_env(scenario: Scenario, cfg: EvalConfig) -> gym.Env:
         return HopObservation(scenario_env(scenario, cfg), global_planner)
 
-    method = PolicyMethod("rrt_rl", agent.predict, family="rl", make_env=make_env)
+    method = HopControllerMethod("rrt_rl", agent.predict, make_env, period)
     log.seconds = time.perf_counter() - t0
     return TrainedMethod(method, log, agent.predict)
