@@ -12,11 +12,13 @@ waypoint to the next. Our version:
   ``hop_bonus`` when it is reached (within ``switch_radius``), and then switches to the next
   one. The policy therefore only ever learns short hops (≤ one move, ~10 m), a skill that does
   not depend on which planner made the chain;
+* **control period**: the controller decides every `CONTROL_PERIOD` env steps (0.5 s) and its
+  acceleration command is held in between (`ActionRepeat` in training, `HeldAction` in flight);
 * **symmetry**: the hop's dynamics (isotropic drag, a speed ball, the action box) and reward do
-  not change when the axes are permuted or flipped, so `HopSymmetry` stores every flown step
-  again under ``symmetry_copies`` random signed permutations of the axes (docs/rrt-rl.md: without
-  it the learner, ours and stable-baselines3's alike, reached 0–18 % of free-space hops at
-  3,000–10,000 steps: it sees too few hop directions to tell them apart);
+  not change when the axes are permuted or flipped, so `HopSymmetry` stores every flown
+  decision again under ``symmetry_copies`` random signed permutations of the axes. Without
+  these two, the learner (ours and stable-baselines3's alike) reached 0–18 % of one
+  free-space hop at 3,000–10,000 steps, with them 98–100 % at 3,000 (docs/rrt-rl.md);
 * **training hops** come from unit-cost A* cell paths of the training scenarios (milliseconds;
   RRT* costs ~1 s a scenario here), whose hops have the same length as RRT*'s (its steering
   step is one move). Episodes, success and the *task* return (hand-made reward of the whole
