@@ -352,7 +352,7 @@ def fly_hops(make_act: Callable, scenarios, cfg) -> dict:
     return {"success_rate": float(np.mean(success)), "hops_completed": float(np.mean(hops))}
 
 
-def hop_reference(steps: int, seeds: int, episodes: int) -> dict:
+def hop_reference(steps: int, seeds: range, episodes: int) -> dict:
     from irltp_lite.baselines.base import TrainSetup
     from irltp_lite.baselines.rrt_rl import HeldAction, train_rrt_rl
     from irltp_lite.evaluate import EvalConfig, eval_scenarios
@@ -368,7 +368,7 @@ def hop_reference(steps: int, seeds: int, episodes: int) -> dict:
     rng = np.random.default_rng(0)
     random_ctrl = fly_hops(lambda: lambda o: rng.uniform(-1.0, 1.0, 3), scenarios, cfg)
     learnt, c0 = [], time.process_time()
-    for seed in range(seeds):
+    for seed in seeds:
         log(f"hop controller seed {seed}: {steps} steps")
         c_seed = time.process_time()
         setup = TrainSetup(shape=HOP_SHAPE, density="simple", seed=seed, env_steps=steps)
@@ -585,7 +585,7 @@ def main(argv: list[str] | None = None) -> dict:
     if "imitation" in parts:
         result["imitation"] = imitation(args)
     if "hop" in parts:
-        result["hop"] = hop_reference(args.hop_steps, args.seeds, args.hop_episodes)
+        result["hop"] = hop_reference(args.hop_steps, seed_range, args.hop_episodes)
     result["wall_seconds"] = time.perf_counter() - t0
     print(json.dumps(result, indent=2))
     return result
