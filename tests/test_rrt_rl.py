@@ -18,6 +18,7 @@ from irltp_lite.baselines.rrt_rl import (
     train_rrt_rl,
     transform_hop,
 )
+from irltp_lite.errors import InvalidInputError
 from irltp_lite.evaluate import EvalConfig, PolicyMethod, eval_scenarios, evaluate, scenario_env
 from irltp_lite.uav import UAVParams, step_point_mass
 
@@ -97,6 +98,8 @@ def test_action_repeat_and_held_action_fly_the_same_steps_and_count_them_all():
     act = HeldAction(lambda o: calls.append(o) or np.full(3, len(calls)), period=3)
     out = [act(np.zeros(6))[0] for _ in range(7)]
     assert out == [1, 1, 1, 2, 2, 2, 3] and len(calls) == 3
+    with pytest.raises(InvalidInputError, match="period"):
+        HeldAction(lambda o: o, period=0)
 
 
 @pytest.fixture(scope="module")

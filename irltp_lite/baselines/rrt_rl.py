@@ -195,6 +195,8 @@ class HeldAction:
     recorded). Use a fresh one per episode."""
 
     def __init__(self, predict: Callable[[np.ndarray], np.ndarray], period: int = CONTROL_PERIOD):
+        if int(period) < 1:
+            raise InvalidInputError(f"HeldAction period must be >= 1, got {period}")
         self.predict, self.period = predict, int(period)
         self._calls, self._action = 0, None
 
