@@ -252,8 +252,10 @@ class HopSymmetry(gym.Wrapper):
     in a box) and its reward (progress, step cost, hop bonus) do not change when the axes of the
     hop vector, the velocity and the action are permuted or flipped (`AXIS_SYMMETRIES`), so a
     flown step is also a valid step of the mirrored or rotated hop. Each step of a finished
-    episode is passed to ``sink`` ``copies`` times, each under a symmetry drawn at random; steps
-    that collided are not copied (the world's obstacles have no such symmetry).
+    episode is passed to ``sink`` ``copies`` times, each under a symmetry drawn at random, with
+    its flown reward; steps that collided are not copied (the world's obstacles have no such
+    symmetry; the reward's proximity term, which depends on them, is copied as flown: the
+    controller does not observe obstacles).
 
     Args:
         env: a `HopObservation` (or a wrapper of one with the same observation).
