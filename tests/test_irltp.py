@@ -87,7 +87,7 @@ def test_corridor_observation_features_and_check_env():
     check_env(env.unwrapped, skip_render_check=True)
     check_env(env, skip_render_check=True)
     obs, info = env.reset(seed=3)
-    assert obs.shape == env.observation_space.shape == (36,)
+    assert obs.shape == env.observation_space.shape == (42,)
     assert env.observation_names[-5:] == CORRIDOR_FEATURE_NAMES
     points = env.corridor.points
     np.testing.assert_allclose(points[0], info["position"])  # A* corridor from the start centre

@@ -13,6 +13,18 @@ episode's scenario and appends to the observation
 * ``corridor_remaining``: length of the centre line left after the projection / the world's
   diagonal, clipped to [0, 1].
 
+Before them (``dynamics``, on for every continuous method, off for the discrete env), what the experts'
+disturbance observer (`uav.TrackingGains.gust_observer`) reads, so that the observation is
+Markov under gusts and lag:
+
+* ``command_x, command_y, command_z``: the last command sent to the env (the action of the
+  previous step, in [-1, 1]; 0 at reset);
+* ``accel_x, accel_y, accel_z``: the measured acceleration ``(v_t − v_{t−1}) / dt`` (the
+  velocity is observed) / ``max_accel``, clipped to [-2, 2]; 0 at reset.
+
+With both, ``accel · max_accel − (max_accel · command − drag · v)`` is the gust (plus the lag's
+share) the last step met, the observer's measurement.
+
 Where the centre line comes from (``source``; the observation layout is the same for all):
 
 * ``"learned"``: a method's own planner, ``planner(scenario) -> waypoints (K, 3)``, or a
@@ -53,6 +65,17 @@ CORRIDOR_FEATURE_NAMES: tuple[str, ...] = (
     "corridor_remaining",
 )
 N_CORRIDOR_FEATURES = len(CORRIDOR_FEATURE_NAMES)
+DYNAMICS_FEATURE_NAMES: tuple[str, ...] = (
+    "command_x",
+    "command_y",
+    "command_z",
+    "accel_x",
+    "accel_y",
+    "accel_z",
+)
+N_DYNAMICS_FEATURES = len(DYNAMICS_FEATURE_NAMES)
+ACCEL_CLIP = 2.0
+"""Bound of the normalised measured acceleration (gusts can push it beyond ±max_accel)."""
 
 
 class Corridor:
@@ -185,11 +208,13 @@ def corridor_planner(source: str, planner: Any = None) -> Callable[[Any], np.nda
 
 
 class CorridorObservation(gym.ObservationWrapper):
-    """Appends the 5 corridor features (module docstring) to a `HexNav3DEnv` observation.
+    """Appends the dynamics and corridor features (module docstring) to a `HexNav3DEnv`
+    observation.
 
     ## Observation space
-    The inner ``Box`` followed by ``CORRIDOR_FEATURE_NAMES``: 3 values in [-1, 1] then 2 in
-    [0, 1]; ``observation_names`` extends the inner names.
+    The inner ``Box`` (31 for `HexNav3D-v0`), then ``DYNAMICS_FEATURE_NAMES`` (with
+    ``dynamics``: 3 in [-1, 1], 3 in [-2, 2]), then ``CORRIDOR_FEATURE_NAMES`` (3 in [-1, 1],
+    2 in [0, 1]), always last; ``observation_names`` extends the inner names.
 
     ## Info
     The inner info plus ``task_reward`` (the inner env's reward, i.e. the hand-made reward
@@ -206,6 +231,8 @@ class CorridorObservation(gym.ObservationWrapper):
         source: ``"learned"``, ``"shortest"`` or ``"expert"`` (module docstring).
         planner: with ``source="learned"``: ``scenario -> waypoints (K, 3)`` or a learned cell
             reward (`irl.cell_reward.CellReward`).
+        dynamics: append the last command and the measured acceleration (module docstring);
+            default: when the env's actions are continuous (a ``Box``), never for a discrete one.
     """
 
     def __init__(
@@ -216,19 +243,33 @@ class CorridorObservation(gym.ObservationWrapper):
         *,
         source: str = "expert",
         planner: Any = None,
+        dynamics: bool | None = None,
     ):
         super().__init__(env)
         self.source = source
         self._plan = corridor_planner(source, planner)
         inner = env.observation_space
-        low = np.concatenate([inner.low, [-1.0, -1.0, -1.0, 0.0, 0.0]]).astype(np.float32)
-        high = np.concatenate([inner.high, [1.0, 1.0, 1.0, 1.0, 1.0]]).astype(np.float32)
-        self.observation_space = spaces.Box(low, high, dtype=np.float32)
-        self._dim = len(low)
-        base = env.unwrapped
-        self.observation_names = tuple(getattr(base, "observation_names", ())) + (
-            CORRIDOR_FEATURE_NAMES
+        if dynamics is None:
+            dynamics = isinstance(env.action_space, spaces.Box)
+        c = ACCEL_CLIP
+        extra_low = [-1.0, -1.0, -1.0, -c, -c, -c] if dynamics else []
+        extra_high = [1.0, 1.0, 1.0, c, c, c] if dynamics else []
+        low = np.concatenate([inner.low, extra_low, [-1.0, -1.0, -1.0, 0.0, 0.0]])
+        high = np.concatenate([inner.high, extra_high, [1.0, 1.0, 1.0, 1.0, 1.0]])
+        self.observation_space = spaces.Box(
+            low.astype(np.float32), high.astype(np.float32), dtype=np.float32
         )
+        self._dim = len(low)
+        self._inner_dim = len(inner.low)
+        self.dynamics = bool(dynamics)
+        base = env.unwrapped
+        self.observation_names = (
+            tuple(getattr(base, "observation_names", ()))
+            + (DYNAMICS_FEATURE_NAMES if dynamics else ())
+            + CORRIDOR_FEATURE_NAMES
+        )
+        self._inv_accel = 1.0 / float(base.params.max_accel) if dynamics else 0.0
+        self._dyn = np.zeros(N_DYNAMICS_FEATURES, dtype=np.float32)
         self.lookahead = float(lookahead)
         self.size = float(base.layout.size)
         self._cache: OrderedDict[tuple, tuple[Corridor, float]] = OrderedDict()
@@ -269,6 +310,7 @@ class CorridorObservation(gym.ObservationWrapper):
         low, high = base.scenario.world.bounds
         self._inv_diag = 1.0 / float(np.linalg.norm(high - low))
         self._position = np.asarray(info["sensed_position"], dtype=np.float64)
+        self._dyn[:] = 0.0
         info["corridor_length"] = self.corridor.length
         info["corridor_seconds"] = seconds
         info["corridor_source"] = self.source
@@ -277,6 +319,10 @@ class CorridorObservation(gym.ObservationWrapper):
     def step(self, action):
         obs, reward, terminated, truncated, info = self.env.step(action)
         self._position = info["sensed_position"]  # what the UAV senses (noisy under gusts)
+        if self.dynamics:
+            self._dyn[:3] = np.clip(np.asarray(action, dtype=np.float64).reshape(3), -1.0, 1.0)
+            accel = np.asarray(info["acceleration"], dtype=np.float64) * self._inv_accel
+            self._dyn[3:] = np.clip(accel, -ACCEL_CLIP, ACCEL_CLIP)
         info["task_reward"] = float(info.get("task_reward", reward))
         return self.observation(obs), reward, terminated, truncated, info
 
@@ -297,7 +343,10 @@ class CorridorObservation(gym.ObservationWrapper):
 
     def observation(self, observation: np.ndarray) -> np.ndarray:
         out = np.empty(self._dim, dtype=np.float32)
-        out[: self._dim - N_CORRIDOR_FEATURES] = observation
+        n = self._inner_dim
+        out[:n] = observation
+        if self.dynamics:
+            out[n : n + N_DYNAMICS_FEATURES] = self._dyn
         out[self._dim - N_CORRIDOR_FEATURES :] = self.corridor_features(self._position)
         return out
 
