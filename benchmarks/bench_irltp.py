@@ -16,7 +16,8 @@ stdout (progress on stderr):
   validation env steps: 0, selected iteration, whether Eq. 14 converged, final gap and ε).
 
 Usage: ``irltp bench irltp [--quick] [--seeds 0,1,2] [--episodes N] [--steps N] [--scenarios N]
-[--disturbance calm|gusty] [--bc-weight W] [--rows irltp,irltp_zero_reward,pursuit_shortest]``
+[--disturbance calm|gusty] [--bc-weight W] [--action direct|residual]
+[--rows irltp,irltp_zero_reward,pursuit_shortest,pursuit_learned]``
 (quick: 6x6x4 worlds and small budgets, minutes; full: the setup of ``irltp reproduce --full``,
 10x10x5 dense, 100 held-out worlds a seed). See docs/irltp.md for measured numbers.
 """
@@ -36,6 +37,7 @@ import torch
 from irltp_lite.ablations import quick_setup
 from irltp_lite.baselines.base import TrainSetup
 from irltp_lite.baselines.irltp_method import IRLTPConfig, train_irltp
+from irltp_lite.baselines.pursuit import train_pursuit_learned
 from irltp_lite.baselines.registry import METHODS
 from irltp_lite.evaluate import EvalConfig, eval_scenarios, evaluate, inference_ms
 from irltp_lite.experts import generate_experts
@@ -66,6 +68,8 @@ def train_row(name: str, setup: TrainSetup, demos, cfg: IRLTPConfig):
         trained = train_irltp(
             setup, demos, cfg.updated(zero_reward=name != "irltp"), progress=False
         )
+    elif name == "pursuit_learned":  # the corridor of this run's irltp row, no learning
+        trained = train_pursuit_learned(setup, demos, config=cfg)
     else:
         trained = METHODS[name].train(setup, demos, progress=False)
     return trained, time.process_time() - t0
@@ -89,6 +93,7 @@ def training_facts(trained) -> dict:
         "selection": trainer.config.selection,
         "corridor": trainer.config.corridor_source,
         "bc_weight": trainer.config.sac.bc_weight,
+        "action": trainer.config.action,
         "selection_scores": [h.get("selection_score") for h in hist],
         "feature_gaps": [h["feature_gap"] for h in hist],
     }
@@ -137,7 +142,12 @@ def main() -> None:
     parser.add_argument(
         "--corridor", default=None, help="irltp's corridor: learned (default), shortest"
     )
-    parser.add_argument("--rows", default="irltp,irltp_zero_reward,pursuit_shortest")
+    parser.add_argument(
+        "--action", default=None, help="irltp's action: direct or residual (IRLTPConfig.action)"
+    )
+    parser.add_argument(
+        "--rows", default="irltp,irltp_zero_reward,pursuit_shortest,pursuit_learned"
+    )
     args = parser.parse_args()
     torch.set_num_threads(1)
     seeds = [int(s) for s in args.seeds.split(",") if s.strip()]
@@ -164,6 +174,8 @@ def main() -> None:
             cfg = cfg.updated(selection=args.selection)
         if args.corridor is not None:
             cfg = cfg.updated(corridor=args.corridor)
+        if args.action is not None:
+            cfg = cfg.updated(action=args.action)
         log(f"seed {seed}: experts on {setup.n_scenarios} {setup.shape} {setup.density} worlds")
         demos = generate_experts(
             setup.n_scenarios,

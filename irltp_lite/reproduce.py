@@ -93,6 +93,10 @@ class ReproduceConfig:
         seed: master seed (training scenarios, learners, held-out set, bootstrap).
         methods: which methods to run (default: every method of Tables 1–2).
         first_episodes: the abstract's "first 200 training episodes" window.
+        demos: demonstrations to learn from instead of the generated expert flights: published
+            case files ``PATH[:LO-HI]`` or an experts ``.npz``
+            (`datasets.demonstrations.read_demonstrations`, as ``train irltp --demos``); every
+            learner still trains and is scored in the setup's worlds.
     """
 
     setup: TrainSetup = field(default_factory=TrainSetup)
@@ -100,6 +104,7 @@ class ReproduceConfig:
     seed: int = 0
     methods: tuple[str, ...] = TABLE1_METHODS
     first_episodes: int = 200
+    demos: str | None = None
 
     @classmethod
     def quick(cls, seed: int = 0) -> ReproduceConfig:
@@ -403,9 +408,14 @@ def config_from_json(text: str) -> ReproduceConfig:
 
 
 @lru_cache(maxsize=2)
-def _demonstrations(setup: TrainSetup):
+def _demonstrations(setup: TrainSetup, demos: str | None = None):
+    """The demonstrations of a run: read from ``demos``, else flown by the experts."""
     from irltp_lite.experts import generate_experts
 
+    if demos is not None:
+        from irltp_lite.datasets.demonstrations import read_demonstrations
+
+        return read_demonstrations(demos)
     s = setup
     return generate_experts(
         s.n_scenarios, s.shape, s.density, s.seed, progress=False, disturbance=s.disturbance
@@ -425,7 +435,7 @@ def reproduce_method(method: str, config: str) -> dict:
     if method not in METHODS:
         raise InvalidInputError(f"unknown method {method!r}; known: {sorted(METHODS)}")
     t0 = time.perf_counter()
-    tm = METHODS[method].train(cfg.setup, _demonstrations(cfg.setup), progress=False)
+    tm = METHODS[method].train(cfg.setup, _demonstrations(cfg.setup, cfg.demos), progress=False)
     tm.log.seconds = tm.log.seconds or time.perf_counter() - t0
     scenarios = eval_scenarios(cfg.eval_config())
     result = _score(method, tm, cfg, scenarios, _probe_observation(tm))

@@ -14,6 +14,7 @@ return like every other learner's, while SAC learns from r_θ (`IRLTP.sac_reward
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from collections.abc import Callable, Sequence
@@ -29,6 +30,12 @@ from irltp_lite.baselines.base import (
     TrainSetup,
     train_env,
 )
+from irltp_lite.baselines.pursuit import (
+    ResidualPolicyMethod,
+    ResidualPursuit,
+    observed_pursuit,
+    residual_of,
+)
 from irltp_lite.envs.corridor import CorridorObservation
 from irltp_lite.envs.hexnav3d import HexNav3DEnv, ScenarioSource
 from irltp_lite.errors import InvalidInputError
@@ -37,7 +44,7 @@ from irltp_lite.experts import Demonstration
 from irltp_lite.irl.cell_reward import fit_cell_reward
 from irltp_lite.irl.irltp import IRLTP, IRLTPConfig
 from irltp_lite.irl.reward_planner import RewardPlanner
-from irltp_lite.transitions import Transitions, demo_env, expert_transitions
+from irltp_lite.transitions import Transitions, concatenate, demo_env, expert_transitions, replay
 from irltp_lite.world import Scenario
 
 GOAL_RADIUS = 1.0
@@ -47,6 +54,7 @@ harness's 2.5 m, which only decides success at evaluation)."""
 
 __all__ = [
     "GOAL_RADIUS",
+    "action_env",
     "DemoScenarios",
     "IRLTPConfig",
     "PolicyCorridor",
@@ -97,17 +105,41 @@ def corridor_policy_env(scenario: Scenario, cfg: EvalConfig) -> gym.Env:
 
 
 def irltp_expert(
-    demos: Sequence[Demonstration], corridor: PolicyCorridor = PolicyCorridor()
+    demos: Sequence[Demonstration],
+    corridor: PolicyCorridor = PolicyCorridor(),
+    action: str = "direct",
 ) -> Transitions:
     """The successful demonstrations replayed in the env with the policy's ``corridor`` (for μ_E,
-    Eq. 6, and the expert-based initialisation).
+    Eq. 6, and the expert-based initialisation); with ``action="residual"`` their actions are
+    the residuals of the expert's commands on the pursuit controller's (`pursuit.residual_of`).
 
     Raises:
-        InvalidInputError: none succeeded, or one does not replay (flown under a disturbance).
+        InvalidInputError: none succeeded, or one does not replay (flown under another
+            disturbance or seed).
     """
-    return expert_transitions(
-        demos, lambda d: corridor.wrap(demo_env(d, goal_radius=GOAL_RADIUS)), strict=True
-    )
+
+    def make_env(d: Demonstration) -> CorridorObservation:
+        return corridor.wrap(demo_env(d, goal_radius=GOAL_RADIUS))
+
+    if action == "direct":
+        return expert_transitions(demos, make_env, strict=True)
+    parts = []
+    for d in demos:
+        if not d.success:
+            continue
+        env = make_env(d)
+        tr = replay(env, d, strict=True)  # env stays in the demonstration's scenario
+        base = np.array([observed_pursuit(env, o) for o in tr.obs]).reshape(-1, 3)
+        parts.append(dataclasses.replace(tr, actions=residual_of(base, tr.actions)))
+    if not parts:
+        raise InvalidInputError("none of the demonstrations succeeded: no expert transitions")
+    return concatenate(parts)
+
+
+def action_env(env: CorridorObservation, action: str) -> gym.Env:
+    """The env the policy acts in: ``env`` itself (``"direct"``) or `ResidualPursuit` of it
+    (``"residual"``, `IRLTPConfig.action`)."""
+    return ResidualPursuit(env) if action == "residual" else env
 
 
 def demo_scenarios(demos: Sequence[Demonstration]) -> list[Scenario]:
@@ -177,7 +209,8 @@ def train_irltp(
     or on ``scenarios`` (e.g. `demo_scenarios` of demonstrations from case files).
 
     Returns:
-        A `TrainedMethod` whose method is ``PolicyMethod("irltp", family="irl")`` (named
+        A `TrainedMethod` whose method is ``PolicyMethod("irltp", family="irl")``
+        (`ResidualPolicyMethod` with ``config.action="residual"``; named
         ``"irltp_zero_reward"`` with ``config.zero_reward``) flying its `PolicyCorridor`;
         ``method.trainer`` is the `IRLTP` (reward network, history), ``method.corridor`` the
         corridor (its planner holds the learned cell reward).
@@ -189,12 +222,12 @@ def train_irltp(
     t0, log = time.perf_counter(), TrainLog()
     config = setup_config(setup, config)
     corridor = policy_corridor(demos, config)
-    expert = irltp_expert(demos, corridor)
+    expert = irltp_expert(demos, corridor, config.action)
     if scenarios is None:
         inner = train_env(setup, log, goal_radius=GOAL_RADIUS)
     else:
         inner = scenario_train_env(setup, log, scenarios, goal_radius=GOAL_RADIUS)
-    env = corridor.wrap(inner)
+    env = action_env(corridor.wrap(inner), config.action)
     logger = setup.logger("irltp")
     try:
         trainer = IRLTP(env, expert, config, goal_radius=GOAL_RADIUS).train(
@@ -209,7 +242,10 @@ def train_irltp(
             h["episodes"] for h in trainer.history[: trainer.selected_iteration]
         )
     name = "irltp_zero_reward" if config.zero_reward else "irltp"
-    method = PolicyMethod(name, trainer.predict, family="irl", make_env=corridor.policy_env)
+    if config.action == "residual":
+        method = ResidualPolicyMethod(name, trainer.predict, corridor.policy_env)
+    else:
+        method = PolicyMethod(name, trainer.predict, family="irl", make_env=corridor.policy_env)
     method.trainer = trainer
     method.corridor = corridor
     return TrainedMethod(method, log, trainer.agent.predict)

@@ -14,6 +14,13 @@ on the same corridor, the corridor, not the learning, explains its score.
 Three rows differ only in the corridor they fly: ``pursuit_shortest`` (unit-cost A*),
 ``pursuit_learned`` (IRL-TP's own corridor, planned on its learned reward) and
 ``pursuit_expert`` (the expert's planner: an oracle, labelled so).
+
+Residual actions (IRL-TP's ``action="residual"`` variant): a learned policy outputs
+``r ∈ [-1, 1]³`` and the env receives ``clip(pursuit(obs) + RESIDUAL_SCALE · r, -1, 1)``
+(`ResidualPursuit` for training, `ResidualPolicyMethod` for the harness, `residual_of` turns a
+demonstration's commands into the residuals a clone learns). With ``RESIDUAL_SCALE = 2`` every
+command in [-1, 1]³ is reachable from any controller command, so the expert's flights replay
+exactly; at ``r = 0`` the policy is the ``pursuit_learned`` row.
 """
 
 from __future__ import annotations
@@ -27,13 +34,15 @@ import gymnasium as gym
 import numpy as np
 
 from irltp_lite.baselines.base import TrainedMethod, TrainLog, TrainSetup
-from irltp_lite.evaluate import EvalConfig, rollout, scenario_env
+from irltp_lite.evaluate import EvalConfig, rollout, scenario_env, scenario_seed
 from irltp_lite.metrics import Episode
 from irltp_lite.uav import TrackingGains, UAVParams
 from irltp_lite.world import Scenario
 
 VELOCITY = slice(3, 6)
 """Observation slots of the velocity / max_speed (`envs.hexnav3d.OBSERVATION_NAMES`)."""
+RESIDUAL_SCALE = 2.0
+"""Command units of a residual action of 1 (module docstring)."""
 
 
 @dataclass(frozen=True)
@@ -76,6 +85,94 @@ def pursuit_action(
     return np.clip(accel / params.max_accel, -1.0, 1.0)
 
 
+def observed_pursuit(
+    env: gym.Env, obs: np.ndarray, gains: PursuitGains = PursuitGains()
+) -> np.ndarray:
+    """`pursuit_action` from an observation of ``env`` (a `CorridorObservation` or a wrapper
+    of one) in its current scenario: the look-ahead vector and remaining length are the
+    corridor features (always the observation's last 5), the velocity its `VELOCITY` slots."""
+    base = env.unwrapped
+    params = base.params
+    low, high = base.scenario.world.bounds
+    diag = float(np.linalg.norm(high - low))
+    reach = env.get_wrapper_attr("lookahead") + env.get_wrapper_attr("size")
+    velocity = np.asarray(obs[VELOCITY], dtype=np.float64) * params.max_speed
+    lookahead = np.asarray(obs[-5:-2], dtype=np.float64) * reach
+    return pursuit_action(lookahead, velocity, float(obs[-1]) * diag, params, gains)
+
+
+def residual_command(base_command: np.ndarray, residual: np.ndarray) -> np.ndarray:
+    """``clip(base + RESIDUAL_SCALE · clip(residual, -1, 1), -1, 1)`` ``(3,)``."""
+    r = np.clip(np.asarray(residual, dtype=np.float64).reshape(3), -1.0, 1.0)
+    return np.clip(base_command + RESIDUAL_SCALE * r, -1.0, 1.0)
+
+
+def residual_of(base_commands: np.ndarray, commands: np.ndarray) -> np.ndarray:
+    """The residuals ``(N, 3)`` float32 that give ``commands`` ``(N, 3)`` (in [-1, 1]) on top
+    of ``base_commands``: ``(commands − base) / RESIDUAL_SCALE`` (exact inverse of
+    `residual_command`)."""
+    diff = np.asarray(commands, dtype=np.float64) - np.asarray(base_commands, dtype=np.float64)
+    return np.clip(diff / RESIDUAL_SCALE, -1.0, 1.0).astype(np.float32)
+
+
+class ResidualPursuit(gym.Wrapper):
+    """Actions are residuals on the pursuit controller's command (module docstring).
+
+    ``env`` is a `CorridorObservation` (or a wrapper of one); its ``observation_names`` and
+    corridor attributes are passed on. ``info["command"]`` is the command sent.
+    """
+
+    def __init__(self, env: gym.Env, gains: PursuitGains = PursuitGains()):
+        super().__init__(env)
+        self.gains = gains
+        self.observation_names = env.get_wrapper_attr("observation_names")
+        self.action_space = gym.spaces.Box(-1.0, 1.0, (3,), dtype=np.float32)
+        self._obs: np.ndarray | None = None
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        obs, info = self.env.reset(seed=seed, options=options)
+        self._obs = obs
+        return obs, info
+
+    def base_command(self, obs: np.ndarray) -> np.ndarray:
+        """The controller's command ``(3,)`` at observation ``obs`` of the current episode."""
+        return observed_pursuit(self.env, obs, self.gains)
+
+    def step(self, action):
+        command = residual_command(self.base_command(self._obs), action)
+        obs, reward, terminated, truncated, info = self.env.step(command.astype(np.float32))
+        self._obs = obs
+        info["command"] = command
+        return obs, reward, terminated, truncated, info
+
+
+@dataclass
+class ResidualPolicyMethod:
+    """A residual policy ``act(obs) -> r`` flown on the pursuit controller's command.
+
+    Attributes:
+        name: the row's name.
+        act: the learned residual policy.
+        make_env: ``make_env(scenario, cfg)`` of its corridor-wrapped env.
+        family: the row's family.
+        gains: the controller's gains (those of its training).
+    """
+
+    name: str
+    act: Callable[[np.ndarray], np.ndarray]
+    make_env: Callable[[Scenario, EvalConfig], gym.Env]
+    family: str = "irl"
+    gains: PursuitGains = field(default_factory=PursuitGains)
+
+    def episode(self, scenario: Scenario, cfg: EvalConfig) -> Episode:
+        env = self.make_env(scenario, cfg)
+
+        def command(obs: np.ndarray) -> np.ndarray:
+            return residual_command(observed_pursuit(env, obs, self.gains), self.act(obs))
+
+        return rollout(env, command, cfg, seed=scenario_seed(scenario))
+
+
 def source_env(scenario: Scenario, cfg: EvalConfig, source: str) -> gym.Env:
     """`evaluate.scenario_env` in a `CorridorObservation` of a planner-free ``source``
     (``"shortest"`` or ``"expert"``)."""
@@ -107,18 +204,13 @@ class PursuitMethod:
             env = source_env(scenario, cfg, self.source)
         else:
             env = self.make_env(scenario, cfg)
-        low, high = scenario.world.bounds
-        diag = float(np.linalg.norm(high - low))
-        reach = env.lookahead + env.size  # the look-ahead vector's normalisation
-
-        def act(obs: np.ndarray) -> np.ndarray:
-            velocity = np.asarray(obs[VELOCITY], dtype=np.float64) * cfg.params.max_speed
-            lookahead = np.asarray(obs[-5:-2], dtype=np.float64) * reach
-            return pursuit_action(
-                lookahead, velocity, float(obs[-1]) * diag, cfg.params, self.gains
-            )
-
-        return rollout(env, act, cfg)
+        # the scenario's own disturbance seed, as every learned row's (`PolicyMethod`)
+        return rollout(
+            env,
+            lambda obs: observed_pursuit(env, obs, self.gains),
+            cfg,
+            seed=scenario_seed(scenario),
+        )
 
 
 def train_pursuit(

@@ -20,6 +20,11 @@ def _run(args: argparse.Namespace) -> int:
         if not names:
             raise InvalidInputError("--methods names no method")
         cfg = with_methods(cfg, names)
+    if args.demos is not None:
+        from irltp_lite.datasets.demonstrations import read_demonstrations
+
+        read_demonstrations(args.demos)  # a bad file fails here, before any output
+        cfg = replace(cfg, demos=args.demos)
     if args.log_dir is not None:
         cfg = replace(cfg, setup=replace(cfg.setup, log_dir=str(args.log_dir)))
     results = reproduce(
@@ -60,6 +65,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         default="",
         help="comma-separated methods (default: Tables 1-2 with the pursuit and r=0 rows), "
         "e.g. astar,pursuit_shortest,irltp or a variant such as gail_init",
+    )
+    p.add_argument(
+        "--demos",
+        default=None,
+        help="learn from these demonstrations: case files PATH[:LO-HI] (zip or folder) or an "
+        "experts .npz (default: expert flights of the setup's generated worlds)",
     )
     add_backend_flags(p, "methods")
     p.add_argument("--no-progress", action="store_true", help="no progress bars")

@@ -308,6 +308,7 @@ def _irltp_run_spec(args: argparse.Namespace) -> dict:
         "steps_per_iteration": args.steps_per_iteration,
         "selection": args.selection,
         "corridor": args.corridor,
+        "action": args.action,
         "disturbance": args.disturbance,
         "demos": args.demos,
         "seed": args.seed,
@@ -361,6 +362,7 @@ def _irltp_setup(args: argparse.Namespace):
         selection=args.selection,
         zero_reward=args.zero_reward,
         corridor=args.corridor,
+        **({} if args.action is None else {"action": args.action}),
         actor_warmup=args.actor_warmup,
         bc_weight=args.bc_weight,
         lr=args.lr,
@@ -393,6 +395,7 @@ def _train_irltp(args: argparse.Namespace) -> int:
     from irltp_lite.baselines.base import TrainLog, train_env
     from irltp_lite.baselines.irltp_method import (
         GOAL_RADIUS,
+        action_env,
         demo_scenarios,
         irltp_expert,
         policy_corridor,
@@ -436,8 +439,8 @@ def _train_irltp(args: argparse.Namespace) -> int:
         demos = read_demonstrations(args.demos)
         inner = scenario_train_env(setup, log, demo_scenarios(demos), goal_radius=GOAL_RADIUS)
     corridor = policy_corridor(demos, config)  # seeded: a resume plans the same corridors
-    expert = irltp_expert(demos, corridor)  # none succeeded: InvalidInputError
-    env = corridor.wrap(inner)
+    expert = irltp_expert(demos, corridor, config.action)  # none succeeded: InvalidInputError
+    env = action_env(corridor.wrap(inner), config.action)
     if ckpt is not None:
         try:
             trainer = IRLTP.from_state(ckpt.state, env, expert, where=f"checkpoint {ckpt_path}")
@@ -509,6 +512,7 @@ def _train_irltp(args: argparse.Namespace) -> int:
         "expert_transitions": len(expert),
         "demonstrations": expert.n_episodes,
         "corridor_source": config.corridor_source,
+        "action": config.action,
         "episodes": len(returns),
         "episode_returns": returns,
         "train_success": [bool(v) for v in log.success],
@@ -626,6 +630,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         default="learned",
         help="the policy's corridor: planned on the learned cell reward, unit-cost A*, or the "
         "expert's planner (an oracle)",
+    )
+    i.add_argument(
+        "--action",
+        choices=("direct", "residual"),
+        default=None,
+        help="what the policy outputs: the command, or a residual on the pursuit controller's "
+        "command toward its corridor (default: IRLTPConfig.action)",
     )
     i.add_argument("--hidden", default="128,128", help="SAC hidden layer widths")
     i.add_argument("--reward-hidden", default="64,64", help="r_θ's two widths, or 'linear'")

@@ -7,6 +7,7 @@ demonstration likelihood), `state` (checkpoint layout) and `trainer` (the `IRLTP
 """
 
 from irltp_lite.irl.irltp.config import (
+    ACTIONS,
     SELECTIONS,
     TERMINALS,
     IRLTPConfig,
@@ -28,6 +29,7 @@ from irltp_lite.irl.irltp.state import CHECKPOINT_KIND, STATE_VERSION, transitio
 from irltp_lite.irl.irltp.trainer import IRLTP
 
 __all__ = [
+    "ACTIONS",
     "CHECKPOINT_KIND",
     "IRLTP",
     "SELECTIONS",

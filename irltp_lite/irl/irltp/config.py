@@ -15,6 +15,8 @@ from irltp_lite.rl import SACConfig
 
 SELECTIONS = ("likelihood", "feature_gap", "last")
 """Model-selection signals of `IRLTPConfig.selection` (none of them is the task's success)."""
+ACTIONS = ("direct", "residual")
+"""What the policy outputs (`IRLTPConfig.action`)."""
 TERMINALS = ("bounds", "learned", "none")
 """Absorbing-state reward schemes of `IRLTPConfig.terminal` (`irl.irltp.reward`)."""
 
@@ -70,6 +72,11 @@ class IRLTPConfig:
     own cell reward (deep MaxEnt on the demonstrations' cell paths, `cell_reward`) on every
     world, training or held-out; ``"shortest"`` unit-cost A*; ``"expert"`` the expert's planner
     (an oracle, only for rows labelled as such)."""
+    action: str = "direct"
+    """What the policy outputs: ``"direct"`` the command itself; ``"residual"`` a residual on
+    the pursuit controller's command toward its own corridor's look-ahead point
+    (`baselines.pursuit.ResidualPursuit`; r = 0 is the ``pursuit_learned`` row), so cloning and
+    SAC learn the expert's correction to that controller."""
     cell_reward: str = "deep"
     """How the cell-level reward of the learned corridor is fitted: ``"deep"`` (Eq. 3–5) or
     ``"tabular"`` (linear, Eq. 13) MaxEnt IRL (`irl.cell_reward.fit_cell_reward`)."""
@@ -128,6 +135,8 @@ class IRLTPConfig:
             raise InvalidInputError(
                 f"IRLTPConfig.corridor: {'|'.join(CORRIDOR_SOURCES)}, got {self.corridor!r}"
             )
+        if self.action not in ACTIONS:
+            raise InvalidInputError(f"IRLTPConfig.action: {'|'.join(ACTIONS)}, got {self.action!r}")
         if self.cell_reward not in ("deep", "tabular"):
             raise InvalidInputError(
                 f"IRLTPConfig.cell_reward: deep|tabular, got {self.cell_reward!r}"
