@@ -72,11 +72,11 @@ class IRLTPConfig:
     own cell reward (deep MaxEnt on the demonstrations' cell paths, `cell_reward`) on every
     world, training or held-out; ``"shortest"`` unit-cost A*; ``"expert"`` the expert's planner
     (an oracle, only for rows labelled as such)."""
-    action: str = "direct"
-    """What the policy outputs: ``"direct"`` the command itself; ``"residual"`` a residual on
-    the pursuit controller's command toward its own corridor's look-ahead point
+    action: str = "residual"
+    """What the policy outputs: ``"residual"`` (default, chosen by measurement, docs/irltp.md) a
+    residual on the pursuit controller's command toward its own corridor's look-ahead point
     (`baselines.pursuit.ResidualPursuit`; r = 0 is the ``pursuit_learned`` row), so cloning and
-    SAC learn the expert's correction to that controller."""
+    SAC learn the expert's correction to that controller; ``"direct"`` the command itself."""
     cell_reward: str = "deep"
     """How the cell-level reward of the learned corridor is fitted: ``"deep"`` (Eq. 3–5) or
     ``"tabular"`` (linear, Eq. 13) MaxEnt IRL (`irl.cell_reward.fit_cell_reward`)."""
