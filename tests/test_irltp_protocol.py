@@ -200,6 +200,11 @@ def test_cli_train_irltp_takes_published_cases(dataset_path, tmp_path, capsys):
     assert result["demonstrations"] == 4 and result["env_steps"] == 50
     assert result["corridor_source"] == "learned" and result["selection"] == "likelihood"
     assert result["epsilon"] == 0.05 and isinstance(result["final_feature_gap"], float)
+    assert result["action"] == "residual"  # the default (IRLTPConfig.action)
+    direct = tmp_path / "direct"
+    assert main([*argv[:3], str(direct), *argv[4:-1], "--action", "direct"]) == 0
+    assert json.loads((direct / "result.json").read_text())["action"] == "direct"
+    capsys.readouterr()
     bad = [*argv[:4], "--demos", str(tmp_path / "missing.zip"), *argv[6:]]
     assert main([*bad[:3], str(tmp_path / "bad"), *bad[4:]]) == 2
     assert "missing.zip" in capsys.readouterr().err and not (tmp_path / "bad").exists()
