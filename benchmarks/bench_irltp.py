@@ -61,15 +61,16 @@ def budgets(quick: bool, seed: int) -> tuple[TrainSetup, EvalConfig, IRLTPConfig
     return setup, eval_cfg, cfg
 
 
-def train_row(name: str, setup: TrainSetup, demos, cfg: IRLTPConfig):
-    """One row's `TrainedMethod` and its CPU seconds."""
+def train_row(name: str, setup: TrainSetup, demos, cfg: IRLTPConfig, corridor=None):
+    """One row's `TrainedMethod` and its CPU seconds (``corridor``: the ``irltp`` row's, for
+    ``pursuit_learned``)."""
     t0 = time.process_time()
     if name in IRLTP_ROWS:
         trained = train_irltp(
             setup, demos, cfg.updated(zero_reward=name != "irltp"), progress=False
         )
     elif name == "pursuit_learned":  # the corridor of this run's irltp row, no learning
-        trained = train_pursuit_learned(setup, demos, config=cfg)
+        trained = train_pursuit_learned(setup, demos, config=cfg, corridor=corridor)
     else:
         trained = METHODS[name].train(setup, demos, progress=False)
     return trained, time.process_time() - t0
@@ -187,9 +188,12 @@ def main() -> None:
         )
         scenarios = eval_scenarios(eval_cfg)
         out = {"seed": seed, "setup": dataclasses.asdict(setup), "rows": {}}
+        corridor = None
         for name in rows:
             log(f"seed {seed}: training {name}")
-            trained, train_cpu = train_row(name, setup, demos, cfg)
+            trained, train_cpu = train_row(name, setup, demos, cfg, corridor)
+            if name == "irltp":
+                corridor = trained.method.corridor
             t0 = time.process_time()
             episodes, summary = evaluate(trained.method, eval_cfg, scenarios=scenarios)
             row = {"summary": summary, "cpu_seconds": {"train": train_cpu}}
