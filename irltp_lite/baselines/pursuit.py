@@ -91,10 +91,8 @@ def observed_pursuit(
     """`pursuit_action` from an observation of ``env`` (a `CorridorObservation` or a wrapper
     of one) in its current scenario: the look-ahead vector and remaining length are the
     corridor features (always the observation's last 5), the velocity its `VELOCITY` slots."""
-    base = env.unwrapped
-    params = base.params
-    low, high = base.scenario.world.bounds
-    diag = float(np.linalg.norm(high - low))
+    params = env.unwrapped.params
+    diag = env.get_wrapper_attr("diagonal")  # the world's, set at reset
     reach = env.get_wrapper_attr("lookahead") + env.get_wrapper_attr("size")
     velocity = np.asarray(obs[VELOCITY], dtype=np.float64) * params.max_speed
     lookahead = np.asarray(obs[-5:-2], dtype=np.float64) * reach

@@ -221,7 +221,8 @@ class CorridorObservation(gym.ObservationWrapper):
     unless the inner env was given another), so `baselines.base.EpisodeRecorder` logs it
     whatever reward a learner optimises; ``reset`` adds ``corridor_length`` (m),
     ``corridor_seconds`` (the time its planning took, also on a cache hit: Fig. 5's corridor
-    time) and ``corridor_source``.
+    time) and ``corridor_source``. After ``reset``, ``corridor`` is the episode's `Corridor` and
+    ``diagonal`` its world's diagonal (m, the ``corridor_remaining`` scale).
 
     Args:
         env: a `HexNav3DEnv` (or a wrapper of one) whose info carries ``sensed_position`` (the
@@ -275,6 +276,7 @@ class CorridorObservation(gym.ObservationWrapper):
         self._cache: OrderedDict[tuple, tuple[Corridor, float]] = OrderedDict()
         self._cache_size = int(cache_size)
         self.corridor: Corridor | None = None
+        self.diagonal = math.nan  # the episode's world diagonal (m), set by reset
         self._position = np.zeros(3)
         self._out = np.empty(N_CORRIDOR_FEATURES, dtype=np.float32)
 
@@ -308,7 +310,8 @@ class CorridorObservation(gym.ObservationWrapper):
         base = self.env.unwrapped
         self.corridor, seconds = self._corridor_for(base.scenario)
         low, high = base.scenario.world.bounds
-        self._inv_diag = 1.0 / float(np.linalg.norm(high - low))
+        self.diagonal = float(np.linalg.norm(high - low))
+        self._inv_diag = 1.0 / self.diagonal
         self._position = np.asarray(info["sensed_position"], dtype=np.float64)
         self._dyn[:] = 0.0
         info["corridor_length"] = self.corridor.length
