@@ -447,8 +447,43 @@ def learning_curves(args: argparse.Namespace) -> dict:
                 rows.append(point)
                 log(f"curves {name} seed {seed} budget {budget}: {point['success_rate']:.2f}")
                 atomic_write_json(out_dir / "curves.json", result)
+    result["ranking"] = pooled_ranking([result])
+    atomic_write_json(out_dir / "curves.json", result)
     plot_curves(result, out_dir / "curves.png")
     return result
+
+
+def pooled_ranking(results: list[dict]) -> list[dict]:
+    """Each (method, budget) of one or more ``curves.json`` results pooled over its seeds:
+    successes, held-out episodes, the rate and its 95 % Wilson interval
+    (`metrics.wilson_interval`), best rate first."""
+    from irltp_lite.metrics import wilson_interval
+
+    pooled: dict[tuple[str, int], list[int]] = {}
+    for result in results:
+        n = int(result["held_out_episodes"])
+        for name, rows in result["methods"].items():
+            for r in rows:
+                k = pooled.setdefault((name, int(r["budget"])), [0, 0, 0])
+                k[0] += round(r["success_rate"] * n)
+                k[1] += n
+                k[2] += 1
+    rows = []
+    for (name, budget), (successes, n, seeds) in pooled.items():
+        low, high = wilson_interval(successes, n)
+        rows.append(
+            {
+                "method": name,
+                "budget": budget,
+                "seeds": seeds,
+                "successes": successes,
+                "episodes": n,
+                "success_rate": successes / n,
+                "ci_low": low,
+                "ci_high": high,
+            }
+        )
+    return sorted(rows, key=lambda r: (-r["success_rate"], r["method"], r["budget"]))
 
 
 def plot_curves(result: dict, path: Path) -> None:
@@ -526,6 +561,9 @@ def main(argv: list[str] | None = None) -> dict:
     p.add_argument("--curve-hidden", type=int, nargs="+", default=[128, 128])
     p.add_argument("--curve-batch", type=int, default=128)
     p.add_argument("--curve-out", default="bench_baselines_curves", help="output folder")
+    p.add_argument(
+        "--rank", type=Path, nargs="+", help="only: the pooled ranking of these curves.json files"
+    )
     args = p.parse_args(argv)
     parts = [s for s in args.parts.split(",") if s]
     if unknown := sorted(set(parts) - set(PARTS)):
@@ -553,7 +591,10 @@ def main(argv: list[str] | None = None) -> dict:
             "note": "2 shared cores: CPU seconds are the honest cost, wall time is not",
         },
     }
-    if args.curves:
+    if args.rank:
+        result["ranking"] = pooled_ranking([json.loads(f.read_text()) for f in args.rank])
+        parts = []
+    elif args.curves:
         args.curve_methods = [m for m in args.curve_methods.split(",") if m]
         result["curves"] = learning_curves(args)
         parts = []
