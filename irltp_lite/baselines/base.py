@@ -185,29 +185,43 @@ class TrainedMethod:
 class ExpertInit:
     """The expert-based initialisation any SAC-based imitation learner can take (IRL-TP's, as a
     variant for GAIL and AIRL): behaviour cloning of the actor on the expert pairs, the expert
-    transitions in the replay buffer, then critic-only updates before the actor moves.
+    transitions in the replay buffer, critic-only updates before the actor moves, then a
+    behaviour-cloning term in the actor's loss (`SACConfig.bc_weight`). The defaults are IRL-TP's
+    (`irl.irltp.config`: 30 epochs, MSE, 1,000 warm-up updates, weight 50).
+
+    Without the behaviour-cloning term the cloned actor does not survive its first updates: on
+    6×6×4 ``simple`` GAIL's actor flew 80 % of 40 held-out scenarios after the 1,000 warm-up
+    steps and 0 % (40 collisions) 2,000 actor updates later (docs/reference-tasks.md).
 
     Attributes:
         bc_epochs: behaviour-cloning epochs over the expert pairs (`SAC.pretrain_bc`).
         bc_objective: ``"mse"`` (the deterministic action) or ``"nll"``.
         actor_warmup: SAC updates that train only the critics (a random critic would undo the
             cloned actor at once).
+        bc_weight: λ of the actor's behaviour-cloning term λ·E‖ã(s_E) − a_E‖² (0: none).
     """
 
     bc_epochs: int = 30
     bc_objective: str = "mse"
     actor_warmup: int = 1000
+    bc_weight: float = 50.0
 
     def sac_overrides(self) -> dict:
-        """`SACConfig` fields it sets: learn from the first step, critics first."""
-        return {"learning_starts": 0, "actor_warmup": self.actor_warmup}
+        """`SACConfig` fields it sets: learn from the first step, critics first, the BC term."""
+        return {
+            "learning_starts": 0,
+            "actor_warmup": self.actor_warmup,
+            "bc_weight": self.bc_weight,
+        }
 
     def apply(self, agent, expert) -> list[float]:
         """Clone ``expert`` (`transitions.Transitions`) into ``agent`` (a `rl.SAC` built with
-        `sac_overrides`) and put its transitions in the buffer; returns the BC losses."""
+        `sac_overrides`), keep its pairs for the BC term and put its transitions in the buffer;
+        returns the BC losses."""
         losses = agent.pretrain_bc(
             expert.obs, expert.actions, self.bc_epochs, objective=self.bc_objective
         )
+        agent.set_bc_data(expert.obs, expert.actions)
         agent.prefill(
             {
                 "obs": expert.obs,
