@@ -1,6 +1,11 @@
 """Each learning baseline learns: on the easy 6×6×4 ``simple`` hex scenarios, at a small budget,
 it beats a uniformly random policy (run here too, on the same held-out scenarios) by a margin the
-random policy does not reach. A stub that returns random or constant actions fails these."""
+random policy does not reach. A stub that returns random or constant actions fails these.
+
+SAC, PPO and GAIL/AIRL without the expert initialisation are not here: at a test-sized budget
+they do not beat the margin (0–23 % at 10,000 steps; docs/reference-tasks.md has their curves and
+the diagnosis). Continuous learners train on 400-step episodes: at 100 steps even the pursuit
+controller reaches the goal in only 37 % of the training episodes."""
 
 import numpy as np
 import pytest
@@ -23,7 +28,7 @@ CFG = EvalConfig(shape=SHAPE, density="simple", episodes=40, seed=0)
 MARGIN = 0.2  # success-rate points above the random policy's (0 of 40 here)
 
 
-def _setup(steps: int) -> TrainSetup:
+def _setup(steps: int, max_steps: int = 100) -> TrainSetup:
     return TrainSetup(
         shape=SHAPE,
         density="simple",
@@ -32,7 +37,7 @@ def _setup(steps: int) -> TrainSetup:
         env_steps=steps,
         hidden_sizes=(64, 64),
         batch_size=64,
-        max_steps=100,
+        max_steps=max_steps,
     )
 
 
@@ -58,10 +63,10 @@ def random_success() -> dict[str, float]:
     }
 
 
-def _success(name: str, steps: int, demos) -> float:
+def _success(name: str, steps: int, demos, max_steps: int = 100) -> float:
     torch.set_num_threads(1)
     spec = get(name)
-    trained = spec.train(_setup(steps), demos if spec.uses_demos else None)
+    trained = spec.train(_setup(steps, max_steps), demos if spec.uses_demos else None)
     return evaluate(trained.method, CFG)[1]["success_rate"]
 
 
@@ -76,3 +81,14 @@ def _success(name: str, steps: int, demos) -> float:
 def test_learner_beats_a_random_policy(name, steps, space, demos, random_success):
     success = _success(name, steps, demos)
     assert success >= random_success[space] + MARGIN, (name, success, random_success)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["gail_init", "airl_init"])
+def test_adversarial_learner_with_expert_init_keeps_its_lead_over_random(
+    name, demos, random_success
+):
+    """GAIL/AIRL with IRL-TP's expert initialisation (BC, buffer prefill, critic warm-up, the BC
+    term in the actor loss), 2,000 actor updates after the warm-up (~30 CPU s each)."""
+    success = _success(name, 3000, demos, max_steps=400)
+    assert success >= random_success["continuous"] + MARGIN, (name, success, random_success)
