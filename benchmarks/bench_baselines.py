@@ -487,8 +487,9 @@ def pooled_ranking(results: list[dict]) -> list[dict]:
 
 
 def plot_curves(result: dict, path: Path) -> None:
-    """Fig. 4-style: one line per method (mean over the seeds with every budget done; a 2-point
-    moving average from 5 budgets on), band ± std over seeds."""
+    """Fig. 4-style: one line per method over the budgets it was run at (mean over the seeds
+    with every one of them done; a 2-point moving average from 5 budgets on), band ± std over
+    seeds, x in env steps (log scale)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -497,30 +498,31 @@ def plot_curves(result: dict, path: Path) -> None:
     from irltp_lite.fileio import atomic_write
     from irltp_lite.viz.mpl import plot_learning_curves
 
-    budgets = result["budgets"]
-    curves = {}
-    for name, rows in result["methods"].items():
-        table = np.full((len(result["seeds"]), len(budgets)), np.nan)
-        for r in rows:
-            table[r["seed"], budgets.index(r["budget"])] = r["success_rate"]
-        complete = table[~np.isnan(table).any(axis=1)]  # seeds with every budget done
-        if len(complete):
-            curves[name] = complete
-    if not curves:
-        return
     fig, ax = plt.subplots(figsize=(6.5, 4.2))
-    plot_learning_curves(
-        curves,
-        x=np.asarray(budgets, float),
-        window=2 if len(budgets) >= 5 else 1,  # few budgets: smoothing would shift them
-        band="std",
-        ax=ax,
-        xlabel="environment steps",
-        ylabel="held-out success rate",
-    )
-    ax.set_xscale("log")
-    ax.set_title(f"learning curves, {result['shape']} {result['density']}")
-    atomic_write(path, lambda f: fig.savefig(f, format="png", dpi=100))
+    drawn = False
+    for name, rows in result["methods"].items():
+        budgets = sorted({r["budget"] for r in rows})
+        seeds = sorted({r["seed"] for r in rows})
+        table = np.full((len(seeds), len(budgets)), np.nan)
+        for r in rows:
+            table[seeds.index(r["seed"]), budgets.index(r["budget"])] = r["success_rate"]
+        complete = table[~np.isnan(table).any(axis=1)]  # seeds with every budget done
+        if not len(complete):
+            continue
+        plot_learning_curves(
+            {name: complete},
+            x=np.asarray(budgets, float),
+            window=2 if len(budgets) >= 5 else 1,  # few budgets: smoothing would shift them
+            band="std",
+            ax=ax,
+            xlabel="environment steps",
+            ylabel="held-out success rate",
+        )
+        drawn = True
+    if drawn:
+        ax.set_xscale("log")
+        ax.set_title(f"learning curves, {result['shape']} {result['density']}")
+        atomic_write(path, lambda f: fig.savefig(f, format="png", dpi=100))
     plt.close(fig)
 
 
