@@ -522,7 +522,7 @@ def plot_curves(result: dict, path: Path) -> None:
     if drawn:
         ax.set_xscale("log")
         ax.set_title(f"learning curves, {result['shape']} {result['density']}")
-        atomic_write(path, lambda f: fig.savefig(f, format="png", dpi=100))
+        atomic_write(path, lambda f: fig.savefig(f, format="png", dpi=100, bbox_inches="tight"))
     plt.close(fig)
 
 
