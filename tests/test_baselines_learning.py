@@ -92,3 +92,19 @@ def test_adversarial_learner_with_expert_init_keeps_its_lead_over_random(
     term in the actor loss), 2,000 actor updates after the warm-up (~30 CPU s each)."""
     success = _success(name, 3000, demos, max_steps=400)
     assert success >= random_success["continuous"] + MARGIN, (name, success, random_success)
+
+
+def test_the_imitation_rows_take_irltps_expert_initialisation():
+    """`base.ExpertInit` (gail_init, airl_init) is IRL-TP's: the same cloning, warm-up and BC
+    term, so the with/without-initialisation rows compare like with like."""
+    from irltp_lite.baselines.base import ExpertInit
+    from irltp_lite.irl.irltp.config import IRLTPConfig
+
+    init, irltp = ExpertInit(), IRLTPConfig()
+    assert (init.bc_epochs, init.bc_objective) == (irltp.bc_epochs, irltp.bc_objective)
+    assert (init.actor_warmup, init.bc_weight) == (irltp.sac.actor_warmup, irltp.sac.bc_weight)
+    assert init.sac_overrides() == {
+        "learning_starts": 0,
+        "actor_warmup": irltp.sac.actor_warmup,
+        "bc_weight": irltp.sac.bc_weight,
+    }
