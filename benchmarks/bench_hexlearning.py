@@ -115,19 +115,29 @@ def steer(obs: np.ndarray) -> np.ndarray:
 
 
 def probe(agent) -> dict:
-    """Mean ``Q(s, π(s))``, ``Q(s, steer(s))``, ``Q(s, 0)`` on one replay mini-batch."""
+    """On one replay mini-batch: mean ``min(Q1, Q2)`` at ``π(s)``, ``steer(s)`` and 0, the share
+    of states where ``Q(s, steer) > Q(s, π(s))``, the mean cosine of ``π(s)`` and ``steer(s)``,
+    and α."""
     buf = agent.buffer
     obs = buf.sample(np.random.default_rng(0))[:, buf.obs_slice]
-    out = {}
+    actions = {
+        "policy": agent.predict(obs.numpy()),
+        "steer": steer(obs.numpy()),
+        "zero": np.zeros((len(obs), 3)),
+    }
+    q = {}
     with torch.no_grad():
-        for name, act in (
-            ("q_policy", agent.predict(obs.numpy())),
-            ("q_steer", steer(obs.numpy())),
-            ("q_zero", np.zeros((len(obs), 3))),
-        ):
+        for name, act in actions.items():
             a = torch.as_tensor(act, dtype=torch.float32)
-            out[name] = float(agent.critic(torch.cat([obs, a], 1)).min(0).values.mean())
-    return out
+            q[name] = agent.critic(torch.cat([obs, a], 1)).min(0).values.numpy()
+    pi, st = actions["policy"], actions["steer"]
+    cos = (pi * st).sum(1) / (np.linalg.norm(pi, axis=1) * np.linalg.norm(st, axis=1) + 1e-9)
+    return {
+        **{f"q_{name}": float(v.mean()) for name, v in q.items()},
+        "steer_beats_policy": float((q["steer"] > q["policy"]).mean()),
+        "cos_policy_steer": float(cos.mean()),
+        "alpha": agent.alpha,
+    }
 
 
 def run(args: argparse.Namespace) -> dict:
