@@ -1,7 +1,7 @@
 """Why SAC and PPO learn slowly in the hex world (issue 13 item 1): one seeded run per hypothesis.
 
 Every run trains one learner on the RL baselines' task (6×6×4 ``simple``, 30 training
-scenarios, the shortest corridor, `envs.rewards.CorridorProgressReward`) with one set-up factor
+scenarios (``--scenarios``), the shortest corridor, `envs.rewards.CorridorProgressReward`) with one set-up factor
 changed, then scores it on 30 held-out scenarios, printing one JSON line per run:
 
 * ``--learner ours|sb3sac|sb3ppo``: our `rl.SAC`, or stable-baselines3's SAC/PPO as the control
@@ -147,7 +147,7 @@ def run(args: argparse.Namespace) -> dict:
     setup = TrainSetup(
         shape=shape,
         density="simple",
-        n_scenarios=30,
+        n_scenarios=args.scenarios,
         seed=args.seed,
         env_steps=args.steps,
         hidden_sizes=(64, 64),
@@ -219,6 +219,7 @@ def main(argv: list[str] | None = None) -> dict:
     p.add_argument("--steps", type=int, default=10_000)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--max-steps", type=int, default=400, help="training episode step limit")
+    p.add_argument("--scenarios", type=int, default=30, help="training scenarios")
     p.add_argument("--gamma", type=float, default=0.99)
     p.add_argument("--lookahead", type=float, default=5.0)
     p.add_argument("--drag", type=float, default=UAVParams().drag)
