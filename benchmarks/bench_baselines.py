@@ -477,7 +477,7 @@ def pooled_ranking(results: list[dict]) -> list[dict]:
     """Each (method, budget) of one or more ``curves.json`` results pooled over its seeds:
     successes, held-out episodes, the rate and its 95 % Wilson interval
     (`metrics.wilson_interval`), best rate first."""
-    from irltp_lite.metrics import wilson_interval
+    from irltp_lite.experiments.metrics import wilson_interval
 
     pooled: dict[tuple[str, int], list[int]] = {}
     for result in results:

@@ -32,12 +32,17 @@ import gymnasium as gym
 import numpy as np
 import torch
 
-from irltp_lite.baselines.base import TrainLog, TrainSetup, train_env
-from irltp_lite.baselines.rl import CORRIDOR_SOURCE, GOAL_RADIUS, sac_config, sb3_predict_one
-from irltp_lite.envs.corridor import CorridorObservation
 from irltp_lite.envs.rewards import CorridorProgressReward, CorridorRewardWeights
-from irltp_lite.evaluate import EvalConfig, PolicyMethod, evaluate, scenario_env
-from irltp_lite.uav import UAVParams
+from irltp_lite.experiments.baselines.base import TrainLog, TrainSetup, train_env
+from irltp_lite.experiments.baselines.rl_methods import (
+    CORRIDOR_SOURCE,
+    GOAL_RADIUS,
+    sac_config,
+    sb3_predict_one,
+)
+from irltp_lite.experiments.evaluate import EvalConfig, PolicyMethod, evaluate, scenario_env
+from irltp_lite.geo.uav import UAVParams
+from irltp_lite.irl.corridor import CorridorObservation
 
 VELOCITY = slice(3, 6)
 

@@ -5,7 +5,7 @@ from pathlib import Path
 
 import pytest
 
-from irltp_lite.metrics import wilson_interval
+from irltp_lite.experiments.metrics import wilson_interval
 
 BENCH = Path(__file__).resolve().parents[1] / "benchmarks"
 

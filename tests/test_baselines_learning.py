@@ -97,7 +97,7 @@ def test_adversarial_learner_with_expert_init_keeps_its_lead_over_random(
 def test_the_imitation_rows_take_irltps_expert_initialisation():
     """`base.ExpertInit` (gail_init, airl_init) is IRL-TP's: the same cloning, warm-up and BC
     term, so the with/without-initialisation rows compare like with like."""
-    from irltp_lite.baselines.base import ExpertInit
+    from irltp_lite.experiments.baselines.base import ExpertInit
     from irltp_lite.irl.irltp.config import IRLTPConfig
 
     init, irltp = ExpertInit(), IRLTPConfig()
