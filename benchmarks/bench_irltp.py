@@ -37,8 +37,11 @@ import torch
 from irltp_lite.demos.experts import generate_experts
 from irltp_lite.experiments.ablations import quick_setup
 from irltp_lite.experiments.baselines.base import TrainSetup
-from irltp_lite.experiments.baselines.irltp_method import IRLTPConfig, train_irltp
-from irltp_lite.experiments.baselines.pursuit import train_pursuit_learned
+from irltp_lite.experiments.baselines.irltp_method import (
+    IRLTPConfig,
+    train_irltp,
+    train_pursuit_learned,
+)
 from irltp_lite.experiments.baselines.registry import METHODS
 from irltp_lite.experiments.evaluate import EvalConfig, eval_scenarios, evaluate, inference_ms
 from irltp_lite.experiments.metrics import convergence_episode, two_proportion_test, wilson_interval

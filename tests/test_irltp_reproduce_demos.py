@@ -10,7 +10,7 @@ import pytest
 from irltp_lite.cli import main
 from irltp_lite.demos.experts import generate_experts
 from irltp_lite.demos.storage import save_demonstrations
-from irltp_lite.experiments.reproduce import ReproduceConfig, _demonstrations, reproduce
+from irltp_lite.experiments.reproduce import ReproduceConfig, reproduce, run_demonstrations
 
 
 @pytest.fixture(scope="module")
@@ -27,7 +27,7 @@ def test_reproduce_learns_from_the_given_demonstrations(demos_file, tmp_path):
     cfg = dataclasses.replace(
         quick, setup=setup, methods=("bc",), eval_episodes=2, demos=str(demos_file)
     )
-    demos = _demonstrations(cfg.setup, cfg.demos)
+    demos = run_demonstrations(cfg.setup, cfg.demos)
     assert len(demos) == 4  # the file's, not the setup's 50 generated flights
     assert [d.seed for d in demos] == [
         d.seed for d in generate_experts(4, (5, 5, 3), "medium", seed=7, progress=False)

@@ -417,7 +417,7 @@ def config_from_json(text: str) -> ReproduceConfig:
 
 
 @lru_cache(maxsize=2)
-def _demonstrations(setup: TrainSetup, demos: str | None = None):
+def run_demonstrations(setup: TrainSetup, demos: str | None = None):
     """The demonstrations of a run: read from ``demos``, else flown by the experts."""
     from irltp_lite.demos.experts import generate_experts
 
@@ -444,7 +444,7 @@ def reproduce_method(method: str, config: str) -> dict:
     if method not in METHODS:
         raise InvalidInputError(f"unknown method {method!r}; known: {sorted(METHODS)}")
     t0 = time.perf_counter()
-    tm = METHODS[method].train(cfg.setup, _demonstrations(cfg.setup, cfg.demos), progress=False)
+    tm = METHODS[method].train(cfg.setup, run_demonstrations(cfg.setup, cfg.demos), progress=False)
     tm.log.seconds = tm.log.seconds or time.perf_counter() - t0
     scenarios = eval_scenarios(cfg.eval_config())
     result = _score(method, tm, cfg, scenarios, _probe_observation(tm))

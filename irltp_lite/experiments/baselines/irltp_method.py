@@ -41,6 +41,7 @@ from irltp_lite.experiments.baselines.base import (
     train_env,
 )
 from irltp_lite.experiments.baselines.pursuit import (
+    PursuitMethod,
     ResidualPolicyMethod,
     ResidualPursuit,
     observed_pursuit,
@@ -255,3 +256,19 @@ def train_irltp(
     method.trainer = trainer
     method.corridor = corridor
     return TrainedMethod(method, log, trainer.agent.predict)
+
+
+def train_pursuit_learned(
+    setup, demos, *, progress=False, config=None, corridor=None
+) -> TrainedMethod:
+    """``pursuit_learned``: the controller on IRL-TP's own corridor, planned on the cell reward
+    IRL-TP fits from ``demos`` (`policy_corridor` with the setup's seed and
+    ``config``, default `IRLTPConfig()`: the corridor of the ``irltp`` row), or on ``corridor``
+    (a trained ``irltp`` row's ``method.corridor``: the same, without fitting it again). Fitting
+    that reward takes no env step; the row learns no policy (an empty log)."""
+    t0 = time.perf_counter()
+    if corridor is None:
+        corridor = policy_corridor(demos, setup_config(setup, config or IRLTPConfig()))
+    method = PursuitMethod("pursuit_learned", corridor.source, make_env=corridor.policy_env)
+    log = TrainLog(seconds=time.perf_counter() - t0)
+    return TrainedMethod(method, log, None, corridor_source=corridor.source)

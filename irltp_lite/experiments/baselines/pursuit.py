@@ -26,7 +26,6 @@ exactly; at ``r = 0`` the policy is the ``pursuit_learned`` row.
 from __future__ import annotations
 
 import math
-import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
@@ -227,25 +226,3 @@ def train_pursuit_shortest(setup, demos=None, *, progress=False) -> TrainedMetho
 def train_pursuit_expert(setup, demos=None, *, progress=False) -> TrainedMethod:
     """``pursuit_expert`` (oracle): the controller on the expert planner's corridor."""
     return train_pursuit(setup, demos, source="expert")
-
-
-def train_pursuit_learned(
-    setup, demos, *, progress=False, config=None, corridor=None
-) -> TrainedMethod:
-    """``pursuit_learned``: the controller on IRL-TP's own corridor, planned on the cell reward
-    IRL-TP fits from ``demos`` (`baselines.irltp_method.policy_corridor` with the setup's seed and
-    ``config``, default `IRLTPConfig()`: the corridor of the ``irltp`` row), or on ``corridor``
-    (a trained ``irltp`` row's ``method.corridor``: the same, without fitting it again). Fitting
-    that reward takes no env step; the row learns no policy (an empty log)."""
-    from irltp_lite.experiments.baselines.irltp_method import (
-        IRLTPConfig,
-        policy_corridor,
-        setup_config,
-    )
-
-    t0 = time.perf_counter()
-    if corridor is None:
-        corridor = policy_corridor(demos, setup_config(setup, config or IRLTPConfig()))
-    method = PursuitMethod("pursuit_learned", corridor.source, make_env=corridor.policy_env)
-    log = TrainLog(seconds=time.perf_counter() - t0)
-    return TrainedMethod(method, log, None, corridor_source=corridor.source)

@@ -160,7 +160,7 @@ METHODS: dict[str, MethodSpec] = {
             "pursuit_learned",
             "pursuit",
             (1, 2),
-            f"{_PURSUIT}:train_pursuit_learned",
+            "irltp_lite.experiments.baselines.irltp_method:train_pursuit_learned",
             uses_demos=True,
             label="Pursuit, IRL-TP's corridor (no learning)",
         ),
