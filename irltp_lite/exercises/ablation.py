@@ -23,9 +23,12 @@ from dataclasses import dataclass, field
 import gymnasium as gym
 import numpy as np
 
+from irltp_lite.envs.hexnav3d import HexNav3DEnv
 from irltp_lite.exercises.core import ExerciseFailed
 from irltp_lite.experiments.metrics import smoothness
 from irltp_lite.experiments.sweep.merge import t_interval
+from irltp_lite.geo.world import make_scenario
+from irltp_lite.rl import SAC
 from irltp_lite.rl.config import SACConfig
 
 ALPHAS: dict[str, float | str] = {
@@ -90,8 +93,6 @@ class CellCoverage(gym.Wrapper):
 
 def ablation_env(config: EntropyAblationConfig) -> gym.Env:
     """The exercise's `HexNav3DEnv`, fixed to the world, start and goal of ``config``."""
-    from irltp_lite.envs.hexnav3d import HexNav3DEnv
-    from irltp_lite.geo.world import make_scenario
 
     sc = make_scenario(config.shape, config.density, config.world_seed)
     return HexNav3DEnv(world=sc.world, start=sc.start, goal=sc.goal, max_steps=config.max_steps)
@@ -101,7 +102,6 @@ def measure_entropy_run(
     alpha: float | str, seed: int, config: EntropyAblationConfig
 ) -> dict[str, float]:
     """The reference measurement of one variant and seed (the protocol of exercise 5)."""
-    from irltp_lite.rl import SAC
 
     env = CellCoverage(ablation_env(config))
     agent = SAC(env, dataclasses.replace(config.sac, alpha=alpha, seed=seed))

@@ -38,9 +38,18 @@ from pathlib import Path
 
 import numpy as np
 
+from irltp_lite.demos.experts import generate_experts
 from irltp_lite.errors import InvalidInputError
 from irltp_lite.experiments import paper
-from irltp_lite.experiments.baselines.base import TrainedMethod, TrainSetup
+from irltp_lite.experiments.baselines.base import (
+    TrainedMethod,
+    TrainLog,
+    TrainSetup,
+    corridor_of,
+    train_env,
+)
+from irltp_lite.experiments.baselines.registry import METHODS
+from irltp_lite.experiments.baselines.rl_methods import discrete_scenario_env
 from irltp_lite.experiments.evaluate import (
     EvalConfig,
     eval_scenarios,
@@ -49,8 +58,10 @@ from irltp_lite.experiments.evaluate import (
     inference_ms,
 )
 from irltp_lite.experiments.metrics import convergence_episode, improvement_ratio
+from irltp_lite.experiments.sweep import parse_spec, result_path, run_sweep
 from irltp_lite.experiments.sweep.cells import register_cell
 from irltp_lite.experiments.sweep.spec import expand as expand_cells
+from irltp_lite.geo.world import make_scenario
 from irltp_lite.infra.fileio import atomic_write, atomic_write_json, atomic_write_text
 from irltp_lite.infra.provenance import run_provenance
 
@@ -182,7 +193,6 @@ class MethodResult:
 def _score(
     name: str, tm: TrainedMethod, cfg: ReproduceConfig, scenarios, probe_obs
 ) -> MethodResult:
-    from irltp_lite.experiments.baselines.base import corridor_of
 
     _, summary = evaluate(tm.method, cfg.eval_config(), scenarios=scenarios)
     log = tm.log
@@ -215,7 +225,6 @@ def reference_return(setup: TrainSetup, episodes: int) -> float:
     """Mean task return of a uniform random policy (seeded by ``setup.seed``) over the first
     ``episodes`` training episodes: the same scenario draws every learner starts with
     (`baselines.base.TrainScenarios`), the fixed reference of `reward_ratios`."""
-    from irltp_lite.experiments.baselines.base import TrainLog, train_env
 
     log = TrainLog()
     env = train_env(setup, log)
@@ -288,7 +297,6 @@ def table_names(results: dict[str, MethodResult], table: int) -> list[str]:
 
 
 def _rows(results: dict[str, MethodResult], table: int) -> list[dict]:
-    from irltp_lite.experiments.baselines.registry import METHODS
 
     rows = []
     for name in table_names(results, table):
@@ -419,7 +427,6 @@ def config_from_json(text: str) -> ReproduceConfig:
 @lru_cache(maxsize=2)
 def run_demonstrations(setup: TrainSetup, demos: str | None = None):
     """The demonstrations of a run: read from ``demos``, else flown by the experts."""
-    from irltp_lite.demos.experts import generate_experts
 
     if demos is not None:
         from irltp_lite.datasets.demonstrations import read_demonstrations
@@ -438,7 +445,6 @@ def reproduce_method(method: str, config: str) -> dict:
     Returns flat numbers (the summary, convergence, inference, training time) plus the training
     curve and the Fig. 5 figures as JSON strings (sweep results hold scalars only).
     """
-    from irltp_lite.experiments.baselines.registry import METHODS
 
     cfg = config_from_json(config)
     if method not in METHODS:
@@ -501,8 +507,6 @@ def reproduce(
     local process pool or a Ray cluster: a killed reproduction resumes where it stopped, and a
     method that fails is reported without stopping the others.
     """
-    from irltp_lite.experiments.baselines.registry import METHODS
-    from irltp_lite.experiments.sweep import parse_spec, result_path, run_sweep
 
     unknown = [m for m in cfg.methods if m not in METHODS]
     if unknown or not cfg.methods:
@@ -594,8 +598,6 @@ def _write_outputs(
 def _probe_observation(tm: TrainedMethod) -> np.ndarray | None:
     """One real observation for a policy's inference timing, from its own evaluation env
     (control policies carry ``make_env``; cell-path policies such as DQN fly the discrete env)."""
-    from irltp_lite.experiments.baselines.rl_methods import discrete_scenario_env
-    from irltp_lite.geo.world import make_scenario
 
     if tm.predict_one is None:
         return None

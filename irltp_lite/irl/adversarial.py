@@ -38,6 +38,7 @@ from torch import nn
 
 from irltp_lite.demos.transitions import Transitions
 from irltp_lite.errors import DivergenceError, InvalidInputError
+from irltp_lite.rl import SAC
 from irltp_lite.rl.networks import squashed_gaussian_log_prob
 
 KINDS = ("gail", "airl")
@@ -251,7 +252,6 @@ class AdversarialImitation:
     """
 
     def __init__(self, env, expert: Transitions, config: AdversarialConfig, sac_config):
-        from irltp_lite.rl import SAC
 
         if len(expert) == 0:
             raise InvalidInputError("AdversarialImitation: no expert transitions")

@@ -57,6 +57,10 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from irltp_lite.demos.experts import plan_expert_path, safe_smooth
+from irltp_lite.errors import InvalidInputError
+from irltp_lite.planning.grid import astar
+
 CORRIDOR_FEATURE_NAMES: tuple[str, ...] = (
     "corridor_x",
     "corridor_y",
@@ -159,8 +163,6 @@ def shortest_waypoints(scenario, *, margin: float = 2.0) -> np.ndarray:
     Raises:
         NoPathError: the goal is unreachable.
     """
-    from irltp_lite.demos.experts import safe_smooth
-    from irltp_lite.planning.grid import astar
 
     path = astar(scenario.world, scenario.start, scenario.goal)
     return safe_smooth(scenario.world, path.points, margin=margin)
@@ -168,7 +170,6 @@ def shortest_waypoints(scenario, *, margin: float = 2.0) -> np.ndarray:
 
 def expert_waypoints(scenario) -> np.ndarray:
     """The expert planner's centre line (`experts.plan_expert_path`): an oracle."""
-    from irltp_lite.demos.experts import plan_expert_path
 
     return plan_expert_path(scenario.world, scenario.start, scenario.goal)[1]
 
@@ -184,7 +185,6 @@ def corridor_planner(source: str, planner: Any = None) -> Callable[[Any], np.nda
         planner: for ``"learned"`` only (required): a callable ``scenario -> waypoints`` or an
             object with ``cell_move_reward`` (a learned cell reward).
     """
-    from irltp_lite.errors import InvalidInputError
 
     if source not in CORRIDOR_SOURCES:
         raise InvalidInputError(

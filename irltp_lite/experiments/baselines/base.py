@@ -17,9 +17,11 @@ import numpy as np
 
 from irltp_lite.demos.experts import scenario_seeds
 from irltp_lite.envs.disturbances import DisturbanceConfig, resolve_disturbance
+from irltp_lite.envs.hexnav3d import HexNav3DDiscreteEnv, HexNav3DEnv
 from irltp_lite.errors import InvalidInputError
-from irltp_lite.experiments.evaluate import Method
-from irltp_lite.geo.world import resolve_density
+from irltp_lite.experiments.evaluate import EvalConfig, Method
+from irltp_lite.geo.world import make_scenario, resolve_density
+from irltp_lite.infra.training_log import open_logger
 
 
 @dataclass(frozen=True)
@@ -67,7 +69,6 @@ class TrainSetup:
 
     def logger(self, method: str):
         """A `training_log.ScalarLogger` in ``log_dir/method``, or None without ``log_dir``."""
-        from irltp_lite.infra.training_log import open_logger
 
         return open_logger(None if self.log_dir is None else f"{self.log_dir}/{method}")
 
@@ -152,7 +153,6 @@ class EpisodeRecorder(gym.Wrapper):
 def train_env(setup: TrainSetup, log: TrainLog, *, discrete: bool = False, **env_kwargs) -> gym.Env:
     """The training environment: `HexNav3D-v0` (or the discrete one) over the training scenarios,
     recording episodes into ``log``."""
-    from irltp_lite.envs.hexnav3d import HexNav3DDiscreteEnv, HexNav3DEnv
 
     if discrete:
         env = HexNav3DDiscreteEnv(
@@ -242,8 +242,6 @@ def corridor_of(trained: TrainedMethod) -> str:
     make_env = getattr(trained.method, "make_env", None)  # PolicyMethod's; not in the protocol
     if make_env is None:
         return "own path"
-    from irltp_lite.experiments.evaluate import EvalConfig
-    from irltp_lite.geo.world import make_scenario
 
     env = make_env(make_scenario((6, 6, 3), "simple", 0), EvalConfig(shape=(6, 6, 3)))
     return getattr(env, "source", "own path")

@@ -28,6 +28,8 @@ from irltp_lite.experiments.baselines.rl_methods import (
     training_env,
 )
 from irltp_lite.experiments.evaluate import PolicyMethod
+from irltp_lite.irl.adversarial import AdversarialConfig, AdversarialImitation
+from irltp_lite.rl.bc import BCConfig, BCPolicy
 
 GRAD_PENALTY = 10.0
 """Gradient-penalty weight of the GAIL/AIRL discriminators (DAC's)."""
@@ -67,8 +69,6 @@ def train_bc(
     import torch
     from tqdm.auto import tqdm
 
-    from irltp_lite.rl.bc import BCConfig, BCPolicy
-
     torch.set_num_threads(1)
     t0, log = time.perf_counter(), TrainLog()
     expert = expert_pairs(demos)
@@ -103,7 +103,6 @@ def _train_adversarial(
     config,
     expert_init: ExpertInit | None = None,
 ) -> TrainedMethod:
-    from irltp_lite.irl.adversarial import AdversarialConfig, AdversarialImitation
 
     t0, log = time.perf_counter(), TrainLog()
     base = config or AdversarialConfig(grad_penalty=GRAD_PENALTY, airl_reward="f")

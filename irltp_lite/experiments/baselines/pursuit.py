@@ -37,6 +37,7 @@ from irltp_lite.experiments.evaluate import EvalConfig, rollout, scenario_env, s
 from irltp_lite.experiments.metrics import Episode
 from irltp_lite.geo.uav import TrackingGains, UAVParams
 from irltp_lite.geo.world import Scenario
+from irltp_lite.irl.corridor import CorridorObservation
 
 VELOCITY = slice(3, 6)
 """Observation slots of the velocity / max_speed (`envs.hexnav3d.OBSERVATION_NAMES`)."""
@@ -173,7 +174,6 @@ class ResidualPolicyMethod:
 def source_env(scenario: Scenario, cfg: EvalConfig, source: str) -> gym.Env:
     """`evaluate.scenario_env` in a `CorridorObservation` of a planner-free ``source``
     (``"shortest"`` or ``"expert"``)."""
-    from irltp_lite.irl.corridor import CorridorObservation
 
     return CorridorObservation(scenario_env(scenario, cfg), source=source)
 

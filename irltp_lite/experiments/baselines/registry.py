@@ -13,7 +13,10 @@ from dataclasses import dataclass
 from typing import Any
 
 from irltp_lite.errors import InvalidInputError
-from irltp_lite.experiments.baselines.base import TrainedMethod, TrainLog, TrainSetup
+from irltp_lite.experiments.baselines.base import ExpertInit, TrainedMethod, TrainLog, TrainSetup
+from irltp_lite.experiments.baselines.heuristic import heuristic_methods
+from irltp_lite.experiments.baselines.il import train_airl, train_gail
+from irltp_lite.experiments.baselines.irltp_method import IRLTPConfig, train_irltp
 
 TrainFn = Callable[..., TrainedMethod]
 
@@ -66,7 +69,6 @@ def train_heuristic(
     rrt_iterations: int = 1500,
 ) -> TrainedMethod:
     """A heuristic planner of `baselines.heuristic` as a `TrainedMethod` (nothing to learn)."""
-    from irltp_lite.experiments.baselines.heuristic import heuristic_methods
 
     return TrainedMethod(heuristic_methods(rrt_iterations=rrt_iterations)[name], TrainLog())
 
@@ -102,8 +104,6 @@ def _renamed(trained: TrainedMethod, name: str) -> TrainedMethod:
 
 def _train_gail_init(setup, demos, *, progress=False, expert_init=None):
     """GAIL with the expert-based initialisation (`base.ExpertInit`, default values)."""
-    from irltp_lite.experiments.baselines.base import ExpertInit
-    from irltp_lite.experiments.baselines.il import train_gail
 
     init = expert_init or ExpertInit()
     return _renamed(train_gail(setup, demos, progress=progress, expert_init=init), "gail_init")
@@ -111,15 +111,12 @@ def _train_gail_init(setup, demos, *, progress=False, expert_init=None):
 
 def _train_airl_init(setup, demos, *, progress=False, expert_init=None):
     """AIRL with the expert-based initialisation (`base.ExpertInit`, default values)."""
-    from irltp_lite.experiments.baselines.base import ExpertInit
-    from irltp_lite.experiments.baselines.il import train_airl
 
     init = expert_init or ExpertInit()
     return _renamed(train_airl(setup, demos, progress=progress, expert_init=init), "airl_init")
 
 
 def _train_irltp_variant(setup, demos, name: str, progress: bool, config, **overrides):
-    from irltp_lite.experiments.baselines.irltp_method import IRLTPConfig, train_irltp
 
     config = (config or IRLTPConfig()).updated(**overrides)
     return _renamed(train_irltp(setup, demos, config, progress=progress), name)

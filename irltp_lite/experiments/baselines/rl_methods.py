@@ -33,10 +33,22 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from irltp_lite.experiments.baselines.base import TrainedMethod, TrainLog, TrainSetup, train_env
+from irltp_lite.envs.hexnav3d import HexNav3DDiscreteEnv
+from irltp_lite.envs.rewards import CorridorProgressReward
+from irltp_lite.experiments.baselines.base import (
+    EpisodeRecorder,
+    TrainedMethod,
+    TrainLog,
+    TrainSetup,
+    train_env,
+)
 from irltp_lite.experiments.evaluate import EvalConfig, PolicyMethod, fly_waypoints, scenario_env
 from irltp_lite.experiments.metrics import Episode
-from irltp_lite.geo.world import Scenario
+from irltp_lite.geo.world import Scenario, make_scenario
+from irltp_lite.infra.training_log import tensorboard_available
+from irltp_lite.irl.corridor import CorridorObservation
+from irltp_lite.rl import SAC, SACConfig
+from irltp_lite.rl.qlearning import QLearningConfig, greedy_cells, q_learning
 
 # --- shared by every baseline ---------------------------------------------------------------
 
@@ -54,7 +66,6 @@ def observation_wrapper(env: gym.Env, source: str = CORRIDOR_SOURCE) -> gym.Env:
     """The observation every learned policy sees, in training and in evaluation alike:
     `envs.corridor.CorridorObservation` of ``source`` (the raw observation plus the vector to a
     look-ahead point on the corridor); the continuous and the discrete env alike."""
-    from irltp_lite.irl.corridor import CorridorObservation
 
     return CorridorObservation(env, source=source)
 
@@ -74,7 +85,6 @@ def training_env(setup: TrainSetup, log: TrainLog, **env_kwargs) -> gym.Env:
 def rl_training_env(setup: TrainSetup, log: TrainLog, *, discrete: bool = False) -> gym.Env:
     """The env of every RL learner: `training_env` (or its discrete twin) rewarded by
     `envs.rewards.CorridorProgressReward` on its corridor."""
-    from irltp_lite.envs.rewards import CorridorProgressReward
 
     if discrete:
         return CorridorProgressReward(observation_wrapper(train_env(setup, log, discrete=True)))
@@ -139,7 +149,6 @@ def discrete_rollout(
 
 def discrete_scenario_env(scenario: Scenario, cfg: EvalConfig, **env_kwargs) -> gym.Env:
     """A `HexNav3DDiscreteEnv` fixed to ``scenario`` (one move per step, invalid moves end it)."""
-    from irltp_lite.envs.hexnav3d import HexNav3DDiscreteEnv
 
     return HexNav3DDiscreteEnv(
         world=scenario.world,
@@ -200,7 +209,6 @@ agent flails until log α has been tuned down, ~15k updates at lr 3e-4."""
 def sac_config(setup: TrainSetup, **overrides: Any):
     """The `SACConfig` every SAC-based learner uses: the setup's network, batch and seed, and
     α tuned from 0.05 (`INITIAL_ALPHA`) rather than SACConfig's 1.0."""
-    from irltp_lite.rl import SACConfig
 
     base = dict(
         initial_alpha=INITIAL_ALPHA,
@@ -218,7 +226,6 @@ def train_sac(
 ) -> TrainedMethod:
     """SAC with the corridor-progress reward (Table 2 "SAC"): ``setup.env_steps`` env steps over
     the training scenarios; the demonstrations are not used."""
-    from irltp_lite.rl import SAC
 
     t0, log = time.perf_counter(), TrainLog()
     agent = SAC(rl_training_env(setup, log), sac_config(setup))
@@ -259,8 +266,6 @@ def sb3_logging(model, setup: TrainSetup, method: str):  # noqa: ANN001, ANN201
     if setup.log_dir is None:
         return sb3_quiet(model)
     from stable_baselines3.common.logger import configure
-
-    from irltp_lite.infra.training_log import tensorboard_available
 
     formats = ["csv", "tensorboard"] if tensorboard_available() else ["csv"]
     model.set_logger(configure(f"{setup.log_dir}/{method}", formats))
@@ -374,10 +379,6 @@ def train_qlearning(
     Args:
         episodes: per-scenario episode budget; default ``max(50, min(500, env_steps // 100))``.
     """
-    from irltp_lite.envs.hexnav3d import HexNav3DDiscreteEnv
-    from irltp_lite.experiments.baselines.base import EpisodeRecorder
-    from irltp_lite.geo.world import make_scenario
-    from irltp_lite.rl.qlearning import QLearningConfig, greedy_cells, q_learning
 
     t0, log = time.perf_counter(), TrainLog()
     n_ep = episodes or int(max(50, min(500, setup.env_steps // 100)))

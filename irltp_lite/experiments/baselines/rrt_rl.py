@@ -50,6 +50,7 @@ from irltp_lite.experiments.evaluate import (
 )
 from irltp_lite.experiments.metrics import Episode
 from irltp_lite.geo.world import HexWorld, Scenario
+from irltp_lite.rl import SAC
 
 Planner = Callable[[HexWorld, np.ndarray, np.ndarray], np.ndarray]
 
@@ -336,7 +337,6 @@ def train_rrt_rl(
     symmetries (`HopSymmetry`). The method plans RRT* (``rrt_iterations`` samples) on each
     evaluation scenario and flies its waypoints with the controller at the same period. The
     demonstrations are not used."""
-    from irltp_lite.rl import SAC
 
     t0, log = time.perf_counter(), TrainLog()
     hops = HopObservation(train_env(setup, log, goal_radius=GOAL_RADIUS), astar_planner)
