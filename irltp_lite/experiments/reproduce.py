@@ -38,6 +38,7 @@ from pathlib import Path
 
 import numpy as np
 
+from irltp_lite.datasets.demonstrations import read_demonstrations
 from irltp_lite.demos.experts import generate_experts
 from irltp_lite.errors import InvalidInputError
 from irltp_lite.experiments import paper
@@ -427,10 +428,7 @@ def config_from_json(text: str) -> ReproduceConfig:
 @lru_cache(maxsize=2)
 def run_demonstrations(setup: TrainSetup, demos: str | None = None):
     """The demonstrations of a run: read from ``demos``, else flown by the experts."""
-
     if demos is not None:
-        from irltp_lite.datasets.demonstrations import read_demonstrations
-
         return read_demonstrations(demos)
     s = setup
     return generate_experts(

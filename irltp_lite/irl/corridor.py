@@ -59,6 +59,7 @@ from gymnasium import spaces
 
 from irltp_lite.demos.experts import plan_expert_path, safe_smooth
 from irltp_lite.errors import InvalidInputError
+from irltp_lite.irl.reward_planner import RewardPlanner
 from irltp_lite.planning.grid import astar
 
 CORRIDOR_FEATURE_NAMES: tuple[str, ...] = (
@@ -197,8 +198,6 @@ def corridor_planner(source: str, planner: Any = None) -> Callable[[Any], np.nda
     if source == "expert":
         return expert_waypoints
     if hasattr(planner, "cell_move_reward"):
-        from irltp_lite.irl.reward_planner import RewardPlanner
-
         return RewardPlanner(planner)
     if not callable(planner):
         raise InvalidInputError(
