@@ -197,23 +197,25 @@ plt.show()
 # %% [markdown]
 # **Reading it.** In quick mode neither learner has had time to learn to fly (a few hundred
 # steps): expect failures and compare only the curves' shapes. In the standard mode IRL-TP flies
-# about half of the held-out worlds and plain SAC, with no expert and the same budget, none (the
-# reference below). The held-out result is that of the
-# *kept* policy: IRL-TP keeps the actor whose held-out expert demonstrations are most likely (never
-# the task's success), which in our runs is the cloned actor from the first iterations — that is
-# why training success and return can fall later without the held-out result following them.
+# every held-out world of the reference run and plain SAC, with no expert and the same budget,
+# one in ten (the reference below). IRL-TP's policy acts as a learned *residual* on top of a
+# proportional controller steering along its own learned corridor (`IRLTPConfig.action`), and it
+# sees its last command and its measured acceleration, what the expert's gust observer uses.
+# The held-out result is that of the *kept* policy: IRL-TP keeps the actor whose held-out expert
+# demonstrations are most likely (never the task's success) — that is why training success and
+# return can fall without the held-out result following them.
 # The absorbing-state rewards r_θ(goal), r_θ(crash) stay constant by design with the default
 # `terminal="bounds"`: they bound the learned per-step reward so that neither crashing early nor
 # loitering pays.
 #
-# What a full run gives (`irltp bench irltp --seeds 0,1,2`, 10×10×5 dense worlds under `gusty`
-# disturbances, 500 demonstrations, ≤ 60,000 env steps, 100 held-out worlds a seed, no expert
-# planner at test time; measured 2026-12-17, the numbers are in the README): IRL-TP succeeds on
-# about a quarter of the held-out worlds, far below the paper's 93.7–97.6 %, and below a
-# proportional controller with no learning on the shortest corridor (about 90 %). Setting the
-# learned reward to zero changes little. `docs/irltp.md` measures what holds it back (the gusts: a
-# cloned policy flies 60 % of calm worlds and none under the gust alone). Notebook 08 runs every
-# method of Tables 1–2 beside these rows.
+# What a full run gives (`irltp bench irltp --seeds 0`, 10×10×5 dense worlds under `gusty`
+# disturbances, 500 demonstrations, ≤ 60,000 env steps, 100 held-out worlds, no expert planner at
+# test time; measured 2026-12-17, the numbers are in the README): IRL-TP succeeds on 87 % of the
+# held-out worlds, below the paper's 93.7–97.6 % and below the proportional controller with no
+# learning on the same corridor (95 %); setting the learned reward to zero gives 89 %.
+# `docs/irltp.md` measures what holds it back (the learned residual adds collisions to a
+# controller that already flies most worlds). Notebook 08 runs every method of Tables 1–2 beside
+# these rows.
 
 # %% [markdown]
 # ## What you should see
@@ -221,8 +223,8 @@ plt.show()
 # The reference run (`reference/05_irltp_3d_dense.json`, standard mode, seeded: 60 dense
 # 8 × 8 × 4 training worlds, 8,000 env steps per learner, 20 held-out worlds, 2026-12-17; its
 # success bars are the figure below): the expert succeeds on 100 % of the held-out worlds,
-# IRL-TP on 55 % (45 collisions per 100 flights) after 11 outer iterations and 28 training
-# episodes, and SAC on 0 % (55 collisions per 100; the rest time out). With 20 worlds a success
+# IRL-TP on 100 % (0 collisions per 100 flights) after 16 outer iterations and 51 training
+# episodes, and SAC on 10 % (45 collisions per 100; the rest time out). With 20 worlds a success
 # rate is uncertain by about ±20 points. When the package's IRL-TP changes, the reference is
 # regenerated with one command (see the syllabus); the table below always reads the committed one.
 

@@ -207,11 +207,11 @@ for name in ("fig4.png", "fig5.png"):
 #
 # The reference run (`reference/08_reproducing_headline_numbers.json`, standard mode, seeded:
 # 4,000 env steps a learner, 20 held-out gusty worlds, 2026-12-17; its success bars are the
-# figure below): the greedy and A* planners succeed on 85 %, the pursuit controllers on 85 %
-# (shortest corridor) and 90 % (learned corridor); BC, IRL-TP and IRL-TP with its reward set to
-# zero on 20 % each; SAC on 0 %. On these budgets no learner beats the controller with no
-# learning, and the learned reward adds nothing measurable over the zero reward: with 20 worlds
-# each rate is uncertain by about ±20 points. When the package's IRL-TP changes, the
+# figure below): the greedy and A* planners succeed on 85 %, the pursuit controllers on 90 %
+# (shortest and learned corridor); IRL-TP on 90 %, IRL-TP with its reward set to zero on 80 %, BC
+# on 50 %, SAC on 0 %. On these budgets no learner beats the controller with no learning, and
+# the learned reward's lead over the zero reward is not significant: with 20 worlds each rate is
+# uncertain by about ±20 points. When the package's IRL-TP changes, the
 # reference is regenerated with one command (see the syllabus).
 
 # %%
