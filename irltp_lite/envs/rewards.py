@@ -104,7 +104,7 @@ class CorridorProgressReward(gym.Wrapper):
             + goal_bonus · [success] − collision_penalty · [collision]
 
     ``s_t`` is the arc length (m) of the UAV's projection on the corridor centre line
-    (`envs.corridor.Corridor.project`) and ``size`` the hex circumradius, so the progress terms
+    (`irl.corridor.Corridor.project`) and ``size`` the hex circumradius, so the progress terms
     of an episode sum to ``(s_T − s_0) / size`` whatever the flight: potential-based shaping.
 
     Wraps a `CorridorObservation` (or a wrapper of one, whose ``corridor`` attribute is the

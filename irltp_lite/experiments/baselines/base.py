@@ -170,7 +170,7 @@ class TrainedMethod:
     policy, the single-observation inference call that Table 2 times.
 
     Attributes:
-        corridor_source: the corridor its observation is built on (`envs.corridor.
+        corridor_source: the corridor its observation is built on (`irl.corridor.
             CORRIDOR_SOURCES`), ``"own path"`` for a method that flies the cell path it plans, or
             None to read it off the method's evaluation env (`corridor_of`).
     """

@@ -6,7 +6,7 @@ Eq. 3–10; `irl.cell_reward`) plans the policy's corridor on every world, train
 (`irl.reward_planner`: soft value iteration, most likely path, smoothing); no expert planner is
 used. Its transition-level part r_θ(φ(s), a) (`irl.irltp`) trains SAC (Alg. 1 line 12) flying
 that corridor, whose distance and look-ahead features are part of φ(s). The policy flies
-`HexNav3D-v0` with that corridor observation (`envs.corridor`), in training and in evaluation,
+`HexNav3D-v0` with that corridor observation (`irl.corridor`), in training and in evaluation,
 and the expert's flights are replayed with the same corridor (μ_E, cloning). The training env's
 own reward stays the hand-made default, so the `baselines.base.EpisodeRecorder` logs the task
 return like every other learner's, while SAC learns from r_θ (`IRLTP.sac_reward`).

@@ -1,7 +1,7 @@
 """Pursuit rows: a proportional controller with no learning that flies a corridor (the protocol, docs/architecture.md).
 
 Beside every learned method stands the controller that could beat it: it reads the corridor
-observation (`envs.corridor.CorridorObservation`) and steers at its look-ahead point,
+observation (`irl.corridor.CorridorObservation`) and steers at its look-ahead point,
 
     v_des = min(cruise, sqrt(2 · brake_margin · max_accel · remaining)) · unit(l)
     a     = k_v (v_des − v) + drag · v,           action = clip(a / max_accel, −1, 1)
@@ -184,7 +184,7 @@ class PursuitMethod:
 
     Attributes:
         name: the row's name.
-        source: corridor source (`envs.corridor.CORRIDOR_SOURCES`).
+        source: corridor source (`irl.corridor.CORRIDOR_SOURCES`).
         make_env: ``make_env(scenario, cfg)`` of the corridor-wrapped env to fly; default
             `source_env` of ``source`` (a learned corridor brings its method's own).
         gains: controller gains.

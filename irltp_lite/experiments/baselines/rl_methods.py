@@ -64,7 +64,7 @@ CORRIDOR_SOURCE = "shortest"
 
 def observation_wrapper(env: gym.Env, source: str = CORRIDOR_SOURCE) -> gym.Env:
     """The observation every learned policy sees, in training and in evaluation alike:
-    `envs.corridor.CorridorObservation` of ``source`` (the raw observation plus the vector to a
+    `irl.corridor.CorridorObservation` of ``source`` (the raw observation plus the vector to a
     look-ahead point on the corridor); the continuous and the discrete env alike."""
 
     return CorridorObservation(env, source=source)

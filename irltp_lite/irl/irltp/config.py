@@ -68,7 +68,7 @@ class IRLTPConfig:
     feature_groups: tuple[str, ...] = ALL_GROUPS
     """Reward-feature groups kept (`reward_net.ALL_GROUPS`; the ablations drop some)."""
     corridor: str = "learned"
-    """The policy's corridor (`envs.corridor.CORRIDOR_SOURCES`): ``"learned"`` planned on IRL-TP's
+    """The policy's corridor (`irl.corridor.CORRIDOR_SOURCES`): ``"learned"`` planned on IRL-TP's
     own cell reward (deep MaxEnt on the demonstrations' cell paths, `cell_reward`) on every
     world, training or held-out; ``"shortest"`` unit-cost A*; ``"expert"`` the expert's planner
     (an oracle, only for rows labelled as such)."""

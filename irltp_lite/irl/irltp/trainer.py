@@ -77,7 +77,7 @@ class IRLTP:
 
     Args:
         env: the training environment; its ``observation_names`` must include the corridor
-            features (`envs.corridor.CorridorObservation`).
+            features (`irl.corridor.CorridorObservation`).
         expert: the expert demonstrations replayed in the same observation space
             (`transitions.expert_transitions`). With ``selection="likelihood"`` the last
             ``heldout_demos`` of them are held out (`heldout`) and the rest (`demos`) give μ_E
