@@ -8,8 +8,11 @@ figure on a shared machine), its status; the mode and the load average before an
 
 With ``--reference`` the notebooks' "what you should see" cells
 (`irltp_lite.exercises.course.what_you_should_see`) write their numbers and figure to
-``notebooks/reference/`` instead of comparing with it: the one command that regenerates the
-committed reference runs (seeded; e.g. ``--reference --only 05 08`` after IRL-TP changes).
+``notebooks/reference/`` instead of comparing with it, as the reference of the run's mode
+(``<unit>.json`` for standard, ``<unit>.full.json`` for full), and this script adds the run's
+measured wall and CPU seconds to each file written: the one command that regenerates the
+committed reference runs (seeded; ``--mode standard --reference`` for every unit that trains,
+``--mode full --reference --only 03 04 05 07`` for the full ones).
 
 Usage: ``python benchmarks/bench_notebooks.py [--mode quick|standard|full] [--only 03 06]
 [--exercises] [--reference] [--keep DIR] [--timeout S]``.
@@ -62,6 +65,8 @@ def time_notebook(
     import nbformat
     from nbclient import NotebookClient
 
+    from irltp_lite.exercises.course import record_run_time, reference_path
+
     nb = nbformat.read(path, as_version=4)
     client = NotebookClient(
         nb,
@@ -69,7 +74,7 @@ def time_notebook(
         timeout=timeout,
         resources={"metadata": {"path": str(path.parent)}},
     )
-    t0, cpu0 = time.perf_counter(), _children_cpu()
+    started, t0, cpu0 = time.time(), time.perf_counter(), _children_cpu()
     try:
         client.execute(env=kernel_env(mode, reference))
         status = "ok"
@@ -78,11 +83,15 @@ def time_notebook(
     if keep is not None:
         keep.mkdir(parents=True, exist_ok=True)
         nbformat.write(nb, keep / path.name)
-    return {
+    timing = {
         "seconds": round(time.perf_counter() - t0, 1),
         "cpu_seconds": round(_children_cpu() - cpu0, 1),
         "status": status,
     }
+    written = reference_path(path.stem, REFERENCE_DIR, mode)
+    if reference and status == "ok" and written.is_file() and written.stat().st_mtime >= started:
+        record_run_time(written, timing["seconds"], timing["cpu_seconds"])
+    return timing
 
 
 def main() -> None:

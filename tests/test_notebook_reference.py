@@ -1,9 +1,11 @@
 """The "what you should see" cells: their quoted numbers are the committed reference run's.
 
-Every lesson that calls `what_you_should_see` must have its reference JSON (and figure) under
-``notebooks/reference/``, and every number written in its "## What you should see" markdown cell
-must be one of that JSON's values at the precision shown, so the text cannot contradict the
-reference (issue 16). The helper itself is tested on a temporary reference.
+Every lesson that calls `what_you_should_see` must have its standard reference JSON (and figure)
+under ``notebooks/reference/``, and every number written in its "## What you should see" markdown
+cell must be one of the values of that JSON or of the unit's full-run JSON (``<unit>.full.json``,
+where there is one, which the cell must then present as the full run) at the precision shown, so
+the text cannot contradict the references (issue 16). The helper itself is tested on temporary
+references.
 """
 
 from __future__ import annotations
@@ -72,13 +74,29 @@ def test_quoted_numbers_are_the_reference(path: Path):
         if c.cell_type == "markdown" and HEADING in c.source
     ]
     assert len(cells) == 1, f"{path.name} needs one '{HEADING}' markdown cell"
-    text = cells[0].replace(record["date"], "").replace(unit, "")
-    assert record["mode"] in text, f"{path.name}: say which mode the reference ran in"
+    records = [record]
+    if course.reference_path(unit, REFERENCE_DIR, "full").is_file():
+        full = course.load_reference(unit, REFERENCE_DIR, "full")
+        assert full["mode"] == "full" and full["unit"] == unit
+        assert course.reference_path(unit, REFERENCE_DIR, "full", ".png").is_file()
+        assert {"run_seconds", "run_cpu_seconds"} <= set(full), f"{unit}: full run has no time"
+        records.append(full)
+    text = cells[0].replace(unit, "")
+    for r in records:
+        text = text.replace(r["date"], "")
+        assert r["mode"] in text, f"{path.name}: say which mode the reference ran in ({r['mode']})"
     tokens = quoted_numbers(text)
     assert len(tokens) >= 3, f"{path.name}: quote the reference's numbers ({tokens})"
-    values = _values(record["numbers"]) + _values(record["setup"])
+    values = [
+        v
+        for r in records
+        for v in _values(r["numbers"])
+        + _values(r["setup"])
+        + _values([r.get("run_seconds"), r.get("run_cpu_seconds")])
+    ]
+    values += [v / 60 for v in _values([r.get("run_cpu_seconds") for r in records])]  # minutes
     wrong = [t for t in tokens if not matches(t, values)]
-    assert not wrong, f"{path.name} quotes {wrong}, not in {REFERENCE_DIR.name}/{unit}.json"
+    assert not wrong, f"{path.name} quotes {wrong}, not in {REFERENCE_DIR.name}/{unit}*.json"
 
 
 def test_number_matching_respects_the_shown_precision():
@@ -124,6 +142,28 @@ def test_what_you_should_see_writes_then_compares(tmp_path, monkeypatch, capsys)
     assert rows["NLL"][-2:] == ["0.346", "—"], rows
     with pytest.raises(InvalidInputError, match="98_missing"):
         course.load_reference("98_missing", tmp_path)
+
+    monkeypatch.setenv(course.REFERENCE_OUT_ENV, str(tmp_path))
+    monkeypatch.delenv("IRLTP_QUICK")
+    monkeypatch.setenv("IRLTP_FULL", "1")  # a full run writes beside the standard one
+    fig, _ = plt.subplots()
+    course.what_you_should_see("99_demo", {"success (%)": 80.0}, setup={"steps": 8000}, figure=fig)
+    plt.close(fig)
+    full_json = course.reference_path("99_demo", tmp_path, "full")
+    assert full_json.name == "99_demo.full.json" and full_json.with_suffix(".png").is_file()
+    course.record_run_time(full_json, 700.4, 600.2)
+    assert json.loads((tmp_path / "99_demo.json").read_text())["numbers"]["success (%)"] == 45.0
+    full = course.load_reference("99_demo", tmp_path, "full")
+    assert (full["mode"], full["run_seconds"], full["run_cpu_seconds"]) == ("full", 700, 600)
+
+    monkeypatch.delenv(course.REFERENCE_OUT_ENV)
+    monkeypatch.setenv("IRLTP_QUICK", "1")
+    capsys.readouterr()
+    course.what_you_should_see("99_demo", {"success (%)": 10.0}, directory=tmp_path)
+    lines = capsys.readouterr().out.splitlines()
+    assert "reference (full," in lines[0] and "10 min CPU" in lines[0], lines[0]
+    rows = {line.split()[0]: line.split() for line in lines[1:] if not line.startswith("figure")}
+    assert rows["success"][-3:] == ["45", "80", "10"], rows  # standard, full, yours
 
 
 def test_by_mode_picks_the_budget(monkeypatch):
