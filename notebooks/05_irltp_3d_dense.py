@@ -33,7 +33,9 @@
 # bound the learned per-step reward, `IRLTPConfig.terminal`). We train it and a
 # plain SAC baseline (the hand-made reward, no expert) on the same dense scenarios with the same
 # budget, and score both with the one evaluation harness (`irltp_lite.experiments.evaluate`) on held-out
-# scenarios, next to the expert.
+# scenarios, next to the expert and a **control with no learning**: `pursuit_learned`, the
+# proportional controller IRL-TP's policy starts from, flying IRL-TP's own learned corridor. The
+# learned policy has learned something only where it beats that row.
 #
 # Three budgets (`irltp_lite.exercises.course.by_mode`): quick mode (`IRLTP_QUICK=1`, the tests)
 # trains for a few hundred steps and shows the pipeline only; the **standard** mode (the default)
@@ -51,7 +53,11 @@ from irltp_lite.demos.experts import generate_experts, plan_expert_path, summari
 from irltp_lite.exercises.course import by_mode, run_mode, what_you_should_see
 from irltp_lite.experiments import paper
 from irltp_lite.experiments.baselines.base import TrainSetup
-from irltp_lite.experiments.baselines.irltp_method import IRLTPConfig, train_irltp
+from irltp_lite.experiments.baselines.irltp_method import (
+    IRLTPConfig,
+    train_irltp,
+    train_pursuit_learned,
+)
 from irltp_lite.experiments.baselines.rl_methods import train_sac
 from irltp_lite.experiments.evaluate import EvalConfig, PlannerMethod, eval_scenarios, evaluate
 from irltp_lite.viz import plot_learning_curves, plot_levels, plot_metric_bars
@@ -100,6 +106,8 @@ plt.show()
 # %%
 irltp = train_irltp(SETUP, demos, CONFIG, progress=True)
 sac = train_sac(SETUP, progress=True)
+# the control: no policy, no env step; the corridor is IRL-TP's own (not fitted again)
+pursuit = train_pursuit_learned(SETUP, demos, config=CONFIG, corridor=irltp.method.corridor)
 trainer = irltp.method.trainer
 print(
     f"IRL-TP: {trainer.iteration} outer iterations of K = {CONFIG.steps_per_iteration} steps, "
@@ -149,17 +157,18 @@ plt.show()
 # ## Held-out scenarios
 #
 # Every method flies the same held-out dense scenarios (seeds disjoint from training); the
-# expert is the safety-aware planner + tracking controller itself.
+# expert is the safety-aware planner + tracking controller itself (it sees the expert's plan, no
+# learner does); `pursuit_learned` flies IRL-TP's corridor with the controller alone.
 
 # %%
 expert = PlannerMethod("expert", lambda w, s, g: plan_expert_path(w, s, g)[1], family="expert")
 scenarios = eval_scenarios(EVAL)
 results = {}
-for method in (expert, irltp.method, sac.method):
+for method in (expert, irltp.method, pursuit.method, sac.method):
     episodes, summary = evaluate(method, EVAL, scenarios=scenarios, progress=True)
     results[method.name] = (episodes, summary)
     print(
-        f"{method.name:>7}: success {summary['success_rate']:.0%} "
+        f"{method.name:>15}: success {summary['success_rate']:.0%} "
         f"[{summary['success_ci_low']:.0%}, {summary['success_ci_high']:.0%}], collisions/100 "
         f"{summary['collisions_per_100']:.0f}, length {summary['trajectory_length']:.1f} m, "
         f"min distance {summary['min_distance']:.2f} m, smoothness {summary['smoothness']:.4f}"
@@ -198,12 +207,16 @@ plt.show()
 # **Reading it.** In quick mode neither learner has had time to learn to fly (a few hundred
 # steps): expect failures and compare only the curves' shapes. In the standard mode IRL-TP flies
 # every held-out world of the reference run and plain SAC, with no expert and the same budget,
-# one in ten (the reference below). IRL-TP's policy acts as a learned *residual* on top of a
-# proportional controller steering along its own learned corridor (`IRLTPConfig.action`), and it
-# sees its last command and its measured acceleration, what the expert's gust observer uses.
-# The held-out result is that of the *kept* policy: IRL-TP keeps the actor whose held-out expert
-# demonstrations are most likely (never the task's success) — that is why training success and
-# return can fall without the held-out result following them.
+# one in ten (the reference below) — but so does the control `pursuit_learned`, the
+# proportional controller alone on IRL-TP's own learned corridor: on these small worlds the
+# standard run cannot tell the learned policy from the controller it starts from. IRL-TP's
+# policy acts as a learned *residual* on top of that controller (`IRLTPConfig.action`), and it
+# sees its last command and its measured acceleration, what the expert's gust observer uses. What
+# the standard run does show is that the *corridor* planned on the learned cell reward is good
+# enough to fly every held-out world, and that SAC without the expert gets nowhere in 8,000
+# steps. The held-out result is that of the *kept* policy: IRL-TP keeps the actor whose held-out
+# expert demonstrations are most likely (never the task's success) — that is why training
+# success and return can fall without the held-out result following them.
 # The absorbing-state rewards r_θ(goal), r_θ(crash) stay constant by design with the default
 # `terminal="bounds"`: they bound the learned per-step reward so that neither crashing early nor
 # loitering pays.
@@ -211,11 +224,12 @@ plt.show()
 # What a full run gives (`irltp bench irltp --seeds 0`, 10×10×5 dense worlds under `gusty`
 # disturbances, 500 demonstrations, ≤ 60,000 env steps, 100 held-out worlds, no expert planner at
 # test time; measured 2026-12-17, the numbers are in the README): IRL-TP succeeds on 87 % of the
-# held-out worlds, below the paper's 93.7–97.6 % and below the proportional controller with no
-# learning on the same corridor (95 %); setting the learned reward to zero gives 89 %.
-# `docs/irltp.md` measures what holds it back (the learned residual adds collisions to a
-# controller that already flies most worlds). Notebook 08 runs every method of Tables 1–2 beside
-# these rows.
+# held-out worlds, below the paper's 93.7–97.6 % and below the same control, the proportional
+# controller with no learning on the same corridor (95 %); setting the learned reward to zero
+# gives 89 %. There the comparison the standard run cannot make is made, and it goes against the
+# learned residual: `docs/irltp.md` measures what holds it back (the residual adds collisions to
+# a controller that already flies most worlds). Notebook 08 runs every method of Tables 1–2
+# beside these rows.
 
 # %% [markdown]
 # ## What you should see
@@ -224,9 +238,11 @@ plt.show()
 # 8 × 8 × 4 training worlds, 8,000 env steps per learner, 20 held-out worlds, 2026-12-17; its
 # success bars are the figure below): the expert succeeds on 100 % of the held-out worlds,
 # IRL-TP on 100 % (0 collisions per 100 flights) after 16 outer iterations and 51 training
-# episodes, and SAC on 10 % (45 collisions per 100; the rest time out). With 20 worlds a success
-# rate is uncertain by about ±20 points. When the package's IRL-TP changes, the reference is
-# regenerated with one command (see the syllabus); the table below always reads the committed one.
+# episodes, its control `pursuit_learned` (no learning, IRL-TP's corridor) on 100 % (0
+# collisions per 100) as well, and SAC on 10 % (45 collisions per 100; the rest time out). With
+# 20 worlds a success rate is uncertain by about ±20 points; IRL-TP's learned policy has not
+# beaten its control here. When the package's IRL-TP changes, the reference is regenerated with
+# one command (see the syllabus); the table below always reads the committed one.
 
 # %%
 mine = {f"{name} success (%)": 100 * s["success_rate"] for name, (_, s) in results.items()}
