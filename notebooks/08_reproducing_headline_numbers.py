@@ -30,11 +30,14 @@
 #
 # Quick mode runs a handful of methods on tiny budgets (the pipeline, not the result). The
 # standard mode runs `ReproduceConfig.quick()`'s worlds and budgets (8 × 8 × 4, 100
-# demonstrations, 4,000 steps a learner, gusty flights, 20 held-out worlds) for the methods that
-# tell the story — greedy and A* planners, the pursuit controllers, SAC, BC, IRL-TP and IRL-TP
-# with its reward set to zero — within a few minutes; `IRLTP_FULL=1` runs every method of Tables
-# 1–2 on those budgets (about 10 minutes on two idle cores, much longer on a shared machine);
-# `irltp reproduce --full --out DIR` is the paper-sized run (hours).
+# demonstrations, 4,000 steps a learner, gusty flights, 20 held-out worlds) for IRL-TP and the
+# rows it must beat — its controls: the proportional controller with no learning on IRL-TP's own
+# learned corridor (`pursuit_learned`) and on the shortest one (`pursuit_shortest`), IRL-TP with
+# its learned reward set to zero (`irltp_zero_reward`) — beside the greedy and A* planners, one
+# worker process per core, within three minutes on two cores. `IRLTP_FULL=1` runs every method of
+# Tables 1–2 (SAC, BC, GAIL, DQN, PPO, ... too) on those budgets (about 10 minutes on two idle
+# cores, much longer on a shared machine); `irltp reproduce --full --out DIR` is the paper-sized
+# run (hours; no reference of it is committed).
 
 # %%
 import dataclasses
@@ -54,15 +57,14 @@ from irltp_lite.experiments.reproduce import ReproduceConfig, reproduce
 from irltp_lite.viz import plot_metric_bars
 
 QUICK = run_mode() == "quick"
+# IRL-TP first: the two workers then finish together (the tables keep the paper's order)
 STANDARD_METHODS = (
-    "greedy",
-    "astar",
-    "pursuit_shortest",
-    "pursuit_learned",
-    "sac",
-    "bc",
-    "irltp_zero_reward",
     "irltp",
+    "irltp_zero_reward",
+    "pursuit_learned",
+    "pursuit_shortest",
+    "astar",
+    "greedy",
 )
 if QUICK:
     CONFIG = ReproduceConfig(
@@ -197,10 +199,11 @@ for name in ("fig4.png", "fig5.png"):
 # labelled *(oracle)*. The `pursuit_*` rows fly each corridor with a proportional controller and no
 # learning, and `irltp_zero_reward` is IRL-TP with its learned reward set to zero: a learned method
 # has learned something only where it beats them. With 20 held-out worlds an interval spans about
-# ±20 points. The full-scale IRL-TP comparison over three seeds is `irltp bench irltp --seeds
-# 0,1,2` (README: IRL-TP far below the paper's 97.6 % and below the controller with no learning).
-# In quick mode (`IRLTP_QUICK=1`) the learners have had a few hundred steps and the rows mean
-# little.
+# ±20 points. The standard run has no RL baseline, so the abstract's reward ratios need the full
+# mode (`IRLTP_FULL=1`, with DQN, PPO and SAC). The full-scale IRL-TP comparison over three seeds
+# is `irltp bench irltp --seeds 0,1,2` (README: IRL-TP far below the paper's 97.6 % and below the
+# controller with no learning). In quick mode (`IRLTP_QUICK=1`) the learners have had a few
+# hundred steps and the rows mean little.
 
 # %% [markdown]
 # ## What you should see
@@ -208,11 +211,12 @@ for name in ("fig4.png", "fig5.png"):
 # The reference run (`reference/08_reproducing_headline_numbers.json`, standard mode, seeded:
 # 4,000 env steps a learner, 20 held-out gusty worlds, 2026-12-17; its success bars are the
 # figure below): the greedy and A* planners succeed on 85 %, the pursuit controllers on 90 %
-# (shortest and learned corridor); IRL-TP on 90 %, IRL-TP with its reward set to zero on 80 %, BC
-# on 50 %, SAC on 0 %. On these budgets no learner beats the controller with no learning, and
-# the learned reward's lead over the zero reward is not significant: with 20 worlds each rate is
-# uncertain by about ±20 points. When the package's IRL-TP changes, the
-# reference is regenerated with one command (see the syllabus).
+# (shortest and learned corridor); IRL-TP on 90 %, IRL-TP with its reward set to zero on 80 %.
+# On these budgets IRL-TP does not beat its control with no learning (`pursuit_learned`, the
+# same 90 %), and the learned reward's lead over the zero reward is not significant: with 20
+# worlds each rate is uncertain by about ±20 points. SAC, BC and the paper's other learners run
+# in the full mode only. When the package's IRL-TP changes, the reference is regenerated with one
+# command (see the syllabus).
 
 # %%
 what_you_should_see(
