@@ -35,17 +35,18 @@ REFERENCE_DIR = ROOT / "notebooks" / "reference"
 
 
 def kernel_env(mode: str, reference: bool = False) -> dict[str, str]:
-    """The kernel's environment for ``mode``: the run-mode variables, inline figures, 1 thread;
-    with ``reference``, the variable that makes the notebooks write their reference run."""
+    """The kernel's environment for ``mode``: the run-mode variables, inline figures, one
+    OpenMP/MKL/OpenBLAS thread; with ``reference``, the variable that makes the notebooks write
+    their reference run."""
     from irltp_lite.exercises.course import REFERENCE_OUT_ENV
+    from irltp_lite.experiments.sweep.backends import thread_env
 
     drop = ("IRLTP_QUICK", "IRLTP_FULL", "MPLBACKEND", REFERENCE_OUT_ENV)
     env = {k: v for k, v in os.environ.items() if k not in drop}
     env.update(MODES[mode])
     if reference:
         env[REFERENCE_OUT_ENV] = str(REFERENCE_DIR)
-    env.setdefault("OMP_NUM_THREADS", "1")
-    env.setdefault("MKL_NUM_THREADS", "1")
+    env.update(thread_env(1))
     return env
 
 

@@ -21,6 +21,7 @@ from pathlib import Path
 import pytest
 
 from irltp_lite.exercises.course import REFERENCE_OUT_ENV
+from irltp_lite.experiments.sweep.backends import thread_env
 
 nbformat = pytest.importorskip("nbformat")
 jupytext = pytest.importorskip("jupytext")
@@ -40,9 +41,24 @@ def _kernel_env() -> dict[str, str]:
     env["IRLTP_QUICK"] = "1"
     env.pop("IRLTP_FULL", None)
     env.pop(REFERENCE_OUT_ENV, None)  # compare with the committed reference, never overwrite it
-    env.setdefault("OMP_NUM_THREADS", "1")
-    env.setdefault("MKL_NUM_THREADS", "1")
+    env.update(thread_env(1))  # two kernels on two cores: one BLAS/OpenMP thread each, always
     return env
+
+
+def _cell_seconds(nb) -> list[tuple[int, float]]:
+    """``(cell index, seconds)`` of each executed code cell, from nbclient's recorded timing."""
+    from datetime import datetime
+
+    out = []
+    for i, cell in enumerate(nb.cells):
+        timing = cell.get("metadata", {}).get("execution", {})
+        if "iopub.execute_input" in timing and "shell.execute_reply" in timing:
+            start, end = (
+                datetime.fromisoformat(timing[k].replace("Z", "+00:00"))
+                for k in ("iopub.execute_input", "shell.execute_reply")
+            )
+            out.append((i, (end - start).total_seconds()))
+    return out
 
 
 def _execute(path: Path, cwd: Path = NOTEBOOK_DIR) -> tuple[object, float, str | None]:
@@ -77,6 +93,12 @@ def executed() -> dict[str, tuple[object, float, str | None]]:
     results["__total__"] = (None, time.perf_counter() - t0, None)
     timings = {name: round(sec, 1) for name, (_, sec, _) in results.items()}
     print(f"\nnotebook execution seconds (IRLTP_QUICK=1, {WORKERS} workers): {timings}")
+    slowest = {  # a slow notebook names its cell (and the rest is kernel start and stop)
+        name: max(_cell_seconds(nb), key=lambda c: c[1], default=None)
+        for name, (nb, _, _) in results.items()
+        if nb is not None
+    }
+    print(f"slowest cell of each notebook (index, seconds): {slowest}")
     return results
 
 
