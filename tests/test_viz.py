@@ -525,8 +525,11 @@ def test_explorer_shows_png_inside_ipython(monkeypatch):
     explorer = ScenarioExplorer(ExperimentConfig(shape=(6, 6, 2), seed=2), dpi=40)
     first = explorer.png
     assert first is not None and first.startswith(b"\x89PNG")
+    (shown,) = explorer.output.outputs  # the widget's state holds the PNG itself (no capture)
+    assert base64.b64decode(shown["data"]["image/png"]) == first
     explorer.seed.value = 3
-    assert explorer.png != first
+    assert explorer.png != first and len(explorer.output.outputs) == 1
+    assert base64.b64decode(explorer.output.outputs[0]["data"]["image/png"]) == explorer.png
 
 
 # --- the view command -------------------------------------------------------------------------

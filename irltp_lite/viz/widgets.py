@@ -10,6 +10,7 @@ The A* path under a clearance-weighted step cost is drawn as the "expert" for co
 
 from __future__ import annotations
 
+import base64
 import contextlib
 import hashlib
 import io
@@ -322,18 +323,21 @@ class ScenarioExplorer:
         """Put the figure, as a PNG, into the Output widget (only inside an IPython kernel).
 
         A PNG, not the Figure: a bare `Figure` only renders in a notebook once pyplot's inline
-        backend is active, which a `Figure` made without pyplot never triggers.
+        backend is active, which a `Figure` made without pyplot never triggers. The PNG is set as
+        the widget's ``outputs`` (one state update), never captured with ``with self.output:``:
+        captured output makes a headless runner (nbclient's Output-widget mimic) send the widget's
+        state back on the shell channel while it waits there for the cell's reply, and that send
+        can swallow the reply's wake-up, stalling the cell until its timeout.
         """
         if not _in_ipython():  # plain Python (tests, scripts): keep the figure, print nothing
             return
-        from IPython.display import Image, clear_output, display
-
         buffer = io.BytesIO()
         fig.savefig(buffer, format="png", dpi=self.dpi)
         self.png = buffer.getvalue()
-        with self.output:
-            clear_output(wait=True)
-            display(Image(data=self.png, format="png"))
+        png = base64.b64encode(self.png).decode("ascii")
+        self.output.outputs = (
+            {"output_type": "display_data", "data": {"image/png": png}, "metadata": {}},
+        )
 
     def _ipython_display_(self) -> None:
         from IPython.display import display
