@@ -172,3 +172,31 @@ def test_exercise_notebook_ends_with_the_checker_verdict(path: Path):
     printed = "".join(o.get("text", "") for o in last.get("outputs", []))
     for name in load_module(path.with_suffix(".py")).EXERCISES:
         assert f"not yet: {name}:" in printed, f"{path.name}: no verdict for {name}: {printed!r}"
+
+
+@pytest.mark.slow
+def test_explorer_never_makes_nbclient_echo_on_the_shell_channel(monkeypatch):
+    """`ScenarioExplorer` sets its Output widget's state instead of capturing output: captured
+    output makes nbclient's Output-widget mimic send on the shell channel while it waits there
+    for the cell's reply, which stalled notebook 03 for whole cell timeouts."""
+    from nbclient import NotebookClient
+    from nbclient.output_widget import OutputWidget
+
+    echoes = []
+    monkeypatch.setattr(OutputWidget, "sync_state", lambda self: echoes.append(self.comm_id))
+    nb = nbformat.v4.new_notebook()
+    nb.cells = [
+        nbformat.v4.new_code_cell(
+            "from IPython.display import display\n"
+            "from irltp_lite.viz.widgets import ExperimentConfig, ScenarioExplorer\n"
+            "explorer = ScenarioExplorer(ExperimentConfig(shape=(6, 6, 2), seed=2), dpi=30)\n"
+            "display(explorer.widget)\n"
+            "explorer.set(risk=False)"
+        )
+    ]
+    client = NotebookClient(nb, kernel_name="python3", timeout=CELL_TIMEOUT_S)
+    client.execute(env=_kernel_env())
+    outputs = [state.get("outputs") for state in client.widget_state.values()]
+    pngs = [o for out in outputs if out for o in out if "image/png" in o.get("data", {})]
+    assert len(pngs) == 1, outputs  # the explorer's figure is in the widget state, once
+    assert echoes == [], "captured output in a widget: nbclient echoed it on the shell channel"
