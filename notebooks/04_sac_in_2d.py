@@ -270,6 +270,13 @@ env.close()
 # (success 0 %, mean return −0.81 over its last five). The automatic α of the run from scratch
 # has fallen to 0.0149. One deterministic flight decides each success: with another seed or in
 # full mode the scratch agent may get there too, which is the point of comparing curves.
+#
+# The full run (`reference/04_sac_in_2d.full.json`, full mode: 20,000 env steps per agent,
+# larger networks, 10 expert flights; 379 s of CPU, 926 s on the shared machine, 2026-12-17)
+# shows it: both agents fly to the goal (100 %), SAC from scratch with a last-five return of 15.3
+# and the expert-initialised one 15.4, level with the expert's 15.2; the scratch run's α ends at
+# 0.0083. Expert initialisation buys speed (the standard budget), not a better final policy on
+# this small task. Its table column and figure follow the standard one's.
 
 # %%
 mine = {f"{name} success (%)": 100 * float(ep.success) for name, ep in flights.items()} | {
