@@ -251,6 +251,12 @@ plt.show()
 # expert's moves with an NLL of 0.124 nats per move (uniform over the valid moves: 1.697),
 # picks the expert's move 96.4 % of the time, and its greedy rollouts reach the goal on 100 %
 # of the held-out cases. Your table below sits beside it; quick mode trains on fewer cases.
+#
+# The full run (`reference/07_published_dataset.full.json`, full mode: the same 600 / 200
+# cases, deep MaxEnt added; 270 s of CPU, 555 s on the shared machine, 2026-12-17) gives the
+# tabular reward the same numbers and the deep one an NLL of 0.148 nats per move, 96.6 %
+# agreement and 100 % success: no better than the tabular reward on this dataset, for several
+# times the cost. Its table column and figure follow the standard one's.
 
 # %%
 mine = {}

@@ -94,9 +94,9 @@ def executed() -> dict[str, tuple[object, float, str | None]]:
     timings = {name: round(sec, 1) for name, (_, sec, _) in results.items()}
     print(f"\nnotebook execution seconds (IRLTP_QUICK=1, {WORKERS} workers): {timings}")
     slowest = {  # a slow notebook names its cell (and the rest is kernel start and stop)
-        name: max(_cell_seconds(nb), key=lambda c: c[1], default=None)
+        name: max(((i, round(sec, 1)) for i, sec in _cell_seconds(nb)), key=lambda c: c[1])
         for name, (nb, _, _) in results.items()
-        if nb is not None
+        if nb is not None and _cell_seconds(nb)
     }
     print(f"slowest cell of each notebook (index, seconds): {slowest}")
     return results
