@@ -34,9 +34,10 @@
 # rows it must beat — its controls: the proportional controller with no learning on IRL-TP's own
 # learned corridor (`pursuit_learned`) and on the shortest one (`pursuit_shortest`), IRL-TP with
 # its learned reward set to zero (`irltp_zero_reward`) — beside the greedy and A* planners, one
-# worker process per core, within three minutes on two cores. `IRLTP_FULL=1` runs every method of
-# Tables 1–2 (SAC, BC, GAIL, DQN, PPO, ... too) on those budgets (about 10 minutes on two idle
-# cores, much longer on a shared machine); `irltp reproduce --full --out DIR` is the paper-sized
+# worker process per core, in under three minutes of CPU on two cores (176 s in the reference
+# run). `IRLTP_FULL=1` runs every method of Tables 1–2 (SAC, BC, GAIL, DQN, PPO, ... too) on
+# those budgets (about 10 minutes on two idle cores, much longer on a shared machine; not run
+# for this course's references); `irltp reproduce --full --out DIR` is the paper-sized
 # run (hours; no reference of it is committed).
 
 # %%
