@@ -17,6 +17,7 @@ stdout (progress on stderr):
 
 Usage: ``irltp bench irltp [--quick] [--seeds 0,1,2] [--episodes N] [--steps N] [--scenarios N]
 [--disturbance calm|gusty] [--bc-weight W] [--action direct|residual]
+[--expert-corridor policy|demonstrated]
 [--rows irltp,irltp_zero_reward,pursuit_shortest,pursuit_learned]``
 (quick: 6x6x4 worlds and small budgets, minutes; full: the setup of ``irltp reproduce --full``,
 10x10x5 dense, 100 held-out worlds a seed). See docs/irltp.md for measured numbers.
@@ -98,6 +99,7 @@ def training_facts(trained) -> dict:
         "corridor": trainer.config.corridor_source,
         "bc_weight": trainer.config.sac.bc_weight,
         "action": trainer.config.action,
+        "expert_corridor": trainer.config.expert_corridor,
         "selection_scores": [h.get("selection_score") for h in hist],
         "feature_gaps": [h["feature_gap"] for h in hist],
     }
@@ -150,6 +152,11 @@ def main() -> None:
         "--action", default=None, help="irltp's action: direct or residual (IRLTPConfig.action)"
     )
     parser.add_argument(
+        "--expert-corridor",
+        default=None,
+        help="corridor of the replayed expert flights: policy or demonstrated",
+    )
+    parser.add_argument(
         "--rows", default="irltp,irltp_zero_reward,pursuit_shortest,pursuit_learned"
     )
     args = parser.parse_args()
@@ -180,6 +187,8 @@ def main() -> None:
             cfg = cfg.updated(corridor=args.corridor)
         if args.action is not None:
             cfg = cfg.updated(action=args.action)
+        if args.expert_corridor is not None:
+            cfg = cfg.updated(expert_corridor=args.expert_corridor)
         log(f"seed {seed}: experts on {setup.n_scenarios} {setup.shape} {setup.density} worlds")
         demos = generate_experts(
             setup.n_scenarios,

@@ -442,7 +442,8 @@ def _train_irltp(args: argparse.Namespace) -> int:
         demos = read_demonstrations(args.demos)
         inner = scenario_train_env(setup, log, demo_scenarios(demos), goal_radius=GOAL_RADIUS)
     corridor = policy_corridor(demos, config)  # seeded: a resume plans the same corridors
-    expert = irltp_expert(demos, corridor, config.action)  # none succeeded: InvalidInputError
+    # no demonstration succeeded: InvalidInputError
+    expert = irltp_expert(demos, corridor, config.action, config.expert_corridor)
     env = action_env(corridor.wrap(inner), config.action)
     if ckpt is not None:
         try:

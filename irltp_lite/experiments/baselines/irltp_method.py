@@ -67,6 +67,7 @@ __all__ = [
     "PolicyCorridor",
     "corridor_policy_env",
     "demo_scenarios",
+    "demonstrated_corridor",
     "irltp_expert",
     "policy_corridor",
     "scenario_train_env",
@@ -115,10 +116,13 @@ def irltp_expert(
     demos: Sequence[Demonstration],
     corridor: PolicyCorridor = PolicyCorridor(),
     action: str = "direct",
+    replay_corridor: str = "policy",
 ) -> Transitions:
     """The successful demonstrations replayed in the env with the policy's ``corridor`` (for μ_E,
-    Eq. 6, and the expert-based initialisation); with ``action="residual"`` their actions are
-    the residuals of the expert's commands on the pursuit controller's (`pursuit.residual_of`).
+    Eq. 6, and the expert-based initialisation), or with ``replay_corridor="demonstrated"``
+    along each one's own flown route (`demonstrated_corridor`, `IRLTPConfig.expert_corridor`);
+    with ``action="residual"`` their actions are the residuals of the expert's commands on the
+    pursuit controller's toward that corridor (`pursuit.residual_of`).
 
     Raises:
         InvalidInputError: none succeeded, or one does not replay (flown under another
@@ -126,7 +130,10 @@ def irltp_expert(
     """
 
     def make_env(d: Demonstration) -> CorridorObservation:
-        return corridor.wrap(demo_env(d, goal_radius=GOAL_RADIUS))
+        env = demo_env(d, goal_radius=GOAL_RADIUS)
+        if replay_corridor == "demonstrated":
+            return demonstrated_corridor(d).wrap(env)
+        return corridor.wrap(env)
 
     if action == "direct":
         return expert_transitions(demos, make_env, strict=True)
@@ -141,6 +148,13 @@ def irltp_expert(
     if not parts:
         raise InvalidInputError("none of the demonstrations succeeded: no expert transitions")
     return concatenate(parts)
+
+
+def demonstrated_corridor(demo: Demonstration) -> PolicyCorridor:
+    """The corridor along ``demo``'s own flown route (its ``waypoints``) on any reset: only for
+    replaying that demonstration in its own scenario."""
+    waypoints = np.asarray(demo.waypoints, dtype=np.float64)
+    return PolicyCorridor("learned", lambda scenario: waypoints)
 
 
 def action_env(env: CorridorObservation, action: str) -> gym.Env:
@@ -229,7 +243,7 @@ def train_irltp(
     t0, log = time.perf_counter(), TrainLog()
     config = setup_config(setup, config)
     corridor = policy_corridor(demos, config)
-    expert = irltp_expert(demos, corridor, config.action)
+    expert = irltp_expert(demos, corridor, config.action, config.expert_corridor)
     if scenarios is None:
         inner = train_env(setup, log, goal_radius=GOAL_RADIUS)
     else:

@@ -17,6 +17,8 @@ SELECTIONS = ("likelihood", "feature_gap", "last")
 """Model-selection signals of `IRLTPConfig.selection` (none of them is the task's success)."""
 ACTIONS = ("direct", "residual")
 """What the policy outputs (`IRLTPConfig.action`)."""
+EXPERT_CORRIDORS = ("policy", "demonstrated")
+"""Corridors the expert's flights are replayed with (`IRLTPConfig.expert_corridor`)."""
 TERMINALS = ("bounds", "learned", "none")
 """Absorbing-state reward schemes of `IRLTPConfig.terminal` (`irl.irltp.reward`)."""
 
@@ -77,6 +79,13 @@ class IRLTPConfig:
     residual on the pursuit controller's command toward its own corridor's look-ahead point
     (`baselines.pursuit.ResidualPursuit`; r = 0 is the ``pursuit_learned`` row), so cloning and
     SAC learn the expert's correction to that controller; ``"direct"`` the command itself."""
+    expert_corridor: str = "policy"
+    """The corridor in the observations of the replayed expert flights (μ_E, cloning, held-out
+    likelihood, the expert transitions in SAC's buffer): ``"policy"`` the policy's own
+    (`corridor`) on the demonstration's world; ``"demonstrated"`` the route the demonstration
+    flew itself (its ``waypoints``, data the method has at training time), so a cloned residual
+    is the expert's correction to the controller along the route it tracked, not partly the
+    pull from one route to another. SAC's own flights and every test flight keep `corridor`."""
     cell_reward: str = "deep"
     """How the cell-level reward of the learned corridor is fitted: ``"deep"`` (Eq. 3–5) or
     ``"tabular"`` (linear, Eq. 13) MaxEnt IRL (`irl.cell_reward.fit_cell_reward`)."""
@@ -137,6 +146,11 @@ class IRLTPConfig:
             )
         if self.action not in ACTIONS:
             raise InvalidInputError(f"IRLTPConfig.action: {'|'.join(ACTIONS)}, got {self.action!r}")
+        if self.expert_corridor not in EXPERT_CORRIDORS:
+            raise InvalidInputError(
+                f"IRLTPConfig.expert_corridor: {'|'.join(EXPERT_CORRIDORS)}, "
+                f"got {self.expert_corridor!r}"
+            )
         if self.cell_reward not in ("deep", "tabular"):
             raise InvalidInputError(
                 f"IRLTPConfig.cell_reward: deep|tabular, got {self.cell_reward!r}"
