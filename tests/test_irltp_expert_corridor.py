@@ -57,7 +57,7 @@ def test_replay_along_the_demonstrated_route(gusty_demos):
 
 
 def test_expert_corridor_is_validated():
-    assert IRLTPConfig().expert_corridor == "policy"
-    assert IRLTPConfig().updated(expert_corridor="demonstrated").expert_corridor == "demonstrated"
+    assert IRLTPConfig().expert_corridor == "demonstrated"
+    assert IRLTPConfig().updated(expert_corridor="policy").expert_corridor == "policy"
     with pytest.raises(InvalidInputError, match="expert_corridor"):
         IRLTPConfig(expert_corridor="oracle")

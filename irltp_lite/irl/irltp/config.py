@@ -79,13 +79,14 @@ class IRLTPConfig:
     residual on the pursuit controller's command toward its own corridor's look-ahead point
     (`baselines.pursuit.ResidualPursuit`; r = 0 is the ``pursuit_learned`` row), so cloning and
     SAC learn the expert's correction to that controller; ``"direct"`` the command itself."""
-    expert_corridor: str = "policy"
+    expert_corridor: str = "demonstrated"
     """The corridor in the observations of the replayed expert flights (μ_E, cloning, held-out
-    likelihood, the expert transitions in SAC's buffer): ``"policy"`` the policy's own
-    (`corridor`) on the demonstration's world; ``"demonstrated"`` the route the demonstration
-    flew itself (its ``waypoints``, data the method has at training time), so a cloned residual
-    is the expert's correction to the controller along the route it tracked, not partly the
-    pull from one route to another. SAC's own flights and every test flight keep `corridor`."""
+    likelihood, the expert transitions in SAC's buffer): ``"demonstrated"`` (default, chosen by
+    measurement, docs/irltp.md) the route the demonstration flew itself (its ``waypoints``,
+    data the method has at training time), so a cloned residual is the expert's correction to
+    the controller along the route it tracked, not partly the pull from one route to another;
+    ``"policy"`` the policy's own (`corridor`) on the demonstration's world. SAC's own flights
+    and every test flight keep `corridor`."""
     cell_reward: str = "deep"
     """How the cell-level reward of the learned corridor is fitted: ``"deep"`` (Eq. 3–5) or
     ``"tabular"`` (linear, Eq. 13) MaxEnt IRL (`irl.cell_reward.fit_cell_reward`)."""
