@@ -237,12 +237,20 @@ plt.show()
 # The reference run (`reference/05_irltp_3d_dense.json`, standard mode, seeded: 60 dense
 # 8 × 8 × 4 training worlds, 8,000 env steps per learner, 20 held-out worlds, 2026-12-17; its
 # success bars are the figure below): the expert succeeds on 100 % of the held-out worlds,
-# IRL-TP on 100 % (0 collisions per 100 flights) after 16 outer iterations and 51 training
+# IRL-TP on 100 % (0 collisions per 100 flights) after 16 outer iterations and 46 training
 # episodes, its control `pursuit_learned` (no learning, IRL-TP's corridor) on 100 % (0
 # collisions per 100) as well, and SAC on 10 % (45 collisions per 100; the rest time out). With
 # 20 worlds a success rate is uncertain by about ±20 points; IRL-TP's learned policy has not
 # beaten its control here. When the package's IRL-TP changes, the reference is regenerated with
 # one command (see the syllabus); the table below always reads the committed one.
+#
+# The full run (`reference/05_irltp_3d_dense.full.json`, full mode: 200 dense 10 × 10 × 5
+# training worlds, 30,000 env steps per learner, 50 held-out worlds; 516 s of CPU, 853 s on the
+# shared machine, 2026-12-17): the expert, IRL-TP (after 14 outer iterations and 59 training
+# episodes) and `pursuit_learned` all succeed on 100 % with 0 collisions per 100 flights, SAC
+# from scratch on 6 % (64 collisions per 100). The learned part still has nothing to beat on
+# these worlds: the controller alone flies every one of them. Its table column and figure follow
+# the standard one's.
 
 # %%
 mine = {f"{name} success (%)": 100 * s["success_rate"] for name, (_, s) in results.items()}

@@ -212,10 +212,10 @@ for name in ("fig4.png", "fig5.png"):
 # The reference run (`reference/08_reproducing_headline_numbers.json`, standard mode, seeded:
 # 4,000 env steps a learner, 20 held-out gusty worlds, 2026-12-17; its success bars are the
 # figure below): the greedy and A* planners succeed on 85 %, the pursuit controllers on 90 %
-# (shortest and learned corridor); IRL-TP on 90 %, IRL-TP with its reward set to zero on 80 %.
-# On these budgets IRL-TP does not beat its control with no learning (`pursuit_learned`, the
-# same 90 %), and the learned reward's lead over the zero reward is not significant: with 20
-# worlds each rate is uncertain by about ±20 points. SAC, BC and the paper's other learners run
+# (shortest and learned corridor); IRL-TP on 95 %, IRL-TP with its reward set to zero on 85 %.
+# On these budgets IRL-TP's lead over its control with no learning (`pursuit_learned`, 90 %) and
+# over the zero reward is one or two worlds in 20, not significant: with 20 worlds each rate is
+# uncertain by about ±20 points. SAC, BC and the paper's other learners run
 # in the full mode only. When the package's IRL-TP changes, the reference is regenerated with one
 # command (see the syllabus).
 
