@@ -9,6 +9,11 @@ and fly `HexNav3D-v0` with the same observation in evaluation (`baselines.rl.pol
   at most ``setup.env_steps`` env steps for it.
 * **GAIL / AIRL**: `irltp_lite.irl.adversarial.AdversarialImitation`, our SAC as generator,
   ``setup.env_steps`` env steps.
+
+Each takes ``action="direct"`` or ``"residual"`` (`rl_methods.ACTIONS`): with residual actions
+the policy outputs a residual on the pursuit controller's command (`pursuit.ResidualPursuit`),
+and the expert pairs are the residuals of the expert's commands, as IRL-TP's
+(`irltp_method.irltp_expert`); the rows are named ``<method>_residual``.
 """
 
 from __future__ import annotations
@@ -20,14 +25,17 @@ from irltp_lite.demos.experts import Demonstration
 from irltp_lite.demos.transitions import Transitions, demo_env, expert_transitions
 from irltp_lite.errors import InvalidInputError
 from irltp_lite.experiments.baselines.base import ExpertInit, TrainedMethod, TrainLog, TrainSetup
+from irltp_lite.experiments.baselines.irltp_method import PolicyCorridor, action_env, irltp_expert
 from irltp_lite.experiments.baselines.rl_methods import (
+    CORRIDOR_SOURCE,
     GOAL_RADIUS,
+    check_action,
+    method_name,
     observation_wrapper,
-    policy_env,
+    policy_method,
     sac_config,
     training_env,
 )
-from irltp_lite.experiments.evaluate import PolicyMethod
 from irltp_lite.irl.adversarial import AdversarialConfig, AdversarialImitation
 from irltp_lite.rl.bc import BCConfig, BCPolicy
 
@@ -35,10 +43,14 @@ GRAD_PENALTY = 10.0
 """Gradient-penalty weight of the GAIL/AIRL discriminators (DAC's)."""
 
 
-def expert_pairs(demos: Sequence[Demonstration]) -> Transitions:
-    """The successful demonstrations replayed in the corridor-wrapped env (success within 1 m)."""
+def expert_pairs(demos: Sequence[Demonstration], action: str = "direct") -> Transitions:
+    """The successful demonstrations replayed in the corridor-wrapped env: with direct actions
+    up to `GOAL_RADIUS` of the goal; with residual ones, the residuals of the expert's commands
+    on the pursuit controller (`irltp_method.irltp_expert`, which replays to 1 m)."""
     if not demos:
         raise InvalidInputError("the imitation baselines need expert demonstrations")
+    if check_action(action) == "residual":
+        return irltp_expert(demos, PolicyCorridor(CORRIDOR_SOURCE), action)
     return expert_transitions(
         demos, lambda d: observation_wrapper(demo_env(d, goal_radius=GOAL_RADIUS))
     )
@@ -59,20 +71,22 @@ def train_bc(
     *,
     progress: bool = False,
     epochs: int = 30,
+    action: str = "direct",
 ) -> TrainedMethod:
     """Behaviour cloning (Tables 1–2 "BC") on the expert pairs of ``demos``.
 
     Args:
         epochs: passes over the expert pairs; after each one the policy flies one training
             scenario (logged) while ``setup.env_steps`` allows.
+        action: `rl_methods.ACTIONS` (row ``bc_residual`` for ``"residual"``).
     """
     import torch
     from tqdm.auto import tqdm
 
     torch.set_num_threads(1)
     t0, log = time.perf_counter(), TrainLog()
-    expert = expert_pairs(demos)
-    env = training_env(setup, log)
+    expert = expert_pairs(demos, action)
+    env = action_env(training_env(setup, log), action)
     cfg = BCConfig(
         hidden_sizes=tuple(setup.hidden_sizes),
         epochs=epochs,
@@ -90,7 +104,7 @@ def train_bc(
     policy.losses = policy.fit(expert.obs, expert.actions, callback=after_epoch)
     bar.close()
     log.seconds = time.perf_counter() - t0
-    method = PolicyMethod("bc", policy.predict, family="il", make_env=policy_env)
+    method = policy_method(method_name("bc", action), policy.predict, "il", action)
     method.policy = policy
     return TrainedMethod(method, log, policy.predict)
 
@@ -102,6 +116,7 @@ def _train_adversarial(
     progress: bool,
     config,
     expert_init: ExpertInit | None = None,
+    action: str = "direct",
 ) -> TrainedMethod:
 
     t0, log = time.perf_counter(), TrainLog()
@@ -115,16 +130,16 @@ def _train_adversarial(
             "round_steps": min(base.round_steps, setup.env_steps),
         }
     )
-    expert = expert_pairs(demos)
+    expert = expert_pairs(demos, action)
     overrides = expert_init.sac_overrides() if expert_init else {}
     learner = AdversarialImitation(
-        training_env(setup, log), expert, cfg, sac_config(setup, **overrides)
+        action_env(training_env(setup, log), action), expert, cfg, sac_config(setup, **overrides)
     )
     if expert_init:
         expert_init.apply(learner.agent, expert)
     learner.train(setup.env_steps, progress=progress)
     log.seconds = time.perf_counter() - t0
-    method = PolicyMethod(kind, learner.predict, family="il", make_env=policy_env)
+    method = policy_method(method_name(kind, action), learner.predict, "il", action)
     method.learner = learner
     return TrainedMethod(method, log, learner.agent.predict)
 
@@ -136,10 +151,12 @@ def train_gail(
     progress: bool = False,
     config=None,
     expert_init: ExpertInit | None = None,
+    action: str = "direct",
 ) -> TrainedMethod:
     """GAIL with SAC as generator (Tables 1–2 "GAIL"); ``config`` an `AdversarialConfig`;
-    ``expert_init`` the expert-based initialisation (`base.ExpertInit`; None: none)."""
-    return _train_adversarial("gail", setup, demos, progress, config, expert_init)
+    ``expert_init`` the expert-based initialisation (`base.ExpertInit`; None: none); ``action``
+    as `train_bc`'s (row ``gail_residual``)."""
+    return _train_adversarial("gail", setup, demos, progress, config, expert_init, action)
 
 
 def train_airl(
@@ -149,10 +166,11 @@ def train_airl(
     progress: bool = False,
     config=None,
     expert_init: ExpertInit | None = None,
+    action: str = "direct",
 ) -> TrainedMethod:
     """AIRL with SAC as generator (tuned in the paper's §4 text, in neither table);
-    ``expert_init`` as `train_gail`'s."""
-    return _train_adversarial("airl", setup, demos, progress, config, expert_init)
+    ``expert_init`` and ``action`` as `train_gail`'s."""
+    return _train_adversarial("airl", setup, demos, progress, config, expert_init, action)
 
 
 __all__ = ["expert_pairs", "train_airl", "train_bc", "train_gail"]

@@ -17,6 +17,7 @@ from irltp_lite.experiments.baselines.base import ExpertInit, TrainedMethod, Tra
 from irltp_lite.experiments.baselines.heuristic import heuristic_methods
 from irltp_lite.experiments.baselines.il import train_airl, train_gail
 from irltp_lite.experiments.baselines.irltp_method import IRLTPConfig, train_irltp
+from irltp_lite.experiments.baselines.rl_methods import method_name
 
 TrainFn = Callable[..., TrainedMethod]
 
@@ -34,6 +35,8 @@ class MethodSpec:
         target: ``"module:function"`` of its train function.
         uses_demos: whether it learns from the expert demonstrations.
         label: the name the paper's tables print.
+        options: keyword arguments the row passes to its train function (a caller's own
+            keywords override them), e.g. ``(("action", "residual"),)`` for the residual rows.
     """
 
     name: str
@@ -42,6 +45,7 @@ class MethodSpec:
     target: str
     uses_demos: bool = False
     label: str = ""
+    options: tuple[tuple[str, Any], ...] = ()
 
     def train(
         self,
@@ -57,7 +61,7 @@ class MethodSpec:
             raise InvalidInputError(f"method {self.name!r} needs expert demonstrations")
         module, function = self.target.split(":")
         fn: TrainFn = getattr(importlib.import_module(module), function)
-        return fn(setup, demos, progress=progress, **kwargs)
+        return fn(setup, demos, progress=progress, **{**dict(self.options), **kwargs})
 
 
 def train_heuristic(
@@ -102,18 +106,38 @@ def _renamed(trained: TrainedMethod, name: str) -> TrainedMethod:
     return trained
 
 
-def _train_gail_init(setup, demos, *, progress=False, expert_init=None):
+def _train_gail_init(setup, demos, *, progress=False, expert_init=None, action="direct"):
     """GAIL with the expert-based initialisation (`base.ExpertInit`, default values)."""
 
     init = expert_init or ExpertInit()
-    return _renamed(train_gail(setup, demos, progress=progress, expert_init=init), "gail_init")
+    trained = train_gail(setup, demos, progress=progress, expert_init=init, action=action)
+    return _renamed(trained, method_name("gail_init", action))
 
 
-def _train_airl_init(setup, demos, *, progress=False, expert_init=None):
+def _train_airl_init(setup, demos, *, progress=False, expert_init=None, action="direct"):
     """AIRL with the expert-based initialisation (`base.ExpertInit`, default values)."""
 
     init = expert_init or ExpertInit()
-    return _renamed(train_airl(setup, demos, progress=progress, expert_init=init), "airl_init")
+    trained = train_airl(setup, demos, progress=progress, expert_init=init, action=action)
+    return _renamed(trained, method_name("airl_init", action))
+
+
+_RESIDUAL = (("action", "residual"),)
+
+
+def _residual(spec: MethodSpec) -> MethodSpec:
+    """The residual-action row of a continuous learner ``spec`` (`rl_methods.ACTIONS`): same
+    train function with ``action="residual"``, in neither table; its no-learning counterpart
+    is ``pursuit_shortest`` (the controller it adds its residual to, on the same corridor)."""
+    return MethodSpec(
+        method_name(spec.name, "residual"),
+        spec.family,
+        (),
+        spec.target,
+        uses_demos=spec.uses_demos,
+        label=f"{spec.label}, residual on pursuit",
+        options=_RESIDUAL,
+    )
 
 
 def _train_irltp_variant(setup, demos, name: str, progress: bool, config, **overrides):
@@ -234,7 +258,13 @@ METHODS: dict[str, MethodSpec] = {
 }
 """Every method by registry name, in the paper's table order (heuristics, RL, IL, IRL), with the
 rows that show whether learning did anything (the protocol, docs/architecture.md): pursuit controllers on each
-corridor source, IRL-TP with r_θ ≡ 0, and the expert-initialisation variants."""
+corridor source, IRL-TP with r_θ ≡ 0, the expert-initialisation variants, and the residual-action
+rows of the continuous learners (last)."""
+RESIDUAL_OF = ("sac", "ppo", "bc", "gail", "airl", "gail_init", "airl_init")
+"""The continuous learners that also have a residual-action row ``<name>_residual`` (IRL-TP's
+``action="residual"`` for every one of them: the fair setting of issue 13)."""
+for _name in RESIDUAL_OF:
+    METHODS[method_name(_name, "residual")] = _residual(METHODS[_name])
 
 
 def table_methods(table: int) -> list[str]:

@@ -15,7 +15,11 @@ env's own task reward (`envs.rewards.HandMadeReward`) like every other learner's
   (`irltp_lite.rl.qlearning`), then its greedy cell path is flown.
 
 Every learned policy sees the same observation (`observation_wrapper`: the shortest corridor,
-since none of these learns a reward usable on cells) in training and evaluation. This module also holds what the other baseline modules share: `CellPathMethod`,
+since none of these learns a reward usable on cells) in training and evaluation. The continuous
+learners (SAC and PPO here, BC, GAIL and AIRL in `baselines.il`) take IRL-TP's two action forms
+(`ACTIONS`): ``"direct"`` commands, or ``"residual"`` ones added to the pursuit controller's
+command on the same corridor (`pursuit.ResidualPursuit`; rows ``<method>_residual``), whose
+no-learning row is ``pursuit_shortest``. This module also holds what the other baseline modules share: `CellPathMethod`,
 `policy_env`, `TqdmCallback`.
 
 It stays whole: the four methods share one training setup, one reward and one rollout per method
@@ -35,6 +39,7 @@ import numpy as np
 
 from irltp_lite.envs.hexnav3d import HexNav3DDiscreteEnv
 from irltp_lite.envs.rewards import CorridorProgressReward
+from irltp_lite.errors import InvalidInputError
 from irltp_lite.experiments.baselines.base import (
     EpisodeRecorder,
     TrainedMethod,
@@ -42,6 +47,8 @@ from irltp_lite.experiments.baselines.base import (
     TrainSetup,
     train_env,
 )
+from irltp_lite.experiments.baselines.irltp_method import action_env
+from irltp_lite.experiments.baselines.pursuit import ResidualPolicyMethod
 from irltp_lite.experiments.evaluate import EvalConfig, PolicyMethod, fly_waypoints, scenario_env
 from irltp_lite.experiments.metrics import Episode
 from irltp_lite.geo.world import Scenario, make_scenario
@@ -82,13 +89,43 @@ def training_env(setup: TrainSetup, log: TrainLog, **env_kwargs) -> gym.Env:
     return observation_wrapper(train_env(setup, log, **env_kwargs))
 
 
-def rl_training_env(setup: TrainSetup, log: TrainLog, *, discrete: bool = False) -> gym.Env:
+ACTIONS = ("direct", "residual")
+"""Action forms of the continuous learners (IRL-TP's `IRLTPConfig.action`): the command itself,
+or a residual on the pursuit controller's command (`pursuit.ResidualPursuit`)."""
+
+
+def check_action(action: str) -> str:
+    """``action`` if it is one of `ACTIONS`, else InvalidInputError naming it."""
+    if action not in ACTIONS:
+        raise InvalidInputError(f"action must be one of {ACTIONS}, got {action!r}")
+    return action
+
+
+def method_name(base: str, action: str) -> str:
+    """The row name of ``base`` with ``action``: ``base`` (direct) or ``base_residual``."""
+    return base if check_action(action) == "direct" else f"{base}_residual"
+
+
+def policy_method(
+    name: str, act: Callable[[np.ndarray], np.ndarray], family: str, action: str
+) -> PolicyMethod | ResidualPolicyMethod:
+    """The harness's method of a policy ``act`` flying `policy_env`: its commands directly, or
+    its residuals on the pursuit controller (`pursuit.ResidualPolicyMethod`)."""
+    if check_action(action) == "residual":
+        return ResidualPolicyMethod(name, act, policy_env, family=family)
+    return PolicyMethod(name, act, family=family, make_env=policy_env)
+
+
+def rl_training_env(
+    setup: TrainSetup, log: TrainLog, *, discrete: bool = False, action: str = "direct"
+) -> gym.Env:
     """The env of every RL learner: `training_env` (or its discrete twin) rewarded by
-    `envs.rewards.CorridorProgressReward` on its corridor."""
+    `envs.rewards.CorridorProgressReward` on its corridor, acting with ``action`` (`ACTIONS`;
+    continuous only)."""
 
     if discrete:
         return CorridorProgressReward(observation_wrapper(train_env(setup, log, discrete=True)))
-    return CorridorProgressReward(training_env(setup, log))
+    return action_env(CorridorProgressReward(training_env(setup, log)), check_action(action))
 
 
 @dataclass
@@ -222,20 +259,26 @@ def sac_config(setup: TrainSetup, **overrides: Any):
 
 
 def train_sac(
-    setup: TrainSetup, demos: Sequence | None = None, *, progress: bool = False
+    setup: TrainSetup,
+    demos: Sequence | None = None,
+    *,
+    progress: bool = False,
+    action: str = "direct",
 ) -> TrainedMethod:
     """SAC with the corridor-progress reward (Table 2 "SAC"): ``setup.env_steps`` env steps over
-    the training scenarios; the demonstrations are not used."""
+    the training scenarios; the demonstrations are not used. ``action``: `ACTIONS` (row
+    ``sac_residual`` for ``"residual"``)."""
 
     t0, log = time.perf_counter(), TrainLog()
-    agent = SAC(rl_training_env(setup, log), sac_config(setup))
-    logger = setup.logger("sac")
+    name = method_name("sac", action)
+    agent = SAC(rl_training_env(setup, log, action=action), sac_config(setup))
+    logger = setup.logger(name)
     try:
         agent.learn(setup.env_steps, progress=progress, logger=logger)
     finally:
         if logger is not None:
             logger.close()
-    method = PolicyMethod("sac", agent.predict, family="rl", make_env=policy_env)
+    method = policy_method(name, agent.predict, "rl", action)
     return TrainedMethod(method, _finish(log, t0), agent.predict, corridor_source=CORRIDOR_SOURCE)
 
 
@@ -283,27 +326,33 @@ def sb3_predict_one(policy) -> Callable[[np.ndarray], np.ndarray]:
 
 
 def train_ppo(
-    setup: TrainSetup, demos: Sequence | None = None, *, progress: bool = False
+    setup: TrainSetup,
+    demos: Sequence | None = None,
+    *,
+    progress: bool = False,
+    action: str = "direct",
 ) -> TrainedMethod:
-    """PPO (stable-baselines3, continuous actions) with the corridor-progress reward (Tables 1–2)."""
+    """PPO (stable-baselines3, continuous actions) with the corridor-progress reward (Tables 1–2);
+    ``action`` as `train_sac`'s (row ``ppo_residual``)."""
     import torch
     from stable_baselines3 import PPO
 
     torch.set_num_threads(1)
     t0, log = time.perf_counter(), TrainLog()
+    name = method_name("ppo", action)
     batch = setup.batch_size
     n_steps = max(batch, int(min(1024, max(64, setup.env_steps // 4))) // batch * batch)
     model = sb3_logging(
         PPO(
             "MlpPolicy",
-            rl_training_env(setup, log),
+            rl_training_env(setup, log, action=action),
             n_steps=n_steps,
             batch_size=batch,
             n_epochs=5,
             **_sb3_kwargs(setup),
         ),
         setup,
-        "ppo",
+        name,
     )
     model.learn(setup.env_steps, callback=TqdmCallback(setup.env_steps, "PPO", progress))
     predict = sb3_predict_one(model.policy)
@@ -311,7 +360,7 @@ def train_ppo(
     def act(obs: np.ndarray) -> np.ndarray:
         return np.clip(predict(obs), -1.0, 1.0)
 
-    method = PolicyMethod("ppo", act, family="rl", make_env=policy_env)
+    method = policy_method(name, act, "rl", action)
     return TrainedMethod(method, _finish(log, t0), predict, corridor_source=CORRIDOR_SOURCE)
 
 
@@ -415,13 +464,17 @@ def train_qlearning(
 
 
 __all__ = [
+    "ACTIONS",
     "CORRIDOR_SOURCE",
     "CellPathMethod",
     "TqdmCallback",
+    "check_action",
     "discrete_policy_env",
     "discrete_rollout",
+    "method_name",
     "observation_wrapper",
     "policy_env",
+    "policy_method",
     "rl_training_env",
     "sac_config",
     "sb3_predict_one",

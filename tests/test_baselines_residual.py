@@ -1,0 +1,93 @@
+"""The residual-action rows (``<method>_residual``): every continuous learner can act as IRL-TP
+does, ``clip(pursuit(obs) + 2 r)`` on its own (shortest) corridor, and at ``r = 0`` that is the
+``pursuit_shortest`` row, the no-learning row it must beat."""
+
+import numpy as np
+import pytest
+import torch
+
+from irltp_lite.demos.experts import generate_experts
+from irltp_lite.demos.transitions import demo_env
+from irltp_lite.errors import InvalidInputError
+from irltp_lite.experiments.baselines.base import TrainSetup, corridor_of
+from irltp_lite.experiments.baselines.il import expert_pairs
+from irltp_lite.experiments.baselines.pursuit import (
+    ResidualPolicyMethod,
+    observed_pursuit,
+    residual_command,
+)
+from irltp_lite.experiments.baselines.registry import METHODS, RESIDUAL_OF
+from irltp_lite.experiments.baselines.rl_methods import (
+    ACTIONS,
+    method_name,
+    observation_wrapper,
+    policy_method,
+)
+from irltp_lite.experiments.evaluate import EvalConfig, evaluate
+
+TINY = TrainSetup(
+    shape=(4, 4, 2),
+    n_scenarios=3,
+    seed=0,
+    env_steps=200,
+    hidden_sizes=(16, 16),
+    batch_size=16,
+    max_steps=60,
+)
+CFG = EvalConfig(shape=(6, 6, 4), density="simple", episodes=4, seed=0, disturbance="gusty")
+
+
+def test_every_continuous_learner_has_a_residual_row():
+    for name in RESIDUAL_OF:
+        spec, residual = METHODS[name], METHODS[f"{name}_residual"]
+        assert residual.target == spec.target and residual.uses_demos == spec.uses_demos
+        assert residual.family == spec.family and residual.tables == ()
+        assert dict(residual.options) == {"action": "residual"} and spec.options == ()
+        assert residual.label.startswith(spec.label)
+    assert ACTIONS == ("direct", "residual")
+    assert (
+        method_name("sac", "direct") == "sac" and method_name("sac", "residual") == "sac_residual"
+    )
+    with pytest.raises(InvalidInputError, match="'steer'"):
+        method_name("sac", "steer")
+
+
+def test_a_zero_residual_flies_exactly_the_pursuit_shortest_row():
+    zero = policy_method("zero", lambda obs: np.zeros(3), "rl", "residual")
+    assert isinstance(zero, ResidualPolicyMethod)
+    pursuit = METHODS["pursuit_shortest"].train(TINY).method
+    ours, theirs = evaluate(zero, CFG)[0], evaluate(pursuit, CFG)[0]
+    for a, b in zip(ours, theirs, strict=True):
+        np.testing.assert_allclose(a.positions, b.positions)
+        assert a.success == b.success
+
+
+def test_residual_expert_pairs_give_back_the_experts_commands():
+    demos = generate_experts(3, (6, 6, 4), "simple", 0, progress=False)
+    residual = expert_pairs(demos, "residual")
+    first = demos[0]
+    env = observation_wrapper(demo_env(first, goal_radius=1.0))  # irltp_expert's replay
+    obs, _ = env.reset(seed=max(first.seed, 0))
+    rows = residual.episode == 0
+    assert rows.sum() == len(first.actions)  # the whole flight (replayed to 1 m of the goal)
+    for obs_t, r, command in zip(
+        residual.obs[rows], residual.actions[rows], first.actions, strict=True
+    ):
+        np.testing.assert_allclose(obs_t, obs, atol=1e-5)
+        sent = residual_command(observed_pursuit(env, obs), r)
+        np.testing.assert_allclose(sent, command, atol=1e-5)
+        obs, *_ = env.step(command)
+    with pytest.raises(InvalidInputError, match="steer"):
+        expert_pairs(demos, "steer")
+
+
+@pytest.mark.parametrize("name", ["sac_residual", "ppo_residual", "bc_residual", "gail_residual"])
+def test_residual_rows_train_and_fly_on_the_pursuit_controller(name):
+    torch.set_num_threads(1)
+    demos = generate_experts(TINY.n_scenarios, TINY.shape, TINY.density, 0, progress=False)
+    tm = METHODS[name].train(TINY, demos if METHODS[name].uses_demos else None)
+    assert tm.method.name == name and isinstance(tm.method, ResidualPolicyMethod)
+    assert corridor_of(tm) == "shortest"
+    assert tm.log.env_steps > 0 and tm.log.episodes == len(tm.log.steps_at_end)
+    episodes, _ = evaluate(tm.method, EvalConfig(shape=TINY.shape, episodes=2, seed=0))
+    assert len(episodes) == 2
