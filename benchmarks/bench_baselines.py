@@ -404,15 +404,32 @@ def hop_reference(steps: int, seeds: range, episodes: int) -> dict:
 def curve_point(name: str, setup, cfg, demos) -> dict:
     """Train ``name`` from scratch on ``setup`` and score it on the held-out scenarios."""
     from irltp_lite.experiments.baselines.registry import get
-    from irltp_lite.experiments.evaluate import evaluate
 
     c0 = time.process_time()
     trained = get(name).train(setup, demos if get(name).uses_demos else None)
-    _, summary = evaluate(trained.method, cfg)
     return {
-        "success_rate": float(summary["success_rate"]),
+        **held_out_scores(trained.method, cfg),
         "env_steps": int(trained.log.env_steps),
         "cpu_seconds": time.process_time() - c0,
+    }
+
+
+def held_out_scores(method, cfg) -> dict:
+    """Success rate, collisions and the mean fraction of the start–goal distance closed
+    (`metrics.distance_closed`) of ``method`` on the held-out scenarios of ``cfg``."""
+    from irltp_lite.experiments.evaluate import eval_scenarios, evaluate
+    from irltp_lite.experiments.metrics import distance_closed
+
+    scenarios = eval_scenarios(cfg)
+    episodes, summary = evaluate(method, cfg, scenarios=scenarios)
+    closed = [
+        distance_closed(ep.positions, sc.world.layout.cell_to_point(sc.goal))
+        for ep, sc in zip(episodes, scenarios, strict=True)
+    ]
+    return {
+        "success_rate": float(summary["success_rate"]),
+        "collisions": int(summary["collisions"]),
+        "distance_closed": float(np.mean(closed)),
     }
 
 

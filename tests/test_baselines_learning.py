@@ -2,10 +2,15 @@
 it beats a uniformly random policy (run here too, on the same held-out scenarios) by a margin the
 random policy does not reach. A stub that returns random or constant actions fails these.
 
-SAC, PPO and GAIL/AIRL without the expert initialisation are not here: at a test-sized budget
-they do not beat the margin (0–23 % at 10,000 steps; docs/reference-tasks.md has their curves and
-the diagnosis). Continuous learners train on 400-step episodes: at 100 steps even the pursuit
-controller reaches the goal in only 37 % of the training episodes."""
+Q-learning, DQN, BC and the expert-initialised AIRL are held to held-out *success*. SAC and PPO
+from scratch do not succeed at a test-sized budget (0–23 % at 10,000 steps; docs/reference-tasks.md
+has their curves and the diagnosis), so they are held to the mean fraction of the start–goal
+distance closed (`metrics.distance_closed`): a policy that has learnt to head for the goal and
+crashes on the way scores well above random flailing (about 0). GAIL and AIRL from scratch fail
+even that at a test-sized budget (GAIL at 6,000 steps closes −0.14, below random), so they have
+no such test (docs/reference-tasks.md, "2026-12-17, session 5"). Continuous
+learners train on 400-step episodes: at 100 steps even the pursuit controller reaches the goal in
+only 37 % of the training episodes."""
 
 import numpy as np
 import pytest
@@ -21,11 +26,16 @@ from irltp_lite.experiments.baselines.rl_methods import (
     max_moves_of,
     policy_env,
 )
-from irltp_lite.experiments.evaluate import EvalConfig, PolicyMethod, evaluate
+from irltp_lite.experiments.evaluate import EvalConfig, PolicyMethod, eval_scenarios, evaluate
+from irltp_lite.experiments.metrics import distance_closed
 
 SHAPE = (6, 6, 4)
 CFG = EvalConfig(shape=SHAPE, density="simple", episodes=40, seed=0)
 MARGIN = 0.2  # success-rate points above the random policy's (0 of 40 here)
+CLOSED_MARGIN = 0.2
+"""Fraction of the start–goal distance above random's (−0.02 to −0.03 over 30–40 held-out
+scenarios, rng seeds 0–1): the learners' worst seed at these budgets closes ≥ 0.28
+(docs/reference-tasks.md, "2026-12-17, session 5")."""
 
 
 def _setup(steps: int, max_steps: int = 100) -> TrainSetup:
@@ -57,17 +67,32 @@ def random_success() -> dict[str, float]:
         return discrete_rollout(env, lambda o: rng.integers(8), max_moves=max_moves_of(scenario))
 
     moving = CellPathMethod("random_moves", plan, family="rl")
+    success, closed = _scores(flying)
     return {
-        "continuous": evaluate(flying, CFG)[1]["success_rate"],
+        "continuous": success,
         "discrete": evaluate(moving, CFG)[1]["success_rate"],
+        "closed": closed,
     }
 
 
-def _success(name: str, steps: int, demos, max_steps: int = 100) -> float:
+def _scores(method) -> tuple[float, float]:
+    """Held-out success rate of ``method`` and the mean fraction of the start–goal distance it
+    closes (`metrics.distance_closed`)."""
+    scenarios = eval_scenarios(CFG)
+    episodes, summary = evaluate(method, CFG, scenarios=scenarios)
+    goals = [sc.world.layout.cell_to_point(sc.goal) for sc in scenarios]
+    closed = [distance_closed(e.positions, g) for e, g in zip(episodes, goals, strict=True)]
+    return summary["success_rate"], float(np.mean(closed))
+
+
+def _trained(name: str, steps: int, demos, max_steps: int = 100):
     torch.set_num_threads(1)
     spec = get(name)
-    trained = spec.train(_setup(steps, max_steps), demos if spec.uses_demos else None)
-    return evaluate(trained.method, CFG)[1]["success_rate"]
+    return spec.train(_setup(steps, max_steps), demos if spec.uses_demos else None).method
+
+
+def _success(name: str, steps: int, demos, max_steps: int = 100) -> float:
+    return evaluate(_trained(name, steps, demos, max_steps), CFG)[1]["success_rate"]
 
 
 @pytest.mark.parametrize(
@@ -81,6 +106,23 @@ def _success(name: str, steps: int, demos, max_steps: int = 100) -> float:
 def test_learner_beats_a_random_policy(name, steps, space, demos, random_success):
     success = _success(name, steps, demos)
     assert success >= random_success[space] + MARGIN, (name, success, random_success)
+
+
+def test_distance_closed_reads_the_flights_end_against_its_start():
+    goal = np.array([10.0, 0.0, 0.0])
+    line = np.array([[0.0, 0.0, 0.0], [3.0, 4.0, 0.0], [7.5, 0.0, 0.0]])
+    assert distance_closed(line, goal) == pytest.approx(0.75)
+    assert distance_closed(line[:1].repeat(2, 0), goal) == 0.0
+    assert distance_closed(np.array([[0.0, 0, 0], [-5.0, 0, 0]]), goal) == pytest.approx(-0.5)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("name", "steps"), [("sac", 6000), ("ppo", 10_000)])
+def test_rl_learner_from_scratch_heads_for_the_goal(name, steps, random_success):
+    """SAC and PPO from scratch, direct actions, corridor-progress reward, 400-step episodes:
+    they do not yet reach the goal at this budget, but they fly towards it (~40 CPU s each)."""
+    _, closed = _scores(_trained(name, steps, None, max_steps=400))
+    assert closed >= random_success["closed"] + CLOSED_MARGIN, (name, closed, random_success)
 
 
 @pytest.mark.slow

@@ -70,6 +70,19 @@ def instability(positions: np.ndarray, *, min_step: float = 1e-6) -> float:
     return float(np.mean(np.arccos(cos)))
 
 
+def distance_closed(positions: np.ndarray, goal: np.ndarray) -> float:
+    """Fraction of the start–goal distance a flight closed, ``1 − ‖p_T − g‖ / ‖p_0 − g‖``, for
+    ``(T+1, 3)`` positions and the goal point ``(3,)`` (m): 1 at the goal, 0 no closer, negative
+    further away. A learning signal short of success: a policy that heads for the goal and
+    crashes on the way scores above one that flails."""
+    positions = np.asarray(positions, dtype=np.float64)
+    goal = np.asarray(goal, dtype=np.float64)
+    start = float(np.linalg.norm(positions[0] - goal))
+    if start <= 0.0:
+        raise InvalidInputError("distance_closed: the flight starts at the goal")
+    return 1.0 - float(np.linalg.norm(positions[-1] - goal)) / start
+
+
 def smoothness(actions: np.ndarray) -> float:
     """Mean ‖a_{t+1} − a_t‖ of normalised ``(T, A)`` actions (0 for constant actions)."""
     actions = np.asarray(actions, dtype=np.float64)
