@@ -33,8 +33,9 @@ SHAPE = (6, 6, 4)
 CFG = EvalConfig(shape=SHAPE, density="simple", episodes=40, seed=0)
 MARGIN = 0.2  # success-rate points above the random policy's (0 of 40 here)
 CLOSED_MARGIN = 0.2
-"""Fraction of the start–goal distance above random's (−0.02 to −0.03 over 30–40 held-out
-scenarios, rng seeds 0–1): the learners' worst seed at these budgets closes ≥ 0.28
+"""Fraction of the start–goal distance above random's (−0.02 to −0.03 over 30 held-out
+scenarios, rng seeds 0–1). PPO at 10,000 steps closes 0.31 / 0.70 / 0.84 (seeds 0–2); SAC at
+6,000 closes 0.29 on the tested seed 0 but 0.02 on seed 2, so SAC's test holds on its seed only
 (docs/reference-tasks.md, "2026-12-17, session 5")."""
 
 
