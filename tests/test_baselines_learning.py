@@ -34,9 +34,9 @@ CFG = EvalConfig(shape=SHAPE, density="simple", episodes=40, seed=0)
 MARGIN = 0.2  # success-rate points above the random policy's (0 of 40 here)
 CLOSED_MARGIN = 0.2
 """Fraction of the start–goal distance above random's (−0.02 to −0.03 over 30 held-out
-scenarios, rng seeds 0–1). PPO at 10,000 steps closes 0.31 / 0.70 / 0.84 (seeds 0–2); SAC at
-6,000 closes 0.29 on the tested seed 0 but 0.02 on seed 2, so SAC's test holds on its seed only
-(docs/reference-tasks.md, "2026-12-17, session 5")."""
+scenarios, rng seeds 0–1). PPO at 10,000 steps closes 0.31 / 0.70 / 0.84 (seeds 0–2), SAC at
+8,000 closes 0.26 / 0.26 / 0.23 (at 6,000 seed 2 gives only 0.02); docs/reference-tasks.md,
+"2026-12-17, session 5"."""
 
 
 def _setup(steps: int, max_steps: int = 100) -> TrainSetup:
@@ -118,10 +118,11 @@ def test_distance_closed_reads_the_flights_end_against_its_start():
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize(("name", "steps"), [("sac", 6000), ("ppo", 10_000)])
+@pytest.mark.parametrize(("name", "steps"), [("sac", 8000), ("ppo", 10_000)])
 def test_rl_learner_from_scratch_heads_for_the_goal(name, steps, random_success):
     """SAC and PPO from scratch, direct actions, corridor-progress reward, 400-step episodes:
-    they do not yet reach the goal at this budget, but they fly towards it (~40 CPU s each)."""
+    they do not yet reach the goal at this budget, but they fly towards it (SAC ~50 CPU s, PPO
+    ~35)."""
     _, closed = _scores(_trained(name, steps, None, max_steps=400))
     assert closed >= random_success["closed"] + CLOSED_MARGIN, (name, closed, random_success)
 
