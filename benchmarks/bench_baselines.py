@@ -10,7 +10,10 @@ Prints one JSON object on stdout (progress on stderr), the reference's figure be
       policy: ``(R − R_random) / (R_expert − R_random)``, its budget in env steps and a learning
       curve (that fraction every ``--curve-every`` steps);
   (d) ``hop``: RRT-RL's hop controller (`baselines.rrt_rl`) against a proportional controller
-      on the same hops.
+      on the same hops;
+  (e) ``--curves``: hex-world learners (any registry row, the ``*_residual`` ones included) at
+      each budget: held-out success, collisions and the mean fraction of the start–goal
+      distance closed (`metrics.distance_closed`).
 
 Usage: ``irltp bench baselines [--parts dqn,ppo,imitation,hop] [--quick] [--seeds N]``.
 Returns are deterministic-policy means over ``--eval-episodes`` fixed-seed episodes.
