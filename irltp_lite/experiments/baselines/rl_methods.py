@@ -19,8 +19,8 @@ since none of these learns a reward usable on cells) in training and evaluation.
 learners (SAC and PPO here, BC, GAIL and AIRL in `baselines.il`) take IRL-TP's two action forms
 (`ACTIONS`): ``"direct"`` commands, or ``"residual"`` ones added to the pursuit controller's
 command on the same corridor (`pursuit.ResidualPursuit`; rows ``<method>_residual``), whose
-no-learning row is ``pursuit_shortest``. This module also holds what the other baseline modules share: `CellPathMethod`,
-`policy_env`, `TqdmCallback`.
+no-learning row is ``pursuit_shortest``. This module also holds what the other baseline
+modules share: `CellPathMethod`, `policy_env`, `policy_method`, `TqdmCallback`.
 
 It stays whole: the four methods share one training setup, one reward and one rollout per method
 family, and each runner is a few dozen lines.
