@@ -3,14 +3,14 @@ it beats a uniformly random policy (run here too, on the same held-out scenarios
 random policy does not reach. A stub that returns random or constant actions fails these.
 
 Q-learning, DQN, BC and the expert-initialised AIRL are held to held-out *success*. SAC and PPO
-from scratch do not succeed at a test-sized budget (0–23 % at 10,000 steps; docs/reference-tasks.md
-has their curves and the diagnosis), so they are held to the mean fraction of the start–goal
-distance closed (`metrics.distance_closed`): a policy that has learnt to head for the goal and
-crashes on the way scores well above random flailing (about 0). GAIL and AIRL from scratch fail
-even that at a test-sized budget (GAIL at 6,000 steps closes −0.14, below random), so they have
-no such test (docs/reference-tasks.md, "2026-12-17, session 5"). Continuous
-learners train on 400-step episodes: at 100 steps even the pursuit controller reaches the goal in
-only 37 % of the training episodes."""
+from scratch do not succeed at a test-sized budget (0–23 % at 10,000 steps;
+docs/reference-tasks.md has their curves and the diagnosis), so they are held to the mean
+fraction of the start–goal distance closed (`metrics.distance_closed`): a policy that has learnt
+to head for the goal and crashes on the way scores well above random flailing (about 0). GAIL
+and AIRL from scratch fail even that at a test-sized budget (at 6,000 steps GAIL closes −0.14,
+AIRL −0.19: below random), so they have no such test (docs/reference-tasks.md, "2026-12-17,
+session 5"). Continuous learners train on 400-step episodes: at 100 steps even the pursuit
+controller reaches the goal in only 37 % of the training episodes."""
 
 import numpy as np
 import pytest
