@@ -3,8 +3,14 @@
 At this scale both policies fly every held-out world (measured, docs/irltp.md), so the task's
 success cannot tell them apart; what r_θ changes is how close SAC's policy comes to the expert:
 the held-out demonstrations' log-likelihood (the selection score, no env step) is measurably
-higher with the learned reward, and the learned r_θ penalises speed more where the rays see
-obstacles close (the expert slows there).
+higher with the learned reward, and the learned r_θ rewards speed less where the rays see
+obstacles close (the expert slows there) than where they see none.
+
+Measured on this seed (2026-12-17), with the expert's flights replayed along their own routes
+(the default): held-out log-likelihood −0.08 against −1.54 nats a step for r_θ ≡ 0, from the
+same cloned start (−3.10); the change of r_θ when the expert's speed grows by 0.1 of max speed is
+−0.0032 in the tightest quarter of `min_planar_ray` and +0.0034 in the widest. (With the policy's
+corridor for the replay it was −0.049 and −0.047: the speed term is much weaker now.)
 """
 
 from __future__ import annotations
@@ -63,5 +69,5 @@ def test_learned_reward_beats_zero_reward_on_held_out_likelihood():
     )
     assert learned.best_score > zero.best_score + 1.0  # nats per held-out expert step
     tight, wide = speed_penalty(learned)
-    assert tight < wide < 0.0  # faster costs reward, more so near obstacles
+    assert tight < 0.0 < wide  # faster costs reward near obstacles, not in the open
     assert speed_penalty(zero) == (0.0, 0.0)
