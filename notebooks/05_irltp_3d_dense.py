@@ -221,15 +221,15 @@ plt.show()
 # `terminal="bounds"`: they bound the learned per-step reward so that neither crashing early nor
 # loitering pays.
 #
-# What a full run gives (`irltp bench irltp --seeds 0`, 10×10×5 dense worlds under `gusty`
-# disturbances, 500 demonstrations, ≤ 60,000 env steps, 100 held-out worlds, no expert planner at
-# test time; measured 2026-12-17, the numbers are in the README): IRL-TP succeeds on 87 % of the
-# held-out worlds, below the paper's 93.7–97.6 % and below the same control, the proportional
-# controller with no learning on the same corridor (95 %); setting the learned reward to zero
-# gives 89 %. There the comparison the standard run cannot make is made, and it goes against the
-# learned residual: `docs/irltp.md` measures what holds it back (the residual adds collisions to
-# a controller that already flies most worlds). Notebook 08 runs every method of Tables 1–2
-# beside these rows.
+# What a full run gives (`irltp bench irltp --seeds 0,1,2`, 10×10×5 dense worlds under `gusty`
+# disturbances, 500 demonstrations, ≤ 60,000 env steps, 100 held-out worlds a seed, no expert
+# planner at test time; measured 2026-12-17, the numbers are in the README): IRL-TP succeeds on
+# 98.7 % of the 300 held-out worlds with 1.3 collisions per 100, above the paper's 97.6 % and
+# better than the same control, the proportional controller with no learning on the same
+# corridor (94.7 %, one-sided p = 0.005); but setting the learned reward to zero gives 99.3 %, so
+# what lifts IRL-TP over the controller is the cloned, SAC-tuned residual, not the learned reward
+# (`docs/irltp.md` measures it: r_θ only gets there in fewer env steps). Notebook 08 runs every
+# method of Tables 1–2 beside these rows.
 
 # %% [markdown]
 # ## What you should see

@@ -202,8 +202,8 @@ for name in ("fig4.png", "fig5.png"):
 # has learned something only where it beats them. With 20 held-out worlds an interval spans about
 # ±20 points. The standard run has no RL baseline, so the abstract's reward ratios need the full
 # mode (`IRLTP_FULL=1`, with DQN, PPO and SAC). The full-scale IRL-TP comparison over three seeds
-# is `irltp bench irltp --seeds 0,1,2` (README: IRL-TP far below the paper's 97.6 % and below the
-# controller with no learning). In quick mode (`IRLTP_QUICK=1`) the learners have had a few
+# is `irltp bench irltp --seeds 0,1,2` (README: IRL-TP at the paper's 97.6 % and above the
+# controller with no learning, but not above IRL-TP with its reward set to zero). In quick mode (`IRLTP_QUICK=1`) the learners have had a few
 # hundred steps and the rows mean little.
 
 # %% [markdown]

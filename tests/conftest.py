@@ -48,3 +48,20 @@ def require_dataset() -> Path:
 @pytest.fixture(scope="session")
 def dataset_path() -> Path:
     return require_dataset()
+
+
+@pytest.fixture(scope="session")
+def tiny_setup():
+    """The smallest training setup every learner runs through in seconds (4×4×2, 3 scenarios,
+    200 env steps, 16×16 networks): for tests that a method trains and flies end to end."""
+    from irltp_lite.experiments.baselines.base import TrainSetup
+
+    return TrainSetup(
+        shape=(4, 4, 2),
+        n_scenarios=3,
+        seed=0,
+        env_steps=200,
+        hidden_sizes=(16, 16),
+        batch_size=16,
+        max_steps=60,
+    )

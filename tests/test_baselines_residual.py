@@ -9,7 +9,7 @@ import torch
 from irltp_lite.demos.experts import generate_experts
 from irltp_lite.demos.transitions import demo_env
 from irltp_lite.errors import InvalidInputError
-from irltp_lite.experiments.baselines.base import TrainSetup, corridor_of
+from irltp_lite.experiments.baselines.base import corridor_of
 from irltp_lite.experiments.baselines.il import expert_pairs
 from irltp_lite.experiments.baselines.pursuit import (
     ResidualPolicyMethod,
@@ -25,15 +25,6 @@ from irltp_lite.experiments.baselines.rl_methods import (
 )
 from irltp_lite.experiments.evaluate import EvalConfig, evaluate
 
-TINY = TrainSetup(
-    shape=(4, 4, 2),
-    n_scenarios=3,
-    seed=0,
-    env_steps=200,
-    hidden_sizes=(16, 16),
-    batch_size=16,
-    max_steps=60,
-)
 CFG = EvalConfig(shape=(6, 6, 4), density="simple", episodes=4, seed=0, disturbance="gusty")
 
 
@@ -52,10 +43,10 @@ def test_every_continuous_learner_has_a_residual_row():
         method_name("sac", "steer")
 
 
-def test_a_zero_residual_flies_exactly_the_pursuit_shortest_row():
+def test_a_zero_residual_flies_exactly_the_pursuit_shortest_row(tiny_setup):
     zero = policy_method("zero", lambda obs: np.zeros(3), "rl", "residual")
     assert isinstance(zero, ResidualPolicyMethod)
-    pursuit = METHODS["pursuit_shortest"].train(TINY).method
+    pursuit = METHODS["pursuit_shortest"].train(tiny_setup).method
     ours, theirs = evaluate(zero, CFG)[0], evaluate(pursuit, CFG)[0]
     for a, b in zip(ours, theirs, strict=True):
         np.testing.assert_allclose(a.positions, b.positions)
@@ -82,12 +73,14 @@ def test_residual_expert_pairs_give_back_the_experts_commands():
 
 
 @pytest.mark.parametrize("name", ["sac_residual", "ppo_residual", "bc_residual", "gail_residual"])
-def test_residual_rows_train_and_fly_on_the_pursuit_controller(name):
+def test_residual_rows_train_and_fly_on_the_pursuit_controller(tiny_setup, name):
     torch.set_num_threads(1)
-    demos = generate_experts(TINY.n_scenarios, TINY.shape, TINY.density, 0, progress=False)
-    tm = METHODS[name].train(TINY, demos if METHODS[name].uses_demos else None)
+    demos = generate_experts(
+        tiny_setup.n_scenarios, tiny_setup.shape, tiny_setup.density, 0, progress=False
+    )
+    tm = METHODS[name].train(tiny_setup, demos if METHODS[name].uses_demos else None)
     assert tm.method.name == name and isinstance(tm.method, ResidualPolicyMethod)
     assert corridor_of(tm) == "shortest"
     assert tm.log.env_steps > 0 and tm.log.episodes == len(tm.log.steps_at_end)
-    episodes, _ = evaluate(tm.method, EvalConfig(shape=TINY.shape, episodes=2, seed=0))
+    episodes, _ = evaluate(tm.method, EvalConfig(shape=tiny_setup.shape, episodes=2, seed=0))
     assert len(episodes) == 2

@@ -29,16 +29,6 @@ from irltp_lite.geo.uav import UAVParams
 from irltp_lite.geo.world import make_scenario
 from irltp_lite.irl.corridor import CORRIDOR_FEATURE_NAMES, CorridorObservation
 
-TINY = TrainSetup(
-    shape=(4, 4, 2),
-    n_scenarios=3,
-    seed=0,
-    env_steps=200,
-    hidden_sizes=(16, 16),
-    batch_size=16,
-    max_steps=60,
-)
-
 
 def test_pursuit_action_by_hand():
     p = UAVParams()  # max_accel 4, max_speed 5, drag 0.1
@@ -99,7 +89,7 @@ def test_corridor_sources_and_the_observation_rule():
         CorridorObservation(scenario_env(sc, cfg), source="oracle")
 
 
-def test_dqn_observes_the_corridor_features():
+def test_dqn_observes_the_corridor_features(tiny_setup):
     sc = make_scenario((6, 6, 3), "dense", 2)
     env = discrete_policy_env(sc, EvalConfig(shape=(6, 6, 3)))
     obs, info = env.reset(seed=0)
@@ -108,12 +98,12 @@ def test_dqn_observes_the_corridor_features():
     assert np.linalg.norm(obs[-5:-2]) > 0.1  # the look-ahead point is somewhere ahead
     obs, *_ = env.step(int(env.action_space.sample()))
     assert env.observation_space.contains(obs)
-    train = rl_training_env(TINY, TrainLog(), discrete=True)
+    train = rl_training_env(tiny_setup, TrainLog(), discrete=True)
     assert train.observation_space.shape == env.observation_space.shape
 
 
-def test_corridor_progress_reward_by_hand():
-    env = rl_training_env(TINY, TrainLog())
+def test_corridor_progress_reward_by_hand(tiny_setup):
+    env = rl_training_env(tiny_setup, TrainLog())
     _, info = env.reset(seed=0)
     corridor = env.get_wrapper_attr("corridor")
     size = env.unwrapped.layout.size
@@ -143,26 +133,26 @@ def test_reward_ratios_against_a_random_reference():
     assert "dropped" in reward_ratios({"sac": results["sac"]}, 5, reference=-10.0)
 
 
-def test_reference_return_is_a_seeded_random_policy_on_the_first_scenarios():
-    first = reference_return(TINY, 3)
-    assert np.isfinite(first) and first == reference_return(TINY, 3)
+def test_reference_return_is_a_seeded_random_policy_on_the_first_scenarios(tiny_setup):
+    first = reference_return(tiny_setup, 3)
+    assert np.isfinite(first) and first == reference_return(tiny_setup, 3)
     # the random policy closes little distance and mostly crashes: well below a goal bonus
     assert first < 5.0
-    other = reference_return(TrainSetup(**{**TINY.__dict__, "seed": 1}), 3)
+    other = reference_return(TrainSetup(**{**tiny_setup.__dict__, "seed": 1}), 3)
     assert other != first
 
 
-def test_new_rows_are_registered_with_their_corridor():
+def test_new_rows_are_registered_with_their_corridor(tiny_setup):
     for name, source in (("pursuit_shortest", "shortest"), ("pursuit_expert", "expert")):
-        tm = METHODS[name].train(TINY)
+        tm = METHODS[name].train(tiny_setup)
         assert tm.corridor_source == source and tm.method.name == name
         assert tm.log.episodes == 0  # no learning
 
 
 @pytest.mark.slow
-def test_new_rows_run_end_to_end_through_reproduce(tmp_path):
+def test_new_rows_run_end_to_end_through_reproduce(tiny_setup, tmp_path):
     cfg = ReproduceConfig(
-        setup=TINY,
+        setup=tiny_setup,
         eval_episodes=2,
         seed=0,
         methods=("pursuit_shortest", "pursuit_expert", "bc"),
@@ -190,20 +180,22 @@ def test_new_rows_run_end_to_end_through_reproduce(tmp_path):
 
 @pytest.mark.slow
 @pytest.mark.parametrize("name", ["gail_init", "pursuit_learned", "irltp_zero_reward"])
-def test_learning_rows_run_at_a_tiny_budget(name):
+def test_learning_rows_run_at_a_tiny_budget(tiny_setup, name):
     from irltp_lite.demos.experts import generate_experts
     from irltp_lite.experiments.baselines.base import ExpertInit
     from irltp_lite.experiments.baselines.irltp_method import IRLTPConfig
 
-    demos = generate_experts(TINY.n_scenarios, TINY.shape, TINY.density, 0, progress=False)
+    demos = generate_experts(
+        tiny_setup.n_scenarios, tiny_setup.shape, tiny_setup.density, 0, progress=False
+    )
     if name == "gail_init":
         kwargs = {"expert_init": ExpertInit(bc_epochs=2, actor_warmup=20)}
     else:  # IRL-TP at its smallest: one outer iteration
         small = IRLTPConfig().updated(steps_per_iteration=100, bc_epochs=1, reward_hidden=(8, 8))
         kwargs = {"config": small}
-    tm = METHODS[name].train(TINY, demos, **kwargs)
+    tm = METHODS[name].train(tiny_setup, demos, **kwargs)
     assert tm.method.name == name
-    cfg = EvalConfig(shape=TINY.shape, episodes=2, seed=0)
+    cfg = EvalConfig(shape=tiny_setup.shape, episodes=2, seed=0)
     episodes, _ = evaluate(tm.method, cfg)
     assert len(episodes) == 2
     # the observation rule: IRL-TP's corridor is learned; r_θ ≡ 0 leaves the shortest route
