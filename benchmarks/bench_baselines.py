@@ -420,19 +420,14 @@ def curve_point(name: str, setup, cfg, demos) -> dict:
 def held_out_scores(method, cfg) -> dict:
     """Success rate, collisions and the mean fraction of the start–goal distance closed
     (`metrics.distance_closed`) of ``method`` on the held-out scenarios of ``cfg``."""
-    from irltp_lite.experiments.evaluate import eval_scenarios, evaluate
-    from irltp_lite.experiments.metrics import distance_closed
+    from irltp_lite.experiments.evaluate import eval_scenarios, evaluate, mean_distance_closed
 
     scenarios = eval_scenarios(cfg)
     episodes, summary = evaluate(method, cfg, scenarios=scenarios)
-    closed = [
-        distance_closed(ep.positions, sc.world.layout.cell_to_point(sc.goal))
-        for ep, sc in zip(episodes, scenarios, strict=True)
-    ]
     return {
         "success_rate": float(summary["success_rate"]),
         "collisions": int(summary["collisions"]),
-        "distance_closed": float(np.mean(closed)),
+        "distance_closed": mean_distance_closed(episodes, scenarios),
     }
 
 

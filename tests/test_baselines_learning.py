@@ -26,7 +26,13 @@ from irltp_lite.experiments.baselines.rl_methods import (
     max_moves_of,
     policy_env,
 )
-from irltp_lite.experiments.evaluate import EvalConfig, PolicyMethod, eval_scenarios, evaluate
+from irltp_lite.experiments.evaluate import (
+    EvalConfig,
+    PolicyMethod,
+    eval_scenarios,
+    evaluate,
+    mean_distance_closed,
+)
 from irltp_lite.experiments.metrics import distance_closed
 
 SHAPE = (6, 6, 4)
@@ -81,9 +87,7 @@ def _scores(method) -> tuple[float, float]:
     closes (`metrics.distance_closed`)."""
     scenarios = eval_scenarios(CFG)
     episodes, summary = evaluate(method, CFG, scenarios=scenarios)
-    goals = [sc.world.layout.cell_to_point(sc.goal) for sc in scenarios]
-    closed = [distance_closed(e.positions, g) for e, g in zip(episodes, goals, strict=True)]
-    return summary["success_rate"], float(np.mean(closed))
+    return summary["success_rate"], mean_distance_closed(episodes, scenarios)
 
 
 def _trained(name: str, steps: int, demos, max_steps: int = 100):

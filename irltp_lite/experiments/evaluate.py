@@ -23,7 +23,7 @@ from irltp_lite.demos.experts import fly, scenario_seeds
 from irltp_lite.envs.disturbances import DisturbanceConfig, resolve_disturbance
 from irltp_lite.envs.hexnav3d import HexNav3DEnv
 from irltp_lite.errors import InvalidInputError, NoPathError
-from irltp_lite.experiments.metrics import Episode, corridor_cells, summarize
+from irltp_lite.experiments.metrics import Episode, corridor_cells, distance_closed, summarize
 from irltp_lite.geo.features import clearance, distance_to_obstacles
 from irltp_lite.geo.uav import UAVParams, energy
 from irltp_lite.geo.world import HexWorld, Scenario, make_scenario, resolve_density
@@ -297,6 +297,15 @@ def evaluate(
         scenarios = tqdm(scenarios, desc=f"eval {method.name}", leave=False)
     episodes = [method.episode(sc, cfg) for sc in scenarios]
     return episodes, summarize(episodes)
+
+
+def mean_distance_closed(episodes: Sequence[Episode], scenarios: Sequence[Scenario]) -> float:
+    """Mean `metrics.distance_closed` of ``episodes``, each flown on the scenario at the same
+    index of ``scenarios`` (toward the centre of its goal cell), as `evaluate` returns them."""
+    goals = [sc.world.layout.cell_to_point(sc.goal) for sc in scenarios]
+    return float(
+        np.mean([distance_closed(e.positions, g) for e, g in zip(episodes, goals, strict=True)])
+    )
 
 
 def inference_ms(
