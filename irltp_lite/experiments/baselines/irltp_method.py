@@ -152,7 +152,8 @@ def irltp_expert(
 
 def demonstrated_corridor(demo: Demonstration) -> PolicyCorridor:
     """The corridor along ``demo``'s own flown route (its ``waypoints``) on any reset: only for
-    replaying that demonstration in its own scenario."""
+    replaying that demonstration in its own scenario. It takes `CorridorObservation`'s planner
+    slot (source ``"learned"``), which plans nothing here: the route is the demonstration's."""
     waypoints = np.asarray(demo.waypoints, dtype=np.float64)
     return PolicyCorridor("learned", lambda scenario: waypoints)
 

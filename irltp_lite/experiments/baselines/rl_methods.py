@@ -54,6 +54,7 @@ from irltp_lite.experiments.metrics import Episode
 from irltp_lite.geo.world import Scenario, make_scenario
 from irltp_lite.infra.training_log import tensorboard_available
 from irltp_lite.irl.corridor import CorridorObservation
+from irltp_lite.irl.irltp import ACTIONS  # IRL-TP's action forms, for every continuous learner
 from irltp_lite.rl import SAC, SACConfig
 from irltp_lite.rl.qlearning import QLearningConfig, greedy_cells, q_learning
 
@@ -87,11 +88,6 @@ def training_env(setup: TrainSetup, log: TrainLog, **env_kwargs) -> gym.Env:
     `GOAL_RADIUS`) with `observation_wrapper`."""
     env_kwargs.setdefault("goal_radius", GOAL_RADIUS)
     return observation_wrapper(train_env(setup, log, **env_kwargs))
-
-
-ACTIONS = ("direct", "residual")
-"""Action forms of the continuous learners (IRL-TP's `IRLTPConfig.action`): the command itself,
-or a residual on the pursuit controller's command (`pursuit.ResidualPursuit`)."""
 
 
 def check_action(action: str) -> str:
