@@ -13,7 +13,10 @@ Prints one JSON object on stdout (progress on stderr), the reference's figure be
       on the same hops;
   (e) ``--curves``: hex-world learners (any registry row, the ``*_residual`` ones included) at
       each budget: held-out success, collisions and the mean fraction of the start–goal
-      distance closed (`metrics.distance_closed`).
+      distance closed (`metrics.distance_closed`);
+  (f) ``--pool DIR …``: ``irltp reproduce`` folders of several seeds pooled: held-out success
+      and collisions per method with Wilson intervals over the seeds, and Fig. 4 over seeds
+      (training success against env steps, band ± std) in ``--curve-out``.
 
 Usage: ``irltp bench baselines [--parts dqn,ppo,imitation,hop] [--quick] [--seeds N]``.
 Returns are deterministic-policy means over ``--eval-episodes`` fixed-seed episodes.
@@ -561,6 +564,116 @@ def plot_curves(result: dict, path: Path) -> None:
     plt.close(fig)
 
 
+# --- (f) ``--pool``: reproduction runs of several seeds, pooled ------------------------------
+def pool_runs(dirs: list[Path], out_dir: Path, points: int = 120) -> dict:
+    """Several ``irltp reproduce`` folders (one seed each, same setup) pooled: per method its
+    held-out successes and collisions over the seeds with 95 % Wilson intervals (best first),
+    and its training success against env steps per seed (`metrics.rolling_success_at`),
+    plotted to ``out_dir/fig4_pooled.png`` (mean over seeds, band ± std) with the numbers in
+    ``fig4_pooled.json``. The plateau figures compare the mean training success over the last
+    fifth of the budget with the fifth before it."""
+    from irltp_lite.experiments.metrics import rolling_success_at, wilson_interval
+    from irltp_lite.experiments.reproduce import load_results
+    from irltp_lite.infra.fileio import atomic_write_json
+
+    runs = []
+    for d in dirs:
+        config = json.loads((d / "config.json").read_text())["config"]
+        runs.append((d, config, load_results(d, config["methods"], log)))
+    setups = {json.dumps({**c["setup"], "seed": 0}, sort_keys=True) for _, c, _ in runs}
+    if len(setups) > 1:
+        raise SystemExit(f"--pool: the runs differ in more than their seed: {sorted(setups)}")
+    methods: dict[str, dict] = {}
+    for _, config, results in runs:
+        for name, r in results.items():
+            m = methods.setdefault(name, {"seeds": [], "successes": 0, "collisions": 0, "n": 0})
+            n = int(config["eval_episodes"])
+            m["seeds"].append(int(config["seed"]))
+            m["successes"] += round(r.summary["success_rate"] * n)
+            m["collisions"] += round(r.summary["collisions_per_100"] * n / 100)
+            m["n"] += n
+            if len(r.train_success) == len(r.steps_at_end) > 0:
+                m.setdefault("logs", []).append((r.steps_at_end, r.train_success))
+    ranking, curves, steps = [], {}, {}
+    for name, m in methods.items():
+        low, high = wilson_interval(m["successes"], m["n"])
+        row = {
+            "method": name,
+            "seeds": m["seeds"],
+            "successes": m["successes"],
+            "episodes": m["n"],
+            "success_rate": m["successes"] / m["n"],
+            "ci_low": low,
+            "ci_high": high,
+            "collisions": m["collisions"],
+        }
+        if "logs" in m:  # on the method's own budget; NaN past a seed's last episode
+            grid = np.linspace(0, max(ends[-1] for ends, _ in m["logs"]), points)
+            c = np.asarray(
+                [
+                    np.where(grid <= ends[-1], rolling_success_at(ends, s, grid), np.nan)
+                    for ends, s in m["logs"]
+                ]
+            )
+            fifth = max(1, points // 5)
+            last, before = c[:, -fifth:], c[:, -2 * fifth : -fifth]
+            row["budget"] = int(grid[-1])
+            row["train_success_last_fifth"] = _nanmean(last)
+            row["train_success_fifth_before"] = _nanmean(before)
+            curves[name], steps[name] = c, grid
+        ranking.append(row)
+    ranking.sort(key=lambda r: (-r["success_rate"], r["method"]))
+    result = {
+        "runs": [str(d) for d in dirs],
+        "ranking": ranking,
+        "steps": {n: g.tolist() for n, g in steps.items()},
+        "curves": {n: c.tolist() for n, c in curves.items()},
+    }
+    out_dir.mkdir(parents=True, exist_ok=True)
+    atomic_write_json(out_dir / "fig4_pooled.json", result)
+    plot_pooled(curves, steps, len(runs), out_dir / "fig4_pooled.png")
+    return {"runs": result["runs"], "ranking": ranking}
+
+
+def _nanmean(values: np.ndarray) -> float | None:
+    """Mean of the finite values; None when there are none (fewer than 20 episodes)."""
+    finite = values[np.isfinite(values)]
+    return float(finite.mean()) if finite.size else None
+
+
+def plot_pooled(
+    curves: dict[str, np.ndarray], steps: dict[str, np.ndarray], seeds: int, path: Path
+) -> None:
+    """Fig. 4 over seeds: one line per method, mean training success over its seeds, band ±
+    std, x in env steps (each method on its own budget)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from irltp_lite.infra.fileio import atomic_write
+    from irltp_lite.viz.mpl import plot_learning_curves
+
+    if not curves:
+        return
+    fig, ax = plt.subplots(figsize=(7.5, 4.2))
+    for i, (name, c) in enumerate(curves.items()):
+        plot_learning_curves(
+            {name: c},
+            x=steps[name],
+            band="std",
+            ax=ax,
+            xlabel="environment steps",
+            ylabel="training success (last 20 episodes)",
+            colors={name: f"C{i % 10}"},
+        )
+    ax.set_ylim(-0.02, 1.02)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=8)
+    ax.set_title(f"Fig. 4 (ours): training success, mean ± std over {seeds} seed(s)")
+    atomic_write(path, lambda f: fig.savefig(f, format="png", dpi=100, bbox_inches="tight"))
+    plt.close(fig)
+
+
 PARTS = ("dqn", "ppo", "imitation", "hop")
 
 
@@ -601,6 +714,9 @@ def main(argv: list[str] | None = None) -> dict:
     p.add_argument(
         "--rank", type=Path, nargs="+", help="only: the pooled ranking of these curves.json files"
     )
+    p.add_argument(
+        "--pool", type=Path, nargs="+", help="only: pool these `irltp reproduce` folders (seeds)"
+    )
     args = p.parse_args(argv)
     parts = [s for s in args.parts.split(",") if s]
     if unknown := sorted(set(parts) - set(PARTS)):
@@ -628,7 +744,10 @@ def main(argv: list[str] | None = None) -> dict:
             "note": "2 shared cores: CPU seconds are the honest cost, wall time is not",
         },
     }
-    if args.rank:
+    if args.pool:
+        result["pooled"] = pool_runs(args.pool, Path(args.curve_out))
+        parts = []
+    elif args.rank:
         result["ranking"] = pooled_ranking([json.loads(f.read_text()) for f in args.rank])
         parts = []
     elif args.curves:

@@ -37,3 +37,54 @@ def test_pooled_ranking_pools_seeds_and_files_before_the_wilson_interval(bench):
     assert (sac["successes"], sac["episodes"], sac["seeds"]) == (13, 50, 2)  # 3/30 + 10/20
     assert (sac["ci_low"], sac["ci_high"]) == pytest.approx(wilson_interval(13, 50))
     assert sac["success_rate"] == pytest.approx(0.26)
+
+
+@pytest.mark.slow
+def test_pool_runs_pools_seeds_of_reproduce_runs_and_their_training_curves(
+    bench, tiny_setup, tmp_path
+):
+    import dataclasses
+    import json
+
+    import numpy as np
+
+    from irltp_lite.experiments.metrics import rolling_success_at
+    from irltp_lite.experiments.reproduce import ReproduceConfig, reproduce
+
+    dirs, runs = [], []
+    for seed in (0, 1):  # DQN: many short training episodes at a tiny budget
+        setup = dataclasses.replace(tiny_setup, seed=seed, env_steps=600)
+        cfg = ReproduceConfig(setup=setup, eval_episodes=3, seed=seed, methods=("dqn", "greedy"))
+        out = tmp_path / f"seed{seed}"
+        runs.append(reproduce(cfg, out, progress=False, workers=1, log=lambda _m: None))
+        dirs.append(out)
+    pooled = bench.pool_runs(dirs, tmp_path / "pooled", points=50)
+    rows = {r["method"]: r for r in pooled["ranking"]}
+    for name in ("dqn", "greedy"):
+        wins = sum(round(r[name].summary["success_rate"] * 3) for r in runs)
+        assert (rows[name]["successes"], rows[name]["episodes"]) == (wins, 6)
+        assert (rows[name]["ci_low"], rows[name]["ci_high"]) == pytest.approx(
+            wilson_interval(wins, 6)
+        )
+    assert "budget" not in rows["greedy"]  # a planner has no training curve
+    saved = json.loads((tmp_path / "pooled" / "fig4_pooled.json").read_text())
+    grid = np.asarray(saved["steps"]["dqn"])
+    assert grid[-1] == max(r["dqn"].steps_at_end[-1] for r in runs) == rows["dqn"]["budget"]
+    curves = np.asarray(saved["curves"]["dqn"], dtype=float)
+    for curve, r in zip(curves, runs, strict=True):
+        log = r["dqn"]
+        mine = rolling_success_at(log.steps_at_end, log.train_success, grid)
+        mine[grid > log.steps_at_end[-1]] = np.nan
+        np.testing.assert_array_equal(np.isnan(curve), np.isnan(mine))
+        np.testing.assert_allclose(curve[~np.isnan(curve)], mine[~np.isnan(mine)])
+    tail = curves[:, -10:]
+    assert rows["dqn"]["train_success_last_fifth"] == pytest.approx(np.nanmean(tail))
+    assert (tmp_path / "pooled" / "fig4_pooled.png").stat().st_size > 0
+    with pytest.raises(SystemExit, match="differ"):
+        other = ReproduceConfig(
+            setup=dataclasses.replace(tiny_setup, env_steps=300),
+            eval_episodes=3,
+            methods=("greedy",),
+        )
+        reproduce(other, tmp_path / "other", progress=False, workers=1, log=lambda _m: None)
+        bench.pool_runs([dirs[0], tmp_path / "other"], tmp_path / "pooled2")

@@ -11,6 +11,7 @@ from irltp_lite.demos.transitions import demo_env
 from irltp_lite.errors import InvalidInputError
 from irltp_lite.experiments.baselines.base import corridor_of
 from irltp_lite.experiments.baselines.il import expert_pairs
+from irltp_lite.experiments.baselines.irltp_method import demonstrated_corridor
 from irltp_lite.experiments.baselines.pursuit import (
     ResidualPolicyMethod,
     observed_pursuit,
@@ -53,21 +54,30 @@ def test_a_zero_residual_flies_exactly_the_pursuit_shortest_row(tiny_setup):
         assert a.success == b.success
 
 
-def test_residual_expert_pairs_give_back_the_experts_commands():
-    demos = generate_experts(3, (6, 6, 4), "simple", 0, progress=False)
-    residual = expert_pairs(demos, "residual")
-    first = demos[0]
-    env = observation_wrapper(demo_env(first, goal_radius=1.0))  # irltp_expert's replay
+def test_imitation_expert_pairs_are_replayed_along_the_demonstrated_route():
+    """Both action forms replay each flight as IRL-TP does (its default): the corridor along the
+    route the expert flew, to 1 m of the goal; the residual form gives back the commands."""
+    demos = generate_experts(3, (6, 6, 4), "dense", 1, progress=False, disturbance="gusty")
+    residual, direct = expert_pairs(demos, "residual"), expert_pairs(demos)
+    first = next(d for d in demos if d.success)  # episode 0 of the pairs
+    env = demonstrated_corridor(first).wrap(demo_env(first, goal_radius=1.0))
     obs, _ = env.reset(seed=max(first.seed, 0))
     rows = residual.episode == 0
-    assert rows.sum() == len(first.actions)  # the whole flight (replayed to 1 m of the goal)
-    for obs_t, r, command in zip(
-        residual.obs[rows], residual.actions[rows], first.actions, strict=True
-    ):
+    assert rows.sum() == (direct.episode == 0).sum() == len(first.actions)  # the whole flight
+    np.testing.assert_allclose(direct.actions[direct.episode == 0], first.actions, atol=1e-6)
+    for obs_t, direct_obs, r, command in zip(
+        residual.obs[rows], direct.obs[direct.episode == 0], residual.actions[rows],
+        first.actions, strict=True,
+    ):  # fmt: skip
         np.testing.assert_allclose(obs_t, obs, atol=1e-5)
+        np.testing.assert_allclose(direct_obs, obs, atol=1e-5)
         sent = residual_command(observed_pursuit(env, obs), r)
         np.testing.assert_allclose(sent, command, atol=1e-5)
         obs, *_ = env.step(command)
+    shortest = observation_wrapper(demo_env(first, goal_radius=1.0))  # not the shortest route's
+    seen = [shortest.reset(seed=max(first.seed, 0))[0]]
+    seen += [shortest.step(command)[0] for command in first.actions[:-1]]
+    assert np.abs(np.array(seen) - direct.obs[direct.episode == 0]).max() > 0.1
     with pytest.raises(InvalidInputError, match="steer"):
         expert_pairs(demos, "steer")
 

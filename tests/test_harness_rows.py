@@ -168,6 +168,8 @@ def test_new_rows_run_end_to_end_through_reproduce(tiny_setup, tmp_path):
     }
     table2 = {r["method"]: r for r in json.loads((tmp_path / "table2.json").read_text())}
     assert "(oracle)" in table2["pursuit_expert"]["label"]
+    bc = results["bc"]  # the training log's success flags survive the cell record (Fig. 4)
+    assert len(bc.train_success) == len(bc.task_returns) == len(bc.steps_at_end) > 0
     assert table2["pursuit_shortest"]["ours_convergence_episodes"] is None  # NaN: not trained
     conv = table2["bc"]["ours_convergence_episodes"]
     assert conv == "not converged" if results["bc"].convergence_episodes is None else conv >= 20

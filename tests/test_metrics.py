@@ -10,6 +10,7 @@ from irltp_lite.experiments.metrics import (
     corridor_cells,
     improvement_ratio,
     instability,
+    rolling_success_at,
     smoothness,
     summarize,
     trajectory_length,
@@ -30,6 +31,23 @@ def test_length_instability_smoothness_by_hand():
     assert instability(hover) == pytest.approx(0.0, abs=1e-7)
     acts = np.array([[0, 0, 0], [1, 0, 0], [1, 0, 0], [1, 1, 0]], float)
     assert smoothness(acts) == pytest.approx(2 / 3)
+
+
+def test_rolling_success_at_matches_a_loop_over_the_episodes():
+    rng = np.random.default_rng(3)
+    ends = np.cumsum(rng.integers(1, 50, size=60))  # some episodes end on the grid points
+    success = rng.random(60) < np.linspace(0.1, 0.9, 60)
+    grid = np.concatenate([[0, ends[4], ends[5] - 1], rng.integers(0, ends[-1] + 10, size=40)])
+    got = rolling_success_at(ends, success, grid, window=6)
+    for x, value in zip(grid, got, strict=True):
+        done = [s for e, s in zip(ends, success, strict=True) if e <= x]
+        if len(done) < 6:
+            assert np.isnan(value)
+        else:
+            assert value == pytest.approx(np.mean(done[-6:]))
+    assert np.isnan(got[:3]).all()  # 0, 5 and 5 episodes ended: fewer than the window
+    with pytest.raises(InvalidInputError, match="steps_at_end"):
+        rolling_success_at(ends[:-1], success, grid)
 
 
 def test_convergence_episode_absolute_threshold():

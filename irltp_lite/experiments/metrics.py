@@ -128,6 +128,36 @@ def convergence_episode(
     return first_ok + window
 
 
+def rolling_success_at(
+    steps_at_end: Sequence[int],
+    successes: Sequence[bool],
+    steps: Sequence[float],
+    *,
+    window: int = CONVERGENCE_WINDOW,
+) -> np.ndarray:
+    """Training success against environment steps (Fig. 4's success panel): at each of
+    ``steps``, the success rate of the last ``window`` training episodes that had ended by then.
+
+    Puts runs whose episodes end at different step counts on one x-axis, so that seeds can be
+    averaged. NaN where fewer than ``window`` episodes had ended.
+
+    Args:
+        steps_at_end: ``(E,)`` env steps when each episode ended (non-decreasing; `TrainLog`).
+        successes: ``(E,)`` per-episode success flags, same order.
+        steps: the env-step counts to read the rate at.
+    """
+    ends = np.asarray(steps_at_end, dtype=np.float64)
+    s = np.asarray(successes, dtype=np.float64)
+    if ends.shape != s.shape or ends.ndim != 1:
+        raise InvalidInputError(
+            f"steps_at_end {ends.shape} and successes {s.shape} must be two (E,) arrays"
+        )
+    done = np.searchsorted(ends, np.asarray(steps, dtype=np.float64), side="right")  # episodes
+    csum = np.concatenate([[0.0], np.cumsum(s)])
+    rate = (csum[done] - csum[np.maximum(done - window, 0)]) / window
+    return np.where(done >= window, rate, np.nan)
+
+
 def wilson_interval(successes: int, n: int, *, confidence: float = 0.95) -> tuple[float, float]:
     """Wilson score interval of a binomial rate ``successes / n``.
 

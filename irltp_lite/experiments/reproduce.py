@@ -9,7 +9,8 @@ same training scenarios with the same budget, scores every method with the one h
 * ``table2.{md,csv,json}``: success, length, min distance, smoothness, collisions/100 (Wilson
   intervals), convergence episode (absolute: rolling 20-episode success ≥ 0.9 to the end, or
   "not converged"), env steps, inference ms/step, safe area per metre (Table 2);
-* ``fig4.png``: training curves of the task reward against env steps (Fig. 4) and
+* ``fig4.png``: training curves of the task reward and of the training success rate against env
+  steps (Fig. 4) and
   ``reward_ratios.json`` (against a random policy's return on the same first scenarios);
 * ``fig5.png`` and ``fig5.json``: corridor time and safe area at simple/medium/dense (Fig. 5);
 * ``config.json``: the configuration, seeds, package versions and each method's corridor source.
@@ -58,10 +59,14 @@ from irltp_lite.experiments.evaluate import (
     evaluate,
     inference_ms,
 )
-from irltp_lite.experiments.metrics import convergence_episode, improvement_ratio
-from irltp_lite.experiments.sweep import parse_spec, result_path, run_sweep
+from irltp_lite.experiments.metrics import (
+    CONVERGENCE_WINDOW,
+    convergence_episode,
+    improvement_ratio,
+    rolling_success_at,
+)
+from irltp_lite.experiments.sweep import cell_id, parse_spec, result_path, run_sweep
 from irltp_lite.experiments.sweep.cells import register_cell
-from irltp_lite.experiments.sweep.spec import expand as expand_cells
 from irltp_lite.geo.world import make_scenario
 from irltp_lite.infra.fileio import atomic_write, atomic_write_json, atomic_write_text
 from irltp_lite.infra.provenance import run_provenance
@@ -183,6 +188,8 @@ class MethodResult:
     steps_at_end: list[int] = field(default_factory=list)
     env_steps: int = 0
     corridor: str = "own path"
+    train_success: list[bool] = field(default_factory=list)
+    """Success of every logged training episode, in order (Fig. 4's success panel)."""
     """The corridor source its observation is built on (`baselines.base.corridor_of`)."""
 
     @property
@@ -209,6 +216,7 @@ def _score(
         steps_at_end=list(log.steps_at_end),
         env_steps=log.env_steps,
         corridor=corridor_of(tm),
+        train_success=list(log.success),
     )
 
 
@@ -377,19 +385,35 @@ def _plot_fig4(out: Path, results: dict[str, MethodResult]) -> None:
     curves = {n: r for n, r in results.items() if len(r.task_returns) > 1}
     if not curves:
         return
-    fig = Figure(figsize=(7, 4))
-    ax = fig.subplots()
+    fig = Figure(figsize=(12, 4))
+    reward_ax, success_ax = fig.subplots(1, 2)
+    colors = {name: f"C{i % 10}" for i, name in enumerate(curves)}  # one colour a method
     for name, r in curves.items():  # one smoothed curve per method, against its own env steps
         x = np.asarray(r.steps_at_end) if len(r.steps_at_end) == len(r.task_returns) else None
         plot_learning_curves(
             {name: np.asarray(r.task_returns)},
             x=x,
             window=10,
-            ax=ax,
+            ax=reward_ax,
             xlabel="environment steps",
             ylabel="task reward (ours, 10-episode mean)",
+            colors=colors,
         )
-    ax.set_title("Fig. 4 (ours): task reward during training")
+        if len(r.train_success) == len(r.steps_at_end) == len(r.task_returns):
+            grid = np.linspace(0, r.steps_at_end[-1], 200)
+            plot_learning_curves(
+                {name: rolling_success_at(r.steps_at_end, r.train_success, grid)},
+                x=grid,
+                ax=success_ax,
+                xlabel="environment steps",
+                ylabel=f"training success (last {CONVERGENCE_WINDOW} episodes)",
+                colors=colors,
+            )
+    success_ax.set_ylim(-0.02, 1.02)
+    reward_ax.set_title("Fig. 4 (ours): task reward during training")
+    success_ax.set_title("training success rate")
+    reward_ax.get_legend().remove()  # one legend, outside the success panel, for both
+    success_ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=8)
     save = lambda f: fig.savefig(f, format="png", dpi=100, bbox_inches="tight")  # noqa: E731
     atomic_write(out / "fig4.png", save)  # "tight": the legend outside the axes stays whole
 
@@ -464,6 +488,7 @@ def reproduce_method(method: str, config: str) -> dict:
         "corridor": result.corridor,
         "task_returns_json": json.dumps(result.task_returns),
         "steps_at_end_json": json.dumps(result.steps_at_end),
+        "train_success_json": json.dumps(result.train_success),
         "fig5_json": json.dumps(result.fig5),
     }
 
@@ -486,7 +511,26 @@ def _result_from_record(method: str, r: dict) -> MethodResult:
         steps_at_end=json.loads(r["steps_at_end_json"]),
         env_steps=r["env_steps"],
         corridor=r["corridor"],
+        train_success=json.loads(r.get("train_success_json", "[]")),  # absent: older records
     )
+
+
+def load_results(
+    out: str | Path, methods: Sequence[str], log: Callable[[str], None] = print
+) -> dict[str, MethodResult]:
+    """The results of ``methods`` in the reproduction folder ``out`` (its sweep records), in
+    that order; a method whose cell failed is logged with its error and left out."""
+    results = {}
+    for method in methods:
+        record = json.loads(
+            result_path(Path(out) / "sweep", cell_id({"method": method})).read_text()
+        )
+        if record.get("status") == "ok":
+            results[method] = _result_from_record(method, record["result"])
+        else:
+            err = record.get("error") or {}
+            log(f"method {method} failed: {err.get('type')}: {err.get('message')}")
+    return results
 
 
 def reproduce(
@@ -544,16 +588,7 @@ def reproduce(
     )
     if bar is not None:
         bar.close()
-    results = {}
-    for cell in expand_cells(spec):
-        record = json.loads(result_path(out / "sweep", cell.id).read_text())
-        if record.get("status") == "ok":
-            results[cell.params["method"]] = _result_from_record(
-                cell.params["method"], record["result"]
-            )
-        else:
-            err = record.get("error") or {}
-            log(f"method {cell.params['method']} failed: {err.get('type')}: {err.get('message')}")
+    results = load_results(out, cfg.methods, log)
     reference = None
     if "irltp" in results and any(m in results for m in RL_BASELINES):
         reference = reference_return(cfg.setup, cfg.first_episodes)

@@ -1,8 +1,8 @@
 """Imitation-learning baselines of Tables 1–2 (IRL-TP paper §4): BC, GAIL and AIRL.
 
 All three learn from the same expert demonstrations, replayed in the policy's observation space
-(`transitions.expert_transitions` in the corridor-wrapped env, success radius 1 m, as IRL-TP),
-and fly `HexNav3D-v0` with the same observation in evaluation (`baselines.rl.policy_env`).
+as IRL-TP replays them: along each demonstration's own flown route, to 1 m of the goal
+(`expert_pairs`), and fly `HexNav3D-v0` with the same observation in evaluation (`baselines.rl.policy_env`).
 
 * **BC**: `irltp_lite.rl.bc.BCPolicy` fitted on the expert pairs; after every epoch the current
   policy flies one training scenario (logged), so BC has a learning curve in *epochs* and uses
@@ -22,16 +22,13 @@ import time
 from collections.abc import Sequence
 
 from irltp_lite.demos.experts import Demonstration
-from irltp_lite.demos.transitions import Transitions, demo_env, expert_transitions
+from irltp_lite.demos.transitions import Transitions
 from irltp_lite.errors import InvalidInputError
 from irltp_lite.experiments.baselines.base import ExpertInit, TrainedMethod, TrainLog, TrainSetup
-from irltp_lite.experiments.baselines.irltp_method import PolicyCorridor, action_env, irltp_expert
+from irltp_lite.experiments.baselines.irltp_method import action_env, irltp_expert
 from irltp_lite.experiments.baselines.rl_methods import (
-    CORRIDOR_SOURCE,
-    GOAL_RADIUS,
     check_action,
     method_name,
-    observation_wrapper,
     policy_method,
     sac_config,
     training_env,
@@ -44,16 +41,13 @@ GRAD_PENALTY = 10.0
 
 
 def expert_pairs(demos: Sequence[Demonstration], action: str = "direct") -> Transitions:
-    """The successful demonstrations replayed in the corridor-wrapped env: with direct actions
-    up to `GOAL_RADIUS` of the goal; with residual ones, the residuals of the expert's commands
-    on the pursuit controller (`irltp_method.irltp_expert`, which replays to 1 m)."""
+    """The successful demonstrations replayed as IRL-TP replays them (`irltp_method.irltp_expert`
+    with ``replay_corridor="demonstrated"``, IRL-TP's default): along each one's own flown route,
+    to 1 m of the goal; with residual actions, the residuals of the expert's commands on the
+    pursuit controller."""
     if not demos:
         raise InvalidInputError("the imitation baselines need expert demonstrations")
-    if check_action(action) == "residual":
-        return irltp_expert(demos, PolicyCorridor(CORRIDOR_SOURCE), action)
-    return expert_transitions(
-        demos, lambda d: observation_wrapper(demo_env(d, goal_radius=GOAL_RADIUS))
-    )
+    return irltp_expert(demos, action=check_action(action), replay_corridor="demonstrated")
 
 
 def _fly_once(env, act, seed: int) -> None:
