@@ -36,9 +36,10 @@
 # its learned reward set to zero (`irltp_zero_reward`) — beside the greedy and A* planners, one
 # worker process per core, in under three minutes of CPU on two cores (176 s in the reference
 # run). `IRLTP_FULL=1` runs every method of Tables 1–2 (SAC, BC, GAIL, DQN, PPO, ... too) on
-# those budgets (about 10 minutes on two idle cores, much longer on a shared machine; not run
-# for this course's references); `irltp reproduce --full --out DIR` is the paper-sized
-# run (hours; no reference of it is committed).
+# those budgets: the same run as `irltp reproduce --quick`, about 3 minutes on two idle cores
+# (its reference is committed beside the standard one); `irltp reproduce --full --out DIR` is
+# the paper-sized run (10 × 10 × 5 worlds, 500 demonstrations, 60,000 env steps a learner; about
+# an hour on two cores, not run from this notebook).
 
 # %%
 import dataclasses
@@ -218,6 +219,16 @@ for name in ("fig4.png", "fig5.png"):
 # uncertain by about ±20 points. SAC, BC and the paper's other learners run
 # in the full mode only. When the package's IRL-TP changes, the reference is regenerated with one
 # command (see the syllabus).
+#
+# The full run (`reference/08_reproducing_headline_numbers.full.json`, full mode: the same worlds,
+# budgets and 20 held-out worlds, every method of both tables; 326 s of CPU, 192 s on an idle
+# two-core machine, 2026-12-17): IRL-TP 95 %, BC 90 %, IRL-TP with its reward set to zero 85 %,
+# the pursuit controllers 90 % (shortest and learned corridor) and 85 % (the expert's, an
+# oracle), the planners 85 % (greedy, A*, DP), 95 % (MIP) and 60 % (RRT*), tabular MaxEnt IRL
+# 95 %, Q-learning 85 %; among the learners from scratch DQN 20 %, RRT-RL 5 %, and PPO, SAC,
+# GAIL and AIRL 0 %: at 4,000 env steps they have not started to learn (the course's
+# `docs/reference-tasks.md` page measures how many steps each needs). Its table column follows
+# the standard one's.
 
 # %%
 what_you_should_see(
