@@ -188,9 +188,9 @@ class MethodResult:
     steps_at_end: list[int] = field(default_factory=list)
     env_steps: int = 0
     corridor: str = "own path"
+    """The corridor source its observation is built on (`baselines.base.corridor_of`)."""
     train_success: list[bool] = field(default_factory=list)
     """Success of every logged training episode, in order (Fig. 4's success panel)."""
-    """The corridor source its observation is built on (`baselines.base.corridor_of`)."""
 
     @property
     def trained(self) -> bool:

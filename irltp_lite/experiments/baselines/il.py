@@ -2,7 +2,8 @@
 
 All three learn from the same expert demonstrations, replayed in the policy's observation space
 as IRL-TP replays them: along each demonstration's own flown route, to 1 m of the goal
-(`expert_pairs`), and fly `HexNav3D-v0` with the same observation in evaluation (`baselines.rl.policy_env`).
+(`expert_pairs`). They fly `HexNav3D-v0` with the same observation in evaluation, on the shortest
+corridor (`baselines.rl.policy_env`).
 
 * **BC**: `irltp_lite.rl.bc.BCPolicy` fitted on the expert pairs; after every epoch the current
   policy flies one training scenario (logged), so BC has a learning curve in *epochs* and uses
