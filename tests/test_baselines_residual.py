@@ -54,32 +54,42 @@ def test_a_zero_residual_flies_exactly_the_pursuit_shortest_row(tiny_setup):
         assert a.success == b.success
 
 
-def test_imitation_expert_pairs_are_replayed_along_the_demonstrated_route():
-    """Both action forms replay each flight as IRL-TP does (its default): the corridor along the
-    route the expert flew, to 1 m of the goal; the residual form gives back the commands."""
+def test_imitation_expert_pairs_are_replayed_on_the_route_each_learner_needs():
+    """BC's pairs (``replay="demonstrated"``) replay each flight along the route the expert flew,
+    to 1 m of the goal, as IRL-TP does; the discriminators' pairs (``"policy"``) along the
+    policy's own shortest corridor. The residual form gives back the expert's commands."""
     demos = generate_experts(3, (6, 6, 4), "dense", 1, progress=False, disturbance="gusty")
-    residual, direct = expert_pairs(demos, "residual"), expert_pairs(demos)
     first = next(d for d in demos if d.success)  # episode 0 of the pairs
-    env = demonstrated_corridor(first).wrap(demo_env(first, goal_radius=1.0))
-    obs, _ = env.reset(seed=max(first.seed, 0))
-    rows = residual.episode == 0
-    assert rows.sum() == (direct.episode == 0).sum() == len(first.actions)  # the whole flight
+    seed = max(first.seed, 0)
+    for replay, env in (
+        ("demonstrated", demonstrated_corridor(first).wrap(demo_env(first, goal_radius=1.0))),
+        ("policy", observation_wrapper(demo_env(first, goal_radius=1.0))),
+    ):
+        residual = expert_pairs(demos, "residual", replay)
+        rows = residual.episode == 0
+        assert rows.sum() == len(first.actions)  # the whole flight, to 1 m of the goal
+        obs, _ = env.reset(seed=seed)
+        for obs_t, r, command in zip(
+            residual.obs[rows], residual.actions[rows], first.actions, strict=True
+        ):
+            np.testing.assert_allclose(obs_t, obs, atol=1e-5)
+            sent = residual_command(observed_pursuit(env, obs), r)
+            np.testing.assert_allclose(sent, command, atol=1e-5)
+            obs, *_ = env.step(command)
+    direct = expert_pairs(demos, replay="demonstrated")
     np.testing.assert_allclose(direct.actions[direct.episode == 0], first.actions, atol=1e-6)
-    for obs_t, direct_obs, r, command in zip(
-        residual.obs[rows], direct.obs[direct.episode == 0], residual.actions[rows],
-        first.actions, strict=True,
-    ):  # fmt: skip
-        np.testing.assert_allclose(obs_t, obs, atol=1e-5)
-        np.testing.assert_allclose(direct_obs, obs, atol=1e-5)
-        sent = residual_command(observed_pursuit(env, obs), r)
-        np.testing.assert_allclose(sent, command, atol=1e-5)
-        obs, *_ = env.step(command)
-    shortest = observation_wrapper(demo_env(first, goal_radius=1.0))  # not the shortest route's
-    seen = [shortest.reset(seed=max(first.seed, 0))[0]]
-    seen += [shortest.step(command)[0] for command in first.actions[:-1]]
-    assert np.abs(np.array(seen) - direct.obs[direct.episode == 0]).max() > 0.1
+    np.testing.assert_allclose(
+        direct.obs[direct.episode == 0], expert_pairs(demos, "residual", "demonstrated").obs[rows]
+    )
+    shortest = expert_pairs(demos)  # direct, the policy's corridor, to 2.5 m: a shorter replay
+    assert (shortest.episode == 0).sum() < len(first.actions)
+    n = (shortest.episode == 0).sum()  # the same flight seen on another route
+    assert np.abs(shortest.obs[:n] - direct.obs[:n]).max() > 0.1
+    np.testing.assert_allclose(shortest.actions[:n], direct.actions[:n], atol=1e-6)
     with pytest.raises(InvalidInputError, match="steer"):
         expert_pairs(demos, "steer")
+    with pytest.raises(InvalidInputError, match="replay"):
+        expert_pairs(demos, replay="learned")
 
 
 @pytest.mark.parametrize("name", ["sac_residual", "ppo_residual", "bc_residual", "gail_residual"])

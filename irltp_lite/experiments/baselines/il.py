@@ -1,9 +1,12 @@
 """Imitation-learning baselines of Tables 1–2 (IRL-TP paper §4): BC, GAIL and AIRL.
 
 All three learn from the same expert demonstrations, replayed in the policy's observation space
-as IRL-TP replays them: along each demonstration's own flown route, to 1 m of the goal
-(`expert_pairs`). They fly `HexNav3D-v0` with the same observation in evaluation, on the shortest
-corridor (`baselines.rl.policy_env`).
+(`expert_pairs`), and fly `HexNav3D-v0` with the same observation in evaluation, on the shortest
+corridor (`baselines.rl.policy_env`). BC clones the expert's flights replayed along their own
+routes, as IRL-TP clones them; GAIL's and AIRL's discriminators see them replayed along the
+policy's corridor, since a discriminator shown expert pairs on a route the policy cannot see
+tells the two apart by the route (measured: AIRL with expert initialisation flies 0 of 40
+held-out worlds that way, 29 of 40 with the policy's corridor; docs/reference-tasks.md).
 
 * **BC**: `irltp_lite.rl.bc.BCPolicy` fitted on the expert pairs; after every epoch the current
   policy flies one training scenario (logged), so BC has a learning curve in *epochs* and uses
@@ -23,13 +26,16 @@ import time
 from collections.abc import Sequence
 
 from irltp_lite.demos.experts import Demonstration
-from irltp_lite.demos.transitions import Transitions
+from irltp_lite.demos.transitions import Transitions, demo_env, expert_transitions
 from irltp_lite.errors import InvalidInputError
 from irltp_lite.experiments.baselines.base import ExpertInit, TrainedMethod, TrainLog, TrainSetup
-from irltp_lite.experiments.baselines.irltp_method import action_env, irltp_expert
+from irltp_lite.experiments.baselines.irltp_method import PolicyCorridor, action_env, irltp_expert
 from irltp_lite.experiments.baselines.rl_methods import (
+    CORRIDOR_SOURCE,
+    GOAL_RADIUS,
     check_action,
     method_name,
+    observation_wrapper,
     policy_method,
     sac_config,
     training_env,
@@ -41,14 +47,33 @@ GRAD_PENALTY = 10.0
 """Gradient-penalty weight of the GAIL/AIRL discriminators (DAC's)."""
 
 
-def expert_pairs(demos: Sequence[Demonstration], action: str = "direct") -> Transitions:
-    """The successful demonstrations replayed as IRL-TP replays them (`irltp_method.irltp_expert`
-    with ``replay_corridor="demonstrated"``, IRL-TP's default): along each one's own flown route,
-    to 1 m of the goal; with residual actions, the residuals of the expert's commands on the
-    pursuit controller."""
+REPLAYS = ("policy", "demonstrated")
+"""Where the expert's flights are replayed for the imitation learners (`expert_pairs`)."""
+
+
+def expert_pairs(
+    demos: Sequence[Demonstration], action: str = "direct", replay: str = "policy"
+) -> Transitions:
+    """The successful demonstrations replayed in the policy's observation space.
+
+    ``replay="policy"``: with the corridor the policy flies (the shortest), to `GOAL_RADIUS`
+    of the goal with direct actions (the learners' own success radius) and to IRL-TP's 1 m with
+    residual ones: what GAIL's and AIRL's discriminators compare the policy's pairs with.
+    ``replay="demonstrated"``: along each flight's own route, to 1 m (IRL-TP's default replay,
+    `irltp_method.irltp_expert`): what BC clones. With residual actions the pairs hold the
+    residuals of the expert's commands on the pursuit controller.
+    """
     if not demos:
         raise InvalidInputError("the imitation baselines need expert demonstrations")
-    return irltp_expert(demos, action=check_action(action), replay_corridor="demonstrated")
+    if replay not in REPLAYS:
+        raise InvalidInputError(f"replay must be one of {REPLAYS}, got {replay!r}")
+    if replay == "demonstrated":
+        return irltp_expert(demos, action=check_action(action), replay_corridor="demonstrated")
+    if check_action(action) == "residual":
+        return irltp_expert(demos, PolicyCorridor(CORRIDOR_SOURCE), action)
+    return expert_transitions(
+        demos, lambda d: observation_wrapper(demo_env(d, goal_radius=GOAL_RADIUS))
+    )
 
 
 def _fly_once(env, act, seed: int) -> None:
@@ -80,7 +105,7 @@ def train_bc(
 
     torch.set_num_threads(1)
     t0, log = time.perf_counter(), TrainLog()
-    expert = expert_pairs(demos, action)
+    expert = expert_pairs(demos, action, replay="demonstrated")  # commands on their own route
     env = action_env(training_env(setup, log), action)
     cfg = BCConfig(
         hidden_sizes=tuple(setup.hidden_sizes),
@@ -125,7 +150,7 @@ def _train_adversarial(
             "round_steps": min(base.round_steps, setup.env_steps),
         }
     )
-    expert = expert_pairs(demos, action)
+    expert = expert_pairs(demos, action)  # D compares them with the policy's: same corridor
     overrides = expert_init.sac_overrides() if expert_init else {}
     learner = AdversarialImitation(
         action_env(training_env(setup, log), action), expert, cfg, sac_config(setup, **overrides)
@@ -168,4 +193,4 @@ def train_airl(
     return _train_adversarial("airl", setup, demos, progress, config, expert_init, action)
 
 
-__all__ = ["expert_pairs", "train_airl", "train_bc", "train_gail"]
+__all__ = ["REPLAYS", "expert_pairs", "train_airl", "train_bc", "train_gail"]

@@ -117,12 +117,14 @@ def irltp_expert(
     corridor: PolicyCorridor = PolicyCorridor(),
     action: str = "direct",
     replay_corridor: str = "policy",
+    goal_radius: float = GOAL_RADIUS,
 ) -> Transitions:
     """The successful demonstrations replayed in the env with the policy's ``corridor`` (for μ_E,
     Eq. 6, and the expert-based initialisation), or with ``replay_corridor="demonstrated"``
     along each one's own flown route (`demonstrated_corridor`, `IRLTPConfig.expert_corridor`);
     with ``action="residual"`` their actions are the residuals of the expert's commands on the
-    pursuit controller's toward that corridor (`pursuit.residual_of`).
+    pursuit controller's toward that corridor (`pursuit.residual_of`). Each flight is replayed
+    until it comes within ``goal_radius`` of the goal (IRL-TP's 1 m by default).
 
     Raises:
         InvalidInputError: none succeeded, or one does not replay (flown under another
@@ -130,7 +132,7 @@ def irltp_expert(
     """
 
     def make_env(d: Demonstration) -> CorridorObservation:
-        env = demo_env(d, goal_radius=GOAL_RADIUS)
+        env = demo_env(d, goal_radius=goal_radius)
         if replay_corridor == "demonstrated":
             return demonstrated_corridor(d).wrap(env)
         return corridor.wrap(env)
