@@ -92,6 +92,7 @@ def train_bc(
     progress: bool = False,
     epochs: int = 30,
     action: str = "direct",
+    replay: str = "demonstrated",
 ) -> TrainedMethod:
     """Behaviour cloning (Tables 1–2 "BC") on the expert pairs of ``demos``.
 
@@ -99,13 +100,14 @@ def train_bc(
         epochs: passes over the expert pairs; after each one the policy flies one training
             scenario (logged) while ``setup.env_steps`` allows.
         action: `rl_methods.ACTIONS` (row ``bc_residual`` for ``"residual"``).
+        replay: where the pairs are replayed (`expert_pairs`; default: each flight's own route).
     """
     import torch
     from tqdm.auto import tqdm
 
     torch.set_num_threads(1)
     t0, log = time.perf_counter(), TrainLog()
-    expert = expert_pairs(demos, action, replay="demonstrated")  # commands on their own route
+    expert = expert_pairs(demos, action, replay)
     env = action_env(training_env(setup, log), action)
     cfg = BCConfig(
         hidden_sizes=tuple(setup.hidden_sizes),
@@ -137,6 +139,7 @@ def _train_adversarial(
     config,
     expert_init: ExpertInit | None = None,
     action: str = "direct",
+    replay: str = "policy",
 ) -> TrainedMethod:
 
     t0, log = time.perf_counter(), TrainLog()
@@ -150,7 +153,7 @@ def _train_adversarial(
             "round_steps": min(base.round_steps, setup.env_steps),
         }
     )
-    expert = expert_pairs(demos, action)  # D compares them with the policy's: same corridor
+    expert = expert_pairs(demos, action, replay)
     overrides = expert_init.sac_overrides() if expert_init else {}
     learner = AdversarialImitation(
         action_env(training_env(setup, log), action), expert, cfg, sac_config(setup, **overrides)
@@ -172,11 +175,13 @@ def train_gail(
     config=None,
     expert_init: ExpertInit | None = None,
     action: str = "direct",
+    replay: str = "policy",
 ) -> TrainedMethod:
     """GAIL with SAC as generator (Tables 1–2 "GAIL"); ``config`` an `AdversarialConfig`;
     ``expert_init`` the expert-based initialisation (`base.ExpertInit`; None: none); ``action``
-    as `train_bc`'s (row ``gail_residual``)."""
-    return _train_adversarial("gail", setup, demos, progress, config, expert_init, action)
+    as `train_bc`'s (row ``gail_residual``); ``replay`` where the expert pairs the discriminator
+    sees are replayed (`expert_pairs`; default: the policy's corridor)."""
+    return _train_adversarial("gail", setup, demos, progress, config, expert_init, action, replay)
 
 
 def train_airl(
@@ -187,10 +192,11 @@ def train_airl(
     config=None,
     expert_init: ExpertInit | None = None,
     action: str = "direct",
+    replay: str = "policy",
 ) -> TrainedMethod:
     """AIRL with SAC as generator (tuned in the paper's §4 text, in neither table);
-    ``expert_init`` and ``action`` as `train_gail`'s."""
-    return _train_adversarial("airl", setup, demos, progress, config, expert_init, action)
+    ``expert_init``, ``action`` and ``replay`` as `train_gail`'s."""
+    return _train_adversarial("airl", setup, demos, progress, config, expert_init, action, replay)
 
 
 __all__ = ["REPLAYS", "expert_pairs", "train_airl", "train_bc", "train_gail"]
