@@ -106,19 +106,27 @@ def _renamed(trained: TrainedMethod, name: str) -> TrainedMethod:
     return trained
 
 
-def _train_gail_init(setup, demos, *, progress=False, expert_init=None, action="direct"):
+def _train_gail_init(
+    setup, demos, *, progress=False, expert_init=None, action="direct", replay="policy"
+):
     """GAIL with the expert-based initialisation (`base.ExpertInit`, default values)."""
 
     init = expert_init or ExpertInit()
-    trained = train_gail(setup, demos, progress=progress, expert_init=init, action=action)
+    trained = train_gail(
+        setup, demos, progress=progress, expert_init=init, action=action, replay=replay
+    )
     return _renamed(trained, method_name("gail_init", action))
 
 
-def _train_airl_init(setup, demos, *, progress=False, expert_init=None, action="direct"):
+def _train_airl_init(
+    setup, demos, *, progress=False, expert_init=None, action="direct", replay="policy"
+):
     """AIRL with the expert-based initialisation (`base.ExpertInit`, default values)."""
 
     init = expert_init or ExpertInit()
-    trained = train_airl(setup, demos, progress=progress, expert_init=init, action=action)
+    trained = train_airl(
+        setup, demos, progress=progress, expert_init=init, action=action, replay=replay
+    )
     return _renamed(trained, method_name("airl_init", action))
 
 
