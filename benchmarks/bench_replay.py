@@ -6,9 +6,11 @@ along the route each flight took (IRL-TP's replay). The defaults (BC: ``demonstr
 AIRL and their expert-initialised rows: ``policy``) were chosen from these runs
 (docs/reference-tasks.md, "2026-12-17, session 6"). The setting is the beats-random tests' (6×6×4
 ``simple``, 30 demonstrations and training scenarios, 64×64, batch 64, 400-step episodes,
-3,000 env steps, 40 held-out scenarios).
+3,000 env steps, 40 held-out scenarios); with ``--full``, the setup and held-out worlds of
+``irltp reproduce --full`` (``--demos`` an experts ``.npz`` of that setup, else flown here).
 
-Usage: ``irltp bench replay [--rows bc,airl_init] [--seed 0] [--steps 3000]``.
+Usage: ``irltp bench replay [--rows bc,airl_init] [--seed 0] [--steps 3000] [--full [--demos F]]
+[--replays policy,demonstrated]``.
 """
 
 from __future__ import annotations
@@ -24,12 +26,30 @@ from irltp_lite.experiments.baselines.base import TrainSetup
 from irltp_lite.experiments.baselines.il import REPLAYS
 from irltp_lite.experiments.baselines.registry import get
 from irltp_lite.experiments.evaluate import EvalConfig, evaluate
+from irltp_lite.experiments.reproduce import ReproduceConfig, run_demonstrations
 
 SHAPE = (6, 6, 4)
 
 
-def run(row: str, replay: str, steps: int, seed: int, demos) -> dict:
+def run(row: str, replay: str, setup: TrainSetup, cfg: EvalConfig, demos) -> dict:
     """Train ``row`` with its expert pairs replayed as ``replay``; its held-out scores."""
+    c0 = time.process_time()
+    trained = get(row).train(setup, demos, replay=replay)
+    summary = evaluate(trained.method, cfg)[1]
+    return {
+        "row": row,
+        "replay": replay,
+        "seed": setup.seed,
+        "setup": "full" if setup.shape != SHAPE else "test",
+        "env_steps": trained.log.env_steps,
+        "held_out": cfg.episodes,
+        "successes": round(summary["success_rate"] * cfg.episodes),
+        "collisions": int(summary["collisions"]),
+        "cpu_seconds": round(time.process_time() - c0, 1),
+    }
+
+
+def test_setting(steps: int, seed: int) -> tuple[TrainSetup, EvalConfig]:
     setup = TrainSetup(
         shape=SHAPE,
         density="simple",
@@ -40,35 +60,34 @@ def run(row: str, replay: str, steps: int, seed: int, demos) -> dict:
         batch_size=64,
         max_steps=400,
     )
-    c0 = time.process_time()
-    trained = get(row).train(setup, demos, replay=replay)
-    cfg = EvalConfig(shape=SHAPE, density="simple", episodes=40, seed=seed)
-    summary = evaluate(trained.method, cfg)[1]
-    return {
-        "row": row,
-        "replay": replay,
-        "seed": seed,
-        "env_steps": trained.log.env_steps,
-        "held_out": cfg.episodes,
-        "successes": round(summary["success_rate"] * cfg.episodes),
-        "collisions": int(summary["collisions"]),
-        "cpu_seconds": round(time.process_time() - c0, 1),
-    }
+    return setup, EvalConfig(shape=SHAPE, density="simple", episodes=40, seed=seed)
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--rows", default="bc,airl_init", help="comma list of imitation rows")
+    ap.add_argument("--replays", default=",".join(REPLAYS), help=f"comma list of {REPLAYS}")
     ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--steps", type=int, default=3000)
+    ap.add_argument("--steps", type=int, default=3000, help="env steps (test setting)")
+    ap.add_argument("--full", action="store_true", help="the setup of `reproduce --full`")
+    ap.add_argument("--demos", help="experts .npz of that setup (default: flown here)")
     args = ap.parse_args()
     torch.set_num_threads(1)
-    demos = generate_experts(30, SHAPE, "simple", args.seed, progress=False)
+    if args.full:
+        cfg = ReproduceConfig.full(args.seed)
+        setup, eval_cfg = cfg.setup, cfg.eval_config()
+        demos = run_demonstrations(setup, args.demos)
+    else:
+        setup, eval_cfg = test_setting(args.steps, args.seed)
+        demos = generate_experts(30, SHAPE, "simple", args.seed, progress=False)
+    replays = [r for r in args.replays.split(",") if r]
+    if unknown := sorted(set(replays) - set(REPLAYS)):
+        raise SystemExit(f"--replays: unknown {unknown}; choose from {REPLAYS}")
     for row in [r for r in args.rows.split(",") if r]:
         if not get(row).uses_demos:
             raise SystemExit(f"--rows: {row!r} learns from no demonstrations")
-        for replay in REPLAYS:
-            print(json.dumps(run(row, replay, args.steps, args.seed, demos)), flush=True)
+        for replay in replays:
+            print(json.dumps(run(row, replay, setup, eval_cfg, demos)), flush=True)
 
 
 if __name__ == "__main__":
