@@ -573,7 +573,7 @@ def pool_runs(dirs: list[Path], out_dir: Path, points: int = 120) -> dict:
     ``fig4_pooled.json``. The plateau figures compare the mean training success over the last
     fifth of the budget with the fifth before it."""
     from irltp_lite.experiments.metrics import rolling_success_at, wilson_interval
-    from irltp_lite.experiments.reproduce import load_results
+    from irltp_lite.experiments.reproduce import FIG4_SKIP, load_results
     from irltp_lite.infra.fileio import atomic_write_json
 
     runs = []
@@ -592,7 +592,7 @@ def pool_runs(dirs: list[Path], out_dir: Path, points: int = 120) -> dict:
             m["successes"] += round(r.summary["success_rate"] * n)
             m["collisions"] += round(r.summary["collisions_per_100"] * n / 100)
             m["n"] += n
-            if len(r.train_success) == len(r.steps_at_end) > 0:
+            if len(r.train_success) == len(r.steps_at_end) > 0 and name not in FIG4_SKIP:
                 m.setdefault("logs", []).append((r.steps_at_end, r.train_success))
     ranking, curves, steps = [], {}, {}
     for name, m in methods.items():

@@ -107,6 +107,9 @@ TABLE2_METHODS = (
 FIG5_METHODS = ("dqn", "ppo", "sac", "gail", "irltp")
 FIG5_DENSITIES = ("simple", "medium", "dense")
 RL_BASELINES = ("dqn", "ppo", "sac")  # the "RL baselines" of the abstract's reward ratios
+FIG4_SKIP = ("qlearning",)
+"""Rows left out of Fig. 4: Q-learning's log restarts with a fresh table on every scenario (a
+sawtooth, not one learner's curve)."""
 
 
 @dataclass(frozen=True)
@@ -382,7 +385,7 @@ def _plot_fig4(out: Path, results: dict[str, MethodResult]) -> None:
 
     from irltp_lite.viz.mpl import plot_learning_curves
 
-    curves = {n: r for n, r in results.items() if len(r.task_returns) > 1}
+    curves = {n: r for n, r in results.items() if len(r.task_returns) > 1 and n not in FIG4_SKIP}
     if not curves:
         return
     fig = Figure(figsize=(12, 4))
