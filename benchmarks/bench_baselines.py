@@ -571,7 +571,9 @@ def pool_runs(dirs: list[Path], out_dir: Path, points: int = 120) -> dict:
     and its training success against env steps per seed (`metrics.rolling_success_at`),
     plotted to ``out_dir/fig4_pooled.png`` (mean over seeds, band ± std) with the numbers in
     ``fig4_pooled.json``. The plateau figures compare the mean training success over the last
-    fifth of the budget with the fifth before it."""
+    fifth of the budget with the fifth before it; ``episode_steps_last_fifth`` is the mean length
+    of the training episodes that ended in the last fifth (a learner that crashes at once flies
+    short ones)."""
     from irltp_lite.experiments.metrics import rolling_success_at, wilson_interval
     from irltp_lite.experiments.reproduce import FIG4_SKIP, load_results
     from irltp_lite.infra.fileio import atomic_write_json
@@ -620,6 +622,11 @@ def pool_runs(dirs: list[Path], out_dir: Path, points: int = 120) -> dict:
             row["budget"] = int(grid[-1])
             row["train_success_last_fifth"] = _nanmean(last)
             row["train_success_fifth_before"] = _nanmean(before)
+            lengths = [  # env steps per training episode ended in the last fifth of the budget
+                np.diff(np.concatenate([[0], ends]))[np.asarray(ends) > 0.8 * ends[-1]]
+                for ends, _ in m["logs"]
+            ]
+            row["episode_steps_last_fifth"] = float(np.concatenate(lengths).mean())
             curves[name], steps[name] = c, grid
         ranking.append(row)
     ranking.sort(key=lambda r: (-r["success_rate"], r["method"]))

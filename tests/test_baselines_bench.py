@@ -79,6 +79,13 @@ def test_pool_runs_pools_seeds_of_reproduce_runs_and_their_training_curves(
         np.testing.assert_allclose(curve[~np.isnan(curve)], mine[~np.isnan(mine)])
     tail = curves[:, -10:]
     assert rows["dqn"]["train_success_last_fifth"] == pytest.approx(np.nanmean(tail))
+    lengths = [  # by hand: the episodes that ended in the last fifth of each seed's budget
+        b - a
+        for r in runs
+        for a, b in zip([0, *r["dqn"].steps_at_end], r["dqn"].steps_at_end, strict=False)
+        if b > 0.8 * r["dqn"].steps_at_end[-1]
+    ]
+    assert rows["dqn"]["episode_steps_last_fifth"] == pytest.approx(np.mean(lengths))
     assert (tmp_path / "pooled" / "fig4_pooled.png").stat().st_size > 0
     with pytest.raises(SystemExit, match="differ"):
         other = ReproduceConfig(
