@@ -85,3 +85,19 @@ def test_python_entry_point_repeats_in_one_process(tmp_path):
         log=lambda _msg: None,
     )
     assert outputs(other)["table1.json"] != a["table1.json"]
+
+
+def test_env_steps_sets_every_learners_budget(tmp_path):
+    """``--env-steps`` is one point of a learning curve: the learners stop at it, and the run's
+    config.json says so; out of range it is refused before any file is written."""
+    out = tmp_path / "point"
+    args = ["reproduce", "--quick", "--methods", "dqn", "--no-progress", "--workers", "1"]
+    assert main([*args, "--env-steps", "1200", "--out", str(out)]) == 0
+    config = json.loads((out / "config.json").read_text())
+    assert config["config"]["setup"]["env_steps"] == 1200
+    table = json.loads((out / "table2.json").read_text())
+    assert table[0]["ours_env_steps"] == 1200  # SB3 counts its steps exactly
+    for bad in ("0", "10000001", "1e3"):
+        with pytest.raises(SystemExit):
+            main([*args, "--env-steps", bad, "--out", str(tmp_path / f"bad{bad}")])
+        assert not (tmp_path / f"bad{bad}").exists()

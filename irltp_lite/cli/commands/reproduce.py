@@ -25,6 +25,8 @@ def _run(args: argparse.Namespace) -> int:
 
         read_demonstrations(args.demos)  # a bad file fails here, before any output
         cfg = replace(cfg, demos=args.demos)
+    if args.env_steps is not None:
+        cfg = replace(cfg, setup=replace(cfg.setup, env_steps=args.env_steps))
     if args.log_dir is not None:
         cfg = replace(cfg, setup=replace(cfg.setup, log_dir=str(args.log_dir)))
     results = reproduce(
@@ -71,6 +73,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         default=None,
         help="learn from these demonstrations: case files PATH[:LO-HI] (zip or folder) or an "
         "experts .npz (default: expert flights of the setup's generated worlds)",
+    )
+    p.add_argument(
+        "--env-steps",
+        type=cliargs.integer(1, 10_000_000),
+        default=None,
+        help="every learner's env-step budget instead of the mode's (quick 4,000, full 60,000): "
+        "one point of a learning curve (at most 10,000,000)",
     )
     add_backend_flags(p, "methods")
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
