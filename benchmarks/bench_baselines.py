@@ -665,18 +665,19 @@ def plot_pooled(
         return
     fig, ax = plt.subplots(figsize=(7.5, 4.2))
     for i, (name, c) in enumerate(curves.items()):
+        label = f"{name} ({len(c)} seed{'s' if len(c) > 1 else ''})"
         plot_learning_curves(
-            {name: c},
+            {label: c},
             x=steps[name],
             band="std",
             ax=ax,
             xlabel="environment steps",
             ylabel="training success (last 20 episodes)",
-            colors={name: f"C{i % 10}"},
+            colors={label: f"C{i % 10}"},
         )
     ax.set_ylim(-0.02, 1.02)
     ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=8)
-    ax.set_title(f"Fig. 4 (ours): training success, mean ± std over {seeds} seed(s)")
+    ax.set_title(f"Fig. 4 (ours): training success over {seeds} run(s), mean ± std over seeds")
     atomic_write(path, lambda f: fig.savefig(f, format="png", dpi=100, bbox_inches="tight"))
     plt.close(fig)
 
