@@ -5,7 +5,7 @@ All three learn from the same expert demonstrations, replayed in the policy's ob
 corridor (`baselines.rl.policy_env`). BC clones the expert's flights replayed along their own
 routes, as IRL-TP clones them; GAIL's and AIRL's discriminators see them replayed along the
 policy's corridor, since a discriminator shown expert pairs on a route the policy cannot see
-tells the two apart by the route (measured: AIRL with expert initialisation flies at most 1 of
+can tell the two apart by the route (measured: AIRL with expert initialisation flies at most 1 of
 40 held-out worlds that way, 27 of 40 with the policy's corridor; docs/reference-tasks.md).
 
 * **BC**: `irltp_lite.rl.bc.BCPolicy` fitted on the expert pairs; after every epoch the current
