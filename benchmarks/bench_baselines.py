@@ -649,7 +649,7 @@ def _nanmean(values: np.ndarray) -> float | None:
 
 
 def plot_pooled(
-    curves: dict[str, np.ndarray], steps: dict[str, np.ndarray], seeds: int, path: Path
+    curves: dict[str, np.ndarray], steps: dict[str, np.ndarray], runs: int, path: Path
 ) -> None:
     """Fig. 4 over seeds: one line per method, mean training success over its seeds, band ±
     std, x in env steps (each method on its own budget)."""
@@ -677,7 +677,7 @@ def plot_pooled(
         )
     ax.set_ylim(-0.02, 1.02)
     ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=8)
-    ax.set_title(f"Fig. 4 (ours): training success over {seeds} run(s), mean ± std over seeds")
+    ax.set_title(f"Fig. 4 (ours): training success over {runs} run(s), mean ± std over seeds")
     atomic_write(path, lambda f: fig.savefig(f, format="png", dpi=100, bbox_inches="tight"))
     plt.close(fig)
 

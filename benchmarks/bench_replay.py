@@ -31,7 +31,7 @@ from irltp_lite.experiments.reproduce import ReproduceConfig, run_demonstrations
 SHAPE = (6, 6, 4)
 
 
-def run(row: str, replay: str, setup: TrainSetup, cfg: EvalConfig, demos) -> dict:
+def run(row: str, replay: str, setup: TrainSetup, cfg: EvalConfig, demos, label: str) -> dict:
     """Train ``row`` with its expert pairs replayed as ``replay``; its held-out scores."""
     c0 = time.process_time()
     trained = get(row).train(setup, demos, replay=replay)
@@ -40,7 +40,7 @@ def run(row: str, replay: str, setup: TrainSetup, cfg: EvalConfig, demos) -> dic
         "row": row,
         "replay": replay,
         "seed": setup.seed,
-        "setup": "full" if setup.shape != SHAPE else "test",
+        "setup": label,
         "env_steps": trained.log.env_steps,
         "held_out": cfg.episodes,
         "successes": round(summary["success_rate"] * cfg.episodes),
@@ -87,7 +87,12 @@ def main() -> None:
         if not get(row).uses_demos:
             raise SystemExit(f"--rows: {row!r} learns from no demonstrations")
         for replay in replays:
-            print(json.dumps(run(row, replay, setup, eval_cfg, demos)), flush=True)
+            print(
+                json.dumps(
+                    run(row, replay, setup, eval_cfg, demos, "full" if args.full else "test")
+                ),
+                flush=True,
+            )
 
 
 if __name__ == "__main__":

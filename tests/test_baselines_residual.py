@@ -78,9 +78,8 @@ def test_imitation_expert_pairs_are_replayed_on_the_route_each_learner_needs():
             obs, *_ = env.step(command)
     direct = expert_pairs(demos, replay="demonstrated")
     np.testing.assert_allclose(direct.actions[direct.episode == 0], first.actions, atol=1e-6)
-    np.testing.assert_allclose(
-        direct.obs[direct.episode == 0], expert_pairs(demos, "residual", "demonstrated").obs[rows]
-    )
+    residual = expert_pairs(demos, "residual", "demonstrated")  # same states, other actions
+    np.testing.assert_allclose(direct.obs[direct.episode == 0], residual.obs[residual.episode == 0])
     shortest = expert_pairs(demos)  # direct, the policy's corridor, to 2.5 m: a shorter replay
     assert (shortest.episode == 0).sum() < len(first.actions)
     n = (shortest.episode == 0).sum()  # the same flight seen on another route
