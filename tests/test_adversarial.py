@@ -14,7 +14,9 @@ from irltp_lite.irl.adversarial import (
     AdversarialImitation,
     Discriminator,
     PairBatch,
+    absorbing_logits,
     discriminator_loss,
+    policy_log_prob,
 )
 from irltp_lite.rl import SACConfig
 
@@ -83,43 +85,93 @@ def test_reward_sees_env_actions_on_the_discriminators_scale():
     np.testing.assert_allclose(learner.reward(obs, 2.0 * a01, nxt), -np.log1p(-d), rtol=1e-5)
 
 
-def test_gail_terminal_steps_earn_the_absorbing_states_value():
-    learner = _learner("gail", _damping_expert(1))
+def _goal_if_first_column_positive(obs: np.ndarray) -> np.ndarray:
+    return np.asarray(obs)[:, 0] > 0
+
+
+@pytest.mark.parametrize(("kind", "airl_reward"), [("gail", "f"), ("airl", "f"), ("airl", "logit")])
+def test_terminal_steps_earn_their_absorbing_states_value(kind, airl_reward):
+    """GAIL's reward is ``softplus(logit)`` and its absorbing tail ``γ/(1 − γ) softplus(a_k)``;
+    AIRL's is ``f`` (or ``f − log π``) and its tail ``γ/(1 − γ) a_k``, with ``h`` of the terminal
+    state 0; k is the absorbing state the goal sensor names (at the goal or not): without the
+    tail a negative AIRL reward pays the generator to crash."""
+    learner = _learner(kind, _damping_expert(1))
+    learner.config = AdversarialConfig(**{**learner.config.__dict__, "airl_reward": airl_reward})
+    learner.goal_sensor = _goal_if_first_column_positive
     buf = learner.agent.buffer
     rng = np.random.default_rng(0)
-    for k in range(4):
-        buf.add(rng.normal(size=3), rng.uniform(-1, 1, 1), rng.normal(size=3), 0.0, k % 2 == 0)
-    buf.sample(rng)  # a mini-batch as SAC scores it: rows and terminal flags
-    rows = buf.batch
+    for k in range(8):
+        nxt = np.array([(-1.0) ** (k // 2), *rng.normal(size=2)])
+        buf.add(rng.normal(size=3), rng.uniform(-1, 1, 1), nxt, 0.0, k % 2 == 0)
+    rows = buf.data[:8]
     obs, nxt = rows[:, buf.obs_slice], rows[:, buf.next_obs_slice]
     action = 2.0 * rows[:, buf.act_slice]
     done = rows[:, buf.terminated_col]
-    assert 0 < done.sum() < len(done)
+    at_goal = nxt[:, 0] > 0
+    assert {(True, True), (True, False)} <= set(zip(done > 0.5, at_goal, strict=True))
+    logits = np.array([-1.5, 2.0])  # ABSORBING = ("other", "goal")
     with torch.no_grad():
-        learner.disc.absorbing.fill_(1.5)
-    d = learner.probability(obs, rows[:, buf.act_slice], nxt).astype(np.float64)
-    tail = 0.99 / (1 - 0.99) * np.log1p(np.exp(1.5))  # γ/(1 − γ) · softplus(absorbing)
+        learner.disc.absorbing.copy_(torch.as_tensor(logits))
+    t = [torch.as_tensor(x, dtype=torch.float32) for x in (obs, rows[:, buf.act_slice], nxt, done)]
+    with torch.no_grad():
+        if kind == "gail":
+            per_step = torch.nn.functional.softplus(learner.disc.f(*t)).numpy()
+            value = np.log1p(np.exp(logits))  # softplus of each absorbing logit
+        else:
+            per_step = learner.disc.f(*t).numpy()
+            if airl_reward == "logit":
+                per_step = per_step - policy_log_prob(learner.agent.actor, t[0], t[1]).numpy()
+            value = logits
+    tail = 0.99 / (1 - 0.99) * value[at_goal.astype(int)]
     np.testing.assert_allclose(
-        learner.reward(obs, action, nxt, done > 0.5), -np.log1p(-d) + done * tail, rtol=1e-4
+        learner.reward(obs, action, nxt, done > 0.5), per_step + done * tail, rtol=1e-4, atol=1e-3
     )
-    np.testing.assert_allclose(learner.reward(obs, action, nxt), -np.log1p(-d), rtol=1e-4)
+    if kind == "gail":  # no terminal flags: every pair counts as non-terminal
+        d = learner.probability(obs, rows[:, buf.act_slice], nxt).astype(np.float64)
+        np.testing.assert_allclose(learner.reward(obs, action, nxt), -np.log1p(-d), rtol=1e-4)
 
 
-def test_absorbing_logit_learns_which_side_terminates_more():
-    torch.manual_seed(0)
-    disc = Discriminator(2, 1, AdversarialConfig(hidden_sizes=(8,)))
-    opt = torch.optim.Adam(disc.parameters(), 1e-2)
-    x = torch.randn(64, 2)
-    a = torch.zeros(64, 1)
-    expert = PairBatch(x, a, x, (torch.arange(64) % 4 == 0).float())  # ends every 4th step
-    agent = PairBatch(x, a, x, (torch.arange(64) % 16 == 0).float())  # every 16th
-    for _ in range(300):
-        loss, _, _ = discriminator_loss(disc, expert, agent)
+def test_absorbing_logits_are_the_optimum_of_free_logits_trained_on_the_dac_loss():
+    """Free logits, one per absorbing state, trained by SGD on DAC's cross-entropy (one absorbing
+    sample per terminal pair on either side) converge to `absorbing_logits` of the counts (up to
+    its half-count smoothing); a state one side never reaches keeps a finite logit."""
+    size = 640
+    expert_ends, agent_ends = np.array([40.0, 160.0]), np.array([200.0, 40.0])
+    free = torch.zeros(2, requires_grad=True)
+    opt = torch.optim.Adam([free], 5e-2)
+    bce = torch.nn.functional.binary_cross_entropy_with_logits
+    for _ in range(3000):
+        loss = 0.0
+        for ends, label in ((expert_ends, 1.0), (agent_ends, 0.0)):
+            n = torch.as_tensor(ends, dtype=torch.float32)
+            per_sample = bce(free, torch.full((2,), label), reduction="none")
+            loss = loss + (n * per_sample).sum() / (size + n.sum())
         opt.zero_grad(), loss.backward(), opt.step()
-    # the cross-entropy optimum of the absorbing logit: log(expert's share / agent's share) of
-    # absorbing samples (16 of 64 + 16 rows, 4 of 64 + 4)
-    expected = np.log((16 / 80) / (4 / 68))
-    assert float(disc.absorbing.detach()) == pytest.approx(expected, abs=0.05)
+    logits = absorbing_logits((expert_ends, size), (agent_ends, size))
+    np.testing.assert_allclose(free.detach().numpy(), logits, atol=0.02)
+    assert logits[1] > 0 > logits[0]  # the expert ends at the goal more often, the agent elsewhere
+    never = absorbing_logits((np.array([0.0, 30.0]), size), (np.array([50.0, 0.0]), size))
+    assert np.isfinite(never).all() and never[0] < -4 and never[1] > 3
+
+
+def test_a_discriminator_round_sets_the_absorbing_logits_from_both_sides_counts():
+    """After a round, `Discriminator.absorbing` holds `absorbing_logits` of the expert set's and
+    the sampled agent pairs' terminal counts; with no goal sensor there is one absorbing state."""
+    expert = _damping_expert(1)
+    expert.terminated[::50] = True  # 4 expert terminal pairs of 200
+    learner = _learner("gail", expert)
+    buf, rng = learner.agent.buffer, np.random.default_rng(0)
+    for k in range(100):
+        buf.add(rng.normal(size=3), rng.uniform(-1, 1, 1), rng.normal(size=3), 0.0, k % 5 == 0)
+    learner.update_discriminator()
+    n = learner.config.disc_steps * learner.config.batch_size
+    got = learner.disc.absorbing.numpy()
+    # the agent ends 20 % of its pairs (sampled, so within a few points), all into "other"
+    for share in (0.17, 0.23):
+        bound = absorbing_logits((np.array([4.0, 0.0]), 200), (np.array([share * n, 0.0]), n))
+        assert (got[0] <= bound[0]) if share < 0.2 else (got[0] >= bound[0])
+    expected_goal = absorbing_logits((np.array([4.0, 0.0]), 200), (np.array([0.2 * n, 0.0]), n))
+    assert got[1] == pytest.approx(expected_goal[1], abs=0.05)
 
 
 def _soft_chain(n: int, gamma: float, reward: np.ndarray):

@@ -18,10 +18,20 @@ the env's Box bounds:
   ``h`` of the terminal state is 0 (the episode ends there).
 
 Terminal steps (DAC's absorbing state): after a terminated step the episode sits in an absorbing
-state forever. GAIL gives that state a learnt logit of its own (`Discriminator.absorbing`,
-trained on one absorbing sample per terminal pair on either side) and the terminal step's reward
-gains the absorbing state's discounted value ``γ/(1 − γ) · softplus(absorbing)``, so a positive
-per-step reward no longer pays the agent for surviving (the survival bias DAC describes).
+state forever. GAIL and AIRL give that state a logit of its own (`Discriminator.absorbing`): DAC
+trains a free logit on one absorbing sample per terminal pair on either side, whose
+cross-entropy optimum depends on the two sides' terminal shares alone, so it is set to that
+optimum after every round (`absorbing_logits`; an SGD-trained scalar moves at most ``lr`` a step
+and stayed near 0, which left GAIL's crashes paid as if the agent were the expert). With a
+``goal_sensor`` (the agent's own reading of its observation, as IRL-TP's r_θ has it) there are
+two absorbing states, after a terminal step at the goal and after any other (`ABSORBING`); the
+expert's flights end at the goal, so crashing earns the logit of a state the expert never
+reaches. The terminal step's reward gains its absorbing state's discounted value,
+``γ/(1 − γ) · softplus(logit)`` (GAIL) or ``γ/(1 − γ) · logit`` (AIRL, whose reward is a
+logit), so a positive per-step reward no longer pays the agent for surviving and a negative one
+no longer pays it for crashing (the survival bias DAC describes, and its mirror image: without
+the term, AIRL's generator at full scale ended every training episode by crashing, 20 steps in;
+docs/reference-tasks.md).
 The discriminator is regularised by an L2 weight decay and, optionally, a gradient penalty on
 interpolated pairs (WGAN-GP, as DAC; ``grad_penalty``, 10 in the GAIL/AIRL baselines).
 """
@@ -29,6 +39,7 @@ interpolated pairs (WGAN-GP, as DAC; ``grad_penalty``, 10 in the GAIL/AIRL basel
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from itertools import pairwise
 
@@ -42,6 +53,9 @@ from irltp_lite.rl import SAC
 from irltp_lite.rl.networks import squashed_gaussian_log_prob
 
 KINDS = ("gail", "airl")
+ABSORBING = ("other", "goal")
+"""The absorbing states, in `Discriminator.absorbing`'s order: after a terminal step away from
+the goal (every terminal step without a goal sensor) and after one at the goal."""
 
 
 def mlp(sizes: tuple[int, ...]) -> nn.Sequential:
@@ -66,10 +80,12 @@ class AdversarialConfig:
     """Adam learning rate of the discriminator."""
     batch_size: int = 128
     """Expert pairs and agent pairs per discriminator step (each)."""
-    round_steps: int = 500
+    round_steps: int = 250
     """SAC env steps between two discriminator rounds."""
-    disc_steps: int = 10
-    """Discriminator gradient steps per round."""
+    disc_steps: int = 25
+    """Discriminator gradient steps per round (one per 10 env steps, as the Pendulum reference
+    bench; at one per 50, on the 6×6×4 test setting, D told expert from agent pairs at 0.52
+    against 0.51 after 8,000 env steps, at one per 10 at 0.66 against 0.32)."""
     recent: int = 5000
     """Agent pairs are drawn from the most recent ``recent`` transitions of the replay buffer."""
     gamma: float = 0.99
@@ -80,7 +96,7 @@ class AdversarialConfig:
     """Weight of the gradient penalty ``(‖∇ logit‖ − 1)²`` on interpolated pairs (0: none;
     DAC uses 10, as the baselines and the reference benchmark do)."""
     absorbing: bool = True
-    """GAIL: treat terminal steps with an absorbing state (see the module docstring)."""
+    """Treat terminal steps with absorbing states (see the module docstring)."""
     airl_reward: str = "logit"
     """AIRL's reward for SAC: ``"logit"`` (``f − log π(a|s)``, the on-policy form) or ``"f"``
     (SAC adds the entropy term itself and the log π of stale replay actions is never used; the
@@ -125,7 +141,7 @@ class Discriminator(nn.Module):
         g_in = obs_dim if self.state_only else obs_dim + act_dim
         self.g = mlp((g_in, *hidden, 1))  # GAIL: the logit; AIRL: the reward g(s[, a])
         self.h = mlp((obs_dim, *hidden, 1)) if self.kind == "airl" else None  # shaping h(s)
-        self.absorbing = nn.Parameter(torch.zeros(()))  # GAIL: logit of the absorbing state
+        self.register_buffer("absorbing", torch.zeros(len(ABSORBING)))  # their logits
 
     def f(
         self,
@@ -172,17 +188,20 @@ class PairBatch:
     log_pi: torch.Tensor | None = None
 
 
-def _side_loss(disc: Discriminator, batch: PairBatch, label: float, absorbing: bool):
-    """Binary cross-entropy of one side; GAIL adds one absorbing sample per terminal pair."""
-    bce = nn.functional.binary_cross_entropy_with_logits
-    logit = disc.logit(batch.obs, batch.action, batch.next_obs, batch.log_pi, batch.terminated)
-    target = torch.full_like(logit, label)
-    if not (absorbing and disc.h is None):
-        return bce(logit, target), logit
-    n_abs = batch.terminated.sum()
-    per_row = bce(logit, target, reduction="sum")
-    abs_term = n_abs * bce(disc.absorbing, torch.tensor(label))
-    return (per_row + abs_term) / (len(logit) + n_abs), logit
+def absorbing_logits(expert: tuple[np.ndarray, int], agent: tuple[np.ndarray, int]) -> np.ndarray:
+    """The cross-entropy optimum of free absorbing-state logits, ``log(w_e / w_a)`` each.
+
+    Each side is ``(terminal pairs into each absorbing state (K,), pairs)``; a side that adds
+    one absorbing sample per terminal pair holds a share ``w_k = n_k / (N + Σ n)`` of samples
+    of state k, smoothed by ½ a count (``(n_k + ½) / (N + Σ n + 1)``) so that a state one side
+    never reaches keeps its logit finite.
+    """
+
+    def shares(side: tuple[np.ndarray, int]) -> np.ndarray:
+        n, size = np.asarray(side[0], dtype=np.float64), float(side[1])
+        return (n + 0.5) / (size + n.sum() + 1.0)
+
+    return np.log(shares(expert) / shares(agent))
 
 
 def gradient_penalty(
@@ -213,14 +232,16 @@ def discriminator_loss(
     agent: PairBatch,
     *,
     grad_penalty: float = 0.0,
-    absorbing: bool = True,
     generator: torch.Generator | None = None,
 ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
     """Expert = 1, agent = 0 cross-entropy (+ gradient penalty, interpolation weights drawn
-    from ``generator``); also both sides' logits."""
-    loss_e, le = _side_loss(disc, expert, 1.0, absorbing)
-    loss_a, la = _side_loss(disc, agent, 0.0, absorbing)
-    loss = loss_e + loss_a
+    from ``generator``); also both sides' logits. The absorbing state's logit is not trained
+    here: `absorbing_logits` gives their optimum."""
+    bce = nn.functional.binary_cross_entropy_with_logits
+    le, la = (
+        disc.logit(b.obs, b.action, b.next_obs, b.log_pi, b.terminated) for b in (expert, agent)
+    )
+    loss = bce(le, torch.ones_like(le)) + bce(la, torch.zeros_like(la))
     if grad_penalty > 0 and len(expert.obs) == len(agent.obs):
         loss = loss + grad_penalty * gradient_penalty(disc, expert, agent, generator)
     return loss, le, la
@@ -249,9 +270,19 @@ class AdversarialImitation:
         expert: expert `Transitions` in the env's observation space, actions in [−1, 1].
         config: `AdversarialConfig`.
         sac_config: the generator's `SACConfig`.
+        goal_sensor: ``(N, D)`` observations → ``(N,)`` bool "at the goal" (e.g.
+            `irl.reward_net.GoalSensor`), which tells the two absorbing states apart (`ABSORBING`);
+            None: one absorbing state.
     """
 
-    def __init__(self, env, expert: Transitions, config: AdversarialConfig, sac_config):
+    def __init__(
+        self,
+        env,
+        expert: Transitions,
+        config: AdversarialConfig,
+        sac_config,
+        goal_sensor: Callable[[np.ndarray], np.ndarray] | None = None,
+    ):
 
         if len(expert) == 0:
             raise InvalidInputError("AdversarialImitation: no expert transitions")
@@ -272,6 +303,8 @@ class AdversarialImitation:
         self.expert = [
             _tensor(x) for x in (expert.obs, expert.actions, expert.next_obs, expert.terminated)
         ]
+        self.goal_sensor = goal_sensor
+        self._expert_ends: tuple[np.ndarray, int] | None = None  # first read after a reset
         self.rng = np.random.default_rng([config.seed, 7])
         self._gen = torch.Generator().manual_seed(config.seed)
         self.history: dict[str, list[float]] = {"loss": [], "expert_d": [], "agent_d": []}
@@ -295,18 +328,35 @@ class AdversarialImitation:
         ``action`` is in env units and ``terminated`` holds the pairs' terminal flags (SAC's
         ``reward_fn`` contract); without it every pair counts as non-terminal.
         """
+        cfg = self.config
         done = None if terminated is None else _tensor(terminated)
         s, a, s2 = _tensor(obs), self._normalised(action), _tensor(next_obs)
-        if self.config.kind == "airl" and self.config.airl_reward == "f":
-            return self.disc.f(s, a, s2, done).numpy()
-        logit = self._logit(s, a, s2, done)
-        if self.config.kind == "airl":
-            return logit.numpy()
-        r = nn.functional.softplus(logit)
-        if self.config.absorbing and done is not None:  # + the absorbing tail's value
-            gamma = self.config.gamma
-            r = r + done * gamma / (1.0 - gamma) * nn.functional.softplus(self.disc.absorbing)
+        if cfg.kind == "airl":
+            r = (
+                self.disc.f(s, a, s2, done)
+                if cfg.airl_reward == "f"
+                else self._logit(s, a, s2, done)
+            )
+            r_absorbing = self.disc.absorbing
+        else:
+            r = nn.functional.softplus(self._logit(s, a, s2, done))
+            r_absorbing = nn.functional.softplus(self.disc.absorbing)
+        if cfg.absorbing and done is not None:  # + the absorbing tail's value
+            state = _tensor(self._absorbing_state(next_obs)).long()
+            r = r + done * cfg.gamma / (1.0 - cfg.gamma) * r_absorbing[state]
         return r.numpy()
+
+    def _absorbing_state(self, next_obs: np.ndarray) -> np.ndarray:
+        """``(N,)`` index into `ABSORBING` of the state a terminal step into ``next_obs`` enters."""
+        if self.goal_sensor is None:
+            return np.zeros(len(next_obs), dtype=np.int64)
+        return np.asarray(self.goal_sensor(next_obs), dtype=np.int64)
+
+    def _absorbed(self, next_obs: np.ndarray, terminated: np.ndarray) -> np.ndarray:
+        """``(K,)`` terminal pairs into each absorbing state."""
+        ends = np.asarray(terminated) > 0.5
+        state = self._absorbing_state(np.asarray(next_obs)[ends])
+        return np.bincount(state, minlength=len(ABSORBING)).astype(np.float64)
 
     def _log_pi(self, s: torch.Tensor, a: torch.Tensor) -> torch.Tensor | None:
         if self.config.kind != "airl":
@@ -329,22 +379,20 @@ class AdversarialImitation:
         return PairBatch(s, a, _tensor(next_obs), _tensor(terminated), self._log_pi(s, a))
 
     def update_discriminator(self) -> float:
-        """``disc_steps`` steps of binary cross-entropy, expert = 1 and agent = 0; mean loss."""
-        cfg, losses = self.config, []
+        """``disc_steps`` steps of binary cross-entropy, expert = 1 and agent = 0, then the
+        absorbing states' logits at their optimum (`absorbing_logits`, from the expert set's and
+        the sampled agent pairs' terminal shares); mean loss."""
+        cfg, losses, agent_ends = self.config, [], np.zeros(len(ABSORBING))
         for _ in range(cfg.disc_steps):
             idx = torch.as_tensor(self.rng.integers(len(self.expert[0]), size=cfg.batch_size))
             expert = self._batch(*(x[idx] for x in self.expert))
             obs, act, nxt, _, done = self.agent.buffer.sample_recent(
                 cfg.batch_size, self.rng, cfg.recent
             )
+            agent_ends += self._absorbed(nxt, done)
             agent = self._batch(obs, act, nxt, done)  # stored actions are already in [−1, 1]
             loss, le, la = discriminator_loss(
-                self.disc,
-                expert,
-                agent,
-                grad_penalty=cfg.grad_penalty,
-                absorbing=cfg.absorbing,
-                generator=self._gen,
+                self.disc, expert, agent, grad_penalty=cfg.grad_penalty, generator=self._gen
             )
             if not torch.isfinite(loss):
                 raise DivergenceError("discriminator loss is not finite")
@@ -352,6 +400,11 @@ class AdversarialImitation:
             loss.backward()
             self.optimizer.step()
             losses.append(float(loss.detach()))
+        if self._expert_ends is None:
+            nxt, done = (x.numpy() for x in (self.expert[2], self.expert[3]))
+            self._expert_ends = (self._absorbed(nxt, done), len(done))
+        logits = absorbing_logits(self._expert_ends, (agent_ends, cfg.disc_steps * cfg.batch_size))
+        self.disc.absorbing.copy_(torch.as_tensor(logits, dtype=torch.float32))
         self.history["loss"].append(float(np.mean(losses)))
         self.history["expert_d"].append(float(torch.sigmoid(le.detach()).mean()))
         self.history["agent_d"].append(float(torch.sigmoid(la.detach()).mean()))

@@ -92,6 +92,31 @@ class ObsLayout:
         )
 
 
+class GoalSensor:
+    """Whether observations of a (corridor-wrapped) `HexNav3D-v0` env lie within ``radius`` m of
+    the goal, read from their goal-vector columns (``goal_x/y/z``, scaled by the world's
+    extent): the agent's own sensing, never the task's success flag.
+
+    Args:
+        env: the env whose observations are read (its world's extent is read on first use).
+        radius: the goal radius (m).
+    """
+
+    def __init__(self, env, radius: float) -> None:
+        names = getattr(env, "observation_names", None) or env.unwrapped.observation_names
+        self.columns = list(ObsLayout.from_names(tuple(names)).goal)
+        self.env, self.radius = env, float(radius)
+        self._extent: np.ndarray | None = None
+
+    def __call__(self, obs: np.ndarray) -> np.ndarray:
+        """``(N,)`` bool: within the goal radius, for ``(N, D)`` observations."""
+        if self._extent is None:
+            low, high = self.env.unwrapped.scenario.world.bounds
+            self._extent = (high - low).astype(np.float64)
+        gap = np.asarray(obs, dtype=np.float64)[:, self.columns] * self._extent
+        return np.linalg.norm(gap, axis=1) <= self.radius + 1e-3
+
+
 def _cos(u: np.ndarray, v: np.ndarray) -> np.ndarray:
     """Row-wise cosine of ``(N, 3)`` vectors; 0 where either is (near) zero."""
     nu, nv = np.linalg.norm(u, axis=1), np.linalg.norm(v, axis=1)

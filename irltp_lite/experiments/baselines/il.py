@@ -41,6 +41,7 @@ from irltp_lite.experiments.baselines.rl_methods import (
     training_env,
 )
 from irltp_lite.irl.adversarial import AdversarialConfig, AdversarialImitation
+from irltp_lite.irl.reward_net import GoalSensor
 from irltp_lite.rl.bc import BCConfig, BCPolicy
 
 GRAD_PENALTY = 10.0
@@ -155,8 +156,9 @@ def _train_adversarial(
     )
     expert = expert_pairs(demos, action, replay)
     overrides = expert_init.sac_overrides() if expert_init else {}
+    env = action_env(training_env(setup, log), action)
     learner = AdversarialImitation(
-        action_env(training_env(setup, log), action), expert, cfg, sac_config(setup, **overrides)
+        env, expert, cfg, sac_config(setup, **overrides), GoalSensor(env, GOAL_RADIUS)
     )
     if expert_init:
         expert_init.apply(learner.agent, expert)

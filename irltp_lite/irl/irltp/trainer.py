@@ -65,7 +65,7 @@ from irltp_lite.irl.irltp.state import (
     STATE_VERSION,
     transitions_sha256,
 )
-from irltp_lite.irl.reward_net import TransitionFeatures, make_reward_net
+from irltp_lite.irl.reward_net import GoalSensor, TransitionFeatures, make_reward_net
 from irltp_lite.rl import SAC
 
 if TYPE_CHECKING:
@@ -129,7 +129,6 @@ class IRLTP:
         names = getattr(env, "observation_names", None) or env.unwrapped.observation_names
         self.features = feats = TransitionFeatures(names, cfg.feature_groups)
         feats.fit(feats.raw(demos.obs, demos.actions, demos.next_obs))
-        self._goal_cols = list(feats.layout.goal)
         self.feature_gamma = cfg.gamma if cfg.feature_gamma is None else cfg.feature_gamma
         self.goal_radius = float(goal_radius)
         self.expert = weighted_samples(  # Alg. 1 line 4: μ_E (Eq. 6)
@@ -144,6 +143,7 @@ class IRLTP:
         )
         self.expert_sha256 = transitions_sha256(expert)
         self.recorder = TrajectoryRecorder(env)
+        self._at_goal = GoalSensor(self.recorder, self.goal_radius)
         if sac_state is None:
             self.agent = SAC(self.recorder, cfg.sac_config(), reward_fn=self.sac_reward)
         else:
@@ -177,7 +177,6 @@ class IRLTP:
         self.bc_losses: list[float] = []
         self._best: tuple[float, list[torch.Tensor], int] | None = None  # score, actor, iteration
         self.checkpoint_extra: dict = {}
-        self._extent = None
 
     # ------------------------------------------------------------------ rewards
     def _refresh_absorbing(self) -> None:
@@ -219,14 +218,6 @@ class IRLTP:
             r = r.copy()
             r[terminated] += gamma / (1.0 - gamma) * value
         return r
-
-    def _at_goal(self, next_obs: np.ndarray) -> np.ndarray:
-        """Whether each observation is within the goal radius (from the goal-vector columns)."""
-        if self._extent is None:
-            low, high = self.recorder.unwrapped.scenario.world.bounds
-            self._extent = (high - low).astype(np.float64)
-        gap = np.asarray(next_obs, dtype=np.float64)[:, self._goal_cols] * self._extent
-        return np.linalg.norm(gap, axis=1) <= self.goal_radius + 1e-3
 
     # ------------------------------------------------------------------ Algorithm 1
     def agent_samples(self, rows: dict[str, np.ndarray]) -> Samples:
