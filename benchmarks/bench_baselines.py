@@ -587,8 +587,15 @@ def pool_runs(dirs: list[Path], out_dir: Path, points: int = 120) -> dict:
         raise SystemExit(f"--pool: the runs differ in more than their seed: {sorted(setups)}")
     methods: dict[str, dict] = {}
     for _, config, results in runs:
+        budgets = dict(config.get("budgets", ()))  # runs older than per-method budgets: none
         for name, r in results.items():
             m = methods.setdefault(name, {"seeds": [], "successes": 0, "collisions": 0, "n": 0})
+            budget = int(budgets.get(name, config["setup"]["env_steps"]))
+            if m.setdefault("env_steps", budget) != budget:
+                raise SystemExit(
+                    f"--pool: {name} trained on {m['env_steps']} env steps in one run and "
+                    f"{budget} in another"
+                )
             n = int(config["eval_episodes"])
             m["seeds"].append(int(config["seed"]))
             m["successes"] += round(r.summary["success_rate"] * n)

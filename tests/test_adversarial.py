@@ -163,6 +163,7 @@ def test_a_discriminator_round_sets_the_absorbing_logits_from_both_sides_counts(
     buf, rng = learner.agent.buffer, np.random.default_rng(0)
     for k in range(100):
         buf.add(rng.normal(size=3), rng.uniform(-1, 1, 1), rng.normal(size=3), 0.0, k % 5 == 0)
+    learner.agent.num_timesteps = 100  # the agent flew all of them
     learner.update_discriminator()
     n = learner.config.disc_steps * learner.config.batch_size
     got = learner.disc.absorbing.numpy()
@@ -235,3 +236,20 @@ def test_sample_recent_draws_only_the_newest_rows_across_the_wrap():
     np.testing.assert_array_equal(done, obs[:, 0] == 10)
     everything = buf.sample_recent(500, np.random.default_rng(0))[0]
     assert set(everything[:, 0].tolist()) == set(map(float, range(3, 11)))
+
+
+def test_the_agent_side_never_holds_expert_pairs_prefilled_into_the_buffer():
+    """With the expert initialisation the generator's buffer starts with the expert's pairs; the
+    discriminator's agent side draws only the transitions the agent flew itself."""
+    expert = _damping_expert(1)
+    learner = _learner("gail", expert)
+    buf, rng = learner.agent.buffer, np.random.default_rng(0)
+    for _ in range(300):  # prefilled "expert" rows, every one terminal
+        buf.add(rng.normal(size=3), rng.uniform(-1, 1, 1), rng.normal(size=3), 0.0, True)
+    for _ in range(20):  # the agent's own flight, never terminal
+        buf.add(rng.normal(size=3), rng.uniform(-1, 1, 1), rng.normal(size=3), 0.0, False)
+    learner.agent.num_timesteps = 20
+    learner.update_discriminator()
+    n = learner.config.disc_steps * learner.config.batch_size
+    none = absorbing_logits((np.zeros(2), len(expert)), (np.zeros(2), n))
+    np.testing.assert_allclose(learner.disc.absorbing.numpy(), none, rtol=1e-6)

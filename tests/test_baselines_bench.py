@@ -95,3 +95,13 @@ def test_pool_runs_pools_seeds_of_reproduce_runs_and_their_training_curves(
         )
         reproduce(other, tmp_path / "other", progress=False, workers=1, log=lambda _m: None)
         bench.pool_runs([dirs[0], tmp_path / "other"], tmp_path / "pooled2")
+    # a per-method budget trains that learner on it, and pooling refuses to mix budgets
+    setup = dataclasses.replace(tiny_setup, seed=2, env_steps=600)
+    short = ReproduceConfig(
+        setup=setup, eval_episodes=3, seed=2, methods=("dqn",), budgets=(("dqn", 300),)
+    )
+    assert short.setup_for("dqn").env_steps == 300 and short.setup_for("sac").env_steps == 600
+    got = reproduce(short, tmp_path / "short", progress=False, workers=1, log=lambda _m: None)
+    assert got["dqn"].env_steps == 300  # SB3 counts its steps exactly
+    with pytest.raises(SystemExit, match="dqn trained on 600 env steps in one run and 300"):
+        bench.pool_runs([dirs[0], tmp_path / "short"], tmp_path / "pooled3")

@@ -7,9 +7,9 @@ from scratch do not succeed at a test-sized budget (0–23 % at 10,000 steps;
 docs/reference-tasks.md has their curves and the diagnosis), so they are held to the mean
 fraction of the start–goal distance closed (`metrics.distance_closed`): a policy that has learnt
 to head for the goal and crashes on the way scores well above random flailing (about 0). GAIL
-and AIRL from scratch fail even that at a test-sized budget (at 6,000 steps GAIL closes −0.14,
-AIRL −0.19: below random), so they have no such test (docs/reference-tasks.md, "2026-12-17,
-session 5"). Continuous learners train on 400-step episodes: at 100 steps even the pursuit
+and AIRL from scratch are held to the same: before their absorbing states told the goal from a
+crash they flew away from the goal (−0.15 at 8,000 steps, below random; docs/reference-tasks.md,
+"session 7"). Continuous learners train on 400-step episodes: at 100 steps even the pursuit
 controller reaches the goal in only 37 % of the training episodes."""
 
 import numpy as np
@@ -128,6 +128,16 @@ def test_rl_learner_from_scratch_heads_for_the_goal(name, steps, random_success)
     they do not yet reach the goal at this budget, but they fly towards it (SAC ~50 CPU s, PPO
     ~35)."""
     _, closed = _scores(_trained(name, steps, None, max_steps=400))
+    assert closed >= random_success["closed"] + CLOSED_MARGIN, (name, closed, random_success)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("name", "steps"), [("gail", 8000), ("airl", 8000)])
+def test_adversarial_learner_from_scratch_heads_for_the_goal(name, steps, demos, random_success):
+    """GAIL and AIRL from scratch (SAC generator, absorbing states at the goal and elsewhere),
+    400-step episodes: at seed 0 they close 0.49 and 0.71 of the distance (AIRL reaches the goal
+    in 15 of 40 worlds), at seeds 1–2 0.63 / 0.16 and 0.05 / 0.14 (~50 CPU s each)."""
+    _, closed = _scores(_trained(name, steps, demos, max_steps=400))
     assert closed >= random_success["closed"] + CLOSED_MARGIN, (name, closed, random_success)
 
 

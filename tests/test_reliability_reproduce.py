@@ -87,6 +87,34 @@ def test_python_entry_point_repeats_in_one_process(tmp_path):
     assert outputs(other)["table1.json"] != a["table1.json"]
 
 
+def test_the_full_run_gives_some_learners_their_own_budget_and_env_steps_overrides_it(
+    monkeypatch, tmp_path
+):
+    """``--full``'s budgets (`reproduce.FULL_BUDGETS`) reach the sweep cells through the JSON
+    config; ``--env-steps`` replaces them all."""
+    import dataclasses
+
+    from irltp_lite.experiments import reproduce as module
+    from irltp_lite.experiments.reproduce import FULL_BUDGETS, config_from_json
+
+    full = ReproduceConfig.full(seed=1)
+    assert dict(FULL_BUDGETS) == {"dqn": 20_000, "sac": 150_000}
+    assert [full.setup_for(m).env_steps for m in ("dqn", "sac", "gail", "ppo")] == [
+        20_000,
+        150_000,
+        60_000,
+        60_000,
+    ]
+    assert config_from_json(json.dumps(dataclasses.asdict(full))) == full
+    seen = []
+    monkeypatch.setattr(module, "reproduce", lambda cfg, *a, **k: seen.append(cfg) or {})
+    args = ["reproduce", "--full", "--methods", "dqn,sac", "--no-progress", "--workers", "1"]
+    for extra in ([], ["--env-steps", "1200"]):
+        main([*args, *extra, "--out", str(tmp_path / f"out{len(extra)}")])
+    assert [seen[0].setup_for(m).env_steps for m in ("dqn", "sac")] == [20_000, 150_000]
+    assert [seen[1].setup_for(m).env_steps for m in ("dqn", "sac")] == [1200, 1200]
+
+
 def test_env_steps_sets_every_learners_budget(tmp_path):
     """``--env-steps`` is one point of a learning curve: the learners stop at it, and the run's
     config.json says so; out of range it is refused before any file is written."""

@@ -107,6 +107,11 @@ TABLE2_METHODS = (
 FIG5_METHODS = ("dqn", "ppo", "sac", "gail", "irltp")
 FIG5_DENSITIES = ("simple", "medium", "dense")
 RL_BASELINES = ("dqn", "ppo", "sac")  # the "RL baselines" of the abstract's reward ratios
+FULL_BUDGETS: tuple[tuple[str, int], ...] = (("dqn", 20_000), ("sac", 150_000))
+"""`ReproduceConfig.full`'s learners whose learning curves (docs/reference-tasks.md, sessions
+6–7; 10×10×5 dense gusty) call for another budget than 60k: DQN's training success peaks near
+20k and collapses after it on every seed (held-out 8.0 % at 20k against 0.3 % at 60k, three
+seeds), SAC's is still rising at 60k (67 % held-out at 150k against 14 % at 60k, seed 0)."""
 FIG4_SKIP = ("qlearning",)
 """Rows left out of Fig. 4: Q-learning's log restarts with a fresh table on every scenario (a
 sawtooth, not one learner's curve)."""
@@ -126,6 +131,8 @@ class ReproduceConfig:
             case files ``PATH[:LO-HI]`` or an experts ``.npz``
             (`datasets.demonstrations.read_demonstrations`, as ``train irltp --demos``); every
             learner still trains and is scored in the setup's worlds.
+        budgets: ``((method, env_steps), ...)``: learners whose env-step budget is not
+            ``setup.env_steps`` (`setup_for`).
     """
 
     setup: TrainSetup = field(default_factory=TrainSetup)
@@ -134,6 +141,12 @@ class ReproduceConfig:
     methods: tuple[str, ...] = TABLE1_METHODS
     first_episodes: int = 200
     demos: str | None = None
+    budgets: tuple[tuple[str, int], ...] = ()
+
+    def setup_for(self, method: str) -> TrainSetup:
+        """The training setup of ``method``: `setup` with its own budget from `budgets`."""
+        steps = dict(self.budgets).get(method, self.setup.env_steps)
+        return replace(self.setup, env_steps=int(steps))
 
     @classmethod
     def quick(cls, seed: int = 0) -> ReproduceConfig:
@@ -152,7 +165,8 @@ class ReproduceConfig:
 
     @classmethod
     def full(cls, seed: int = 0) -> ReproduceConfig:
-        """The full run (≤ 3 h on 2 cores): 500 demonstrations, 10×10×5 dense worlds."""
+        """The full run (≤ 3 h on 2 cores): 500 demonstrations, 10×10×5 dense worlds, 60k env
+        steps a learner but those of `FULL_BUDGETS` (chosen from their learning curves)."""
         setup = TrainSetup(
             shape=(10, 10, 5),
             n_scenarios=500,
@@ -163,7 +177,7 @@ class ReproduceConfig:
             max_steps=400,
             disturbance="gusty",
         )
-        return cls(setup=setup, eval_episodes=100, seed=seed)
+        return cls(setup=setup, eval_episodes=100, seed=seed, budgets=FULL_BUDGETS)
 
     def eval_config(self, density: str | float | None = None) -> EvalConfig:
         return EvalConfig(
@@ -449,6 +463,7 @@ def config_from_json(text: str) -> ReproduceConfig:
     setup["shape"] = tuple(setup["shape"])
     setup["hidden_sizes"] = tuple(setup["hidden_sizes"])
     data["methods"] = tuple(data["methods"])
+    data["budgets"] = tuple((str(m), int(n)) for m, n in data.get("budgets", ()))
     return ReproduceConfig(setup=TrainSetup(**setup), **data)
 
 
@@ -475,7 +490,8 @@ def reproduce_method(method: str, config: str) -> dict:
     if method not in METHODS:
         raise InvalidInputError(f"unknown method {method!r}; known: {sorted(METHODS)}")
     t0 = time.perf_counter()
-    tm = METHODS[method].train(cfg.setup, run_demonstrations(cfg.setup, cfg.demos), progress=False)
+    demos = run_demonstrations(cfg.setup, cfg.demos)  # one set for every budget
+    tm = METHODS[method].train(cfg.setup_for(method), demos, progress=False)
     tm.log.seconds = tm.log.seconds or time.perf_counter() - t0
     scenarios = eval_scenarios(cfg.eval_config())
     result = _score(method, tm, cfg, scenarios, _probe_observation(tm))

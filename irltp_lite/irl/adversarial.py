@@ -383,11 +383,13 @@ class AdversarialImitation:
         absorbing states' logits at their optimum (`absorbing_logits`, from the expert set's and
         the sampled agent pairs' terminal shares); mean loss."""
         cfg, losses, agent_ends = self.config, [], np.zeros(len(ABSORBING))
+        # the agent's own newest transitions: never expert pairs prefilled into its buffer
+        recent = min(cfg.recent, max(1, self.agent.num_timesteps))
         for _ in range(cfg.disc_steps):
             idx = torch.as_tensor(self.rng.integers(len(self.expert[0]), size=cfg.batch_size))
             expert = self._batch(*(x[idx] for x in self.expert))
             obs, act, nxt, _, done = self.agent.buffer.sample_recent(
-                cfg.batch_size, self.rng, cfg.recent
+                cfg.batch_size, self.rng, recent
             )
             agent_ends += self._absorbed(nxt, done)
             agent = self._batch(obs, act, nxt, done)  # stored actions are already in [−1, 1]

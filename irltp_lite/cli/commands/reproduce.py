@@ -26,7 +26,7 @@ def _run(args: argparse.Namespace) -> int:
         read_demonstrations(args.demos)  # a bad file fails here, before any output
         cfg = replace(cfg, demos=args.demos)
     if args.env_steps is not None:
-        cfg = replace(cfg, setup=replace(cfg.setup, env_steps=args.env_steps))
+        cfg = replace(cfg, setup=replace(cfg.setup, env_steps=args.env_steps), budgets=())
     if args.log_dir is not None:
         cfg = replace(cfg, setup=replace(cfg.setup, log_dir=str(args.log_dir)))
     results = reproduce(
@@ -78,8 +78,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--env-steps",
         type=cliargs.integer(1, 10_000_000),
         default=None,
-        help="every learner's env-step budget instead of the mode's (quick 4,000, full 60,000): "
-        "one point of a learning curve (at most 10,000,000)",
+        help="every learner's env-step budget instead of the mode's (quick 4,000; full 60,000, "
+        "but DQN 20,000 and SAC 150,000): one point of a learning curve (at most 10,000,000)",
     )
     add_backend_flags(p, "methods")
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
