@@ -104,7 +104,7 @@ class GoalSensor:
 
     def __init__(self, env, radius: float) -> None:
         names = getattr(env, "observation_names", None) or env.unwrapped.observation_names
-        self.columns = list(ObsLayout.from_names(tuple(names)).goal)
+        self.columns = [_index(names, f"goal_{axis}") for axis in "xyz"]
         self.env, self.radius = env, float(radius)
         self._extent: np.ndarray | None = None
 
