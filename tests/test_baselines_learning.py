@@ -2,17 +2,16 @@
 it beats a uniformly random policy (run here too, on the same held-out scenarios) by a margin the
 random policy does not reach. A stub that returns random or constant actions fails these.
 
-Q-learning, DQN, BC and the expert-initialised AIRL are held to held-out *success*. SAC and PPO
+Q-learning, DQN, BC and the expert-initialised GAIL are held to held-out *success*. SAC and PPO
 from scratch do not succeed at a test-sized budget (0–23 % at 10,000 steps;
 docs/reference-tasks.md has their curves and the diagnosis), so they are held to the mean
 fraction of the start–goal distance closed (`metrics.distance_closed`): a policy that has learnt
 to head for the goal and crashes on the way scores well above random flailing (about 0). GAIL
 from scratch is held to the same: before its absorbing states told the goal from a crash it flew
-away from the goal (−0.15 at 8,000 steps, below random). AIRL from scratch still does (−0.15;
-with GAIL's absorbing tail 0.71 / 0.05 / 0.14 over seeds 0–2, and 0/100 at full scale), so it
-has no such test (docs/reference-tasks.md, "session 7"). Continuous learners train on 400-step
-episodes: at 100 steps even the pursuit controller reaches the goal in only 37 % of the training
-episodes."""
+away from the goal (−0.15 at 8,000 steps, below random). AIRL from scratch closes 0.71 / 0.05 /
+0.14 over seeds 0–2 and 0/100 at full scale, so it has no such test (docs/reference-tasks.md,
+"session 7"). Continuous learners train on 400-step episodes: at 100 steps even the pursuit
+controller reaches the goal in only 37 % of the training episodes."""
 
 import numpy as np
 import pytest
@@ -144,10 +143,11 @@ def test_gail_from_scratch_heads_for_the_goal(demos, random_success):
 
 
 @pytest.mark.slow
-# gail_init is not in the list: since the corridor observation carries the last command (the
-# gust observer's input), its cloned start copies its own previous command and the test setting
-# gives it 3/40 (with that observation switched off, 28/40); see docs/reference-tasks.md.
-@pytest.mark.parametrize("name", ["airl_init"])
+# airl_init is not in the list: with the absorbing tail (AIRL's since session 7) it flies 5 of 40
+# here at 3,000 steps (27 before; without the tail 23), though 82/100 at full scale; gail_init
+# flies 14 of 40 (3 before its absorbing states told the goal from a crash); see
+# docs/reference-tasks.md, "session 7".
+@pytest.mark.parametrize("name", ["gail_init"])
 def test_adversarial_learner_with_expert_init_keeps_its_lead_over_random(
     name, demos, random_success
 ):

@@ -47,13 +47,6 @@ from irltp_lite.rl.bc import BCConfig, BCPolicy
 GRAD_PENALTY = 10.0
 """Gradient-penalty weight of the GAIL/AIRL discriminators (DAC's)."""
 
-ABSORBING = {"gail": True, "airl": False}
-"""Whether each baseline's reward gains the absorbing states' tail (`AdversarialConfig.absorbing`).
-AIRL's does not: its reward ``f`` lives on the scale of log π (about −15 a step at full scale)
-while the absorbing logits are log-odds (−2.8 after a crash), so the tail still left crashing
-cheaper than flying on (0/100 at full scale, seed 0, training episodes of 25 steps), and it cost
-the expert-initialised row 93 → 82/100 (docs/reference-tasks.md, "session 7")."""
-
 
 REPLAYS = ("policy", "demonstrated")
 """Where the expert's flights are replayed for the imitation learners (`expert_pairs`)."""
@@ -151,9 +144,7 @@ def _train_adversarial(
 ) -> TrainedMethod:
 
     t0, log = time.perf_counter(), TrainLog()
-    base = config or AdversarialConfig(
-        grad_penalty=GRAD_PENALTY, airl_reward="f", absorbing=ABSORBING[kind]
-    )
+    base = config or AdversarialConfig(grad_penalty=GRAD_PENALTY, airl_reward="f")
     cfg = AdversarialConfig(
         **{
             **base.__dict__,
