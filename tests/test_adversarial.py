@@ -9,14 +9,13 @@ import pytest
 import torch
 
 from irltp_lite.demos.transitions import Transitions
-from irltp_lite.irl.adversarial import (
+from irltp_lite.irl.adversarial import AdversarialImitation, policy_log_prob
+from irltp_lite.irl.discriminator import (
     AdversarialConfig,
-    AdversarialImitation,
     Discriminator,
     PairBatch,
     absorbing_logits,
     discriminator_loss,
-    policy_log_prob,
 )
 from irltp_lite.rl import SACConfig
 

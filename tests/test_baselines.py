@@ -211,7 +211,7 @@ def test_discriminator_separates_expert_from_random_pairs(demos, kind):
 
 
 def test_airl_f_is_a_shaped_reward():
-    from irltp_lite.irl.adversarial import AdversarialConfig, Discriminator
+    from irltp_lite.irl.discriminator import AdversarialConfig, Discriminator
 
     torch.manual_seed(0)
     gamma = 0.9
