@@ -28,10 +28,10 @@ two absorbing states, after a terminal step at the goal and after any other (`AB
 expert's flights end at the goal, so crashing earns the logit of a state the expert never
 reaches. The terminal step's reward gains its absorbing state's discounted value,
 ``γ/(1 − γ) · softplus(logit)`` (GAIL) or ``γ/(1 − γ) · logit`` (AIRL, whose reward is a
-logit), so a positive per-step reward no longer pays the agent for surviving and a negative one
-no longer pays it for crashing (the survival bias DAC describes, and its mirror image: without
-the term, AIRL's generator at full scale ended every training episode by crashing, 20 steps in;
-docs/reference-tasks.md).
+logit), so a positive per-step reward no longer pays the agent for surviving (the survival bias
+DAC describes). AIRL's ``f`` lives on the scale of log π (about −15 a step at full scale) rather
+than of a logit, so there a crash still costs less than flying on and its generator still
+crashes at once (docs/reference-tasks.md, "session 7").
 The discriminator is regularised by an L2 weight decay and, optionally, a gradient penalty on
 interpolated pairs (WGAN-GP, as DAC; ``grad_penalty``, 10 in the GAIL/AIRL baselines).
 """
