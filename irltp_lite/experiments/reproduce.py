@@ -112,7 +112,8 @@ FULL_BUDGETS: tuple[tuple[str, int], ...] = (("dqn", 20_000), ("gail", 150_000),
 6–7; 10×10×5 dense gusty) call for another budget than 60k: DQN's training success peaks near
 20k and collapses after it on every seed (held-out 8.0 % at 20k against 0.3 % at 60k, three
 seeds), SAC's is still rising at 60k (67 % held-out at 150k against 14 % at 60k, seed 0), and
-GAIL's rises until about 90k and holds 0.3–0.4 from there to 150k (seeds 0–1)."""
+GAIL's rises until about 90k and holds 0.3–0.4 from there to 150k (seeds 0–1; seed 2 still
+rising at 150k)."""
 FIG4_SKIP = ("qlearning",)
 """Rows left out of Fig. 4: Q-learning's log restarts with a fresh table on every scenario (a
 sawtooth, not one learner's curve)."""
