@@ -575,7 +575,7 @@ def pool_runs(dirs: list[Path], out_dir: Path, points: int = 120) -> dict:
     of the training episodes that ended in the last fifth (a learner that crashes at once flies
     short ones)."""
     from irltp_lite.experiments.metrics import rolling_success_at, wilson_interval
-    from irltp_lite.experiments.reproduce import FIG4_SKIP, load_results
+    from irltp_lite.experiments.reproduce import FIG4_SKIP, config_from_json, load_results
     from irltp_lite.infra.fileio import atomic_write_json
 
     runs = []
@@ -587,10 +587,10 @@ def pool_runs(dirs: list[Path], out_dir: Path, points: int = 120) -> dict:
         raise SystemExit(f"--pool: the runs differ in more than their seed: {sorted(setups)}")
     methods: dict[str, dict] = {}
     for _, config, results in runs:
-        budgets = dict(config.get("budgets", ()))  # runs older than per-method budgets: none
+        run_cfg = config_from_json(json.dumps(config))
         for name, r in results.items():
             m = methods.setdefault(name, {"seeds": [], "successes": 0, "collisions": 0, "n": 0})
-            budget = int(budgets.get(name, config["setup"]["env_steps"]))
+            budget = run_cfg.setup_for(name).env_steps
             if m.setdefault("env_steps", budget) != budget:
                 raise SystemExit(
                     f"--pool: {name} trained on {m['env_steps']} env steps in one run and "

@@ -108,12 +108,13 @@ FIG5_METHODS = ("dqn", "ppo", "sac", "gail", "irltp")
 FIG5_DENSITIES = ("simple", "medium", "dense")
 RL_BASELINES = ("dqn", "ppo", "sac")  # the "RL baselines" of the abstract's reward ratios
 FULL_BUDGETS: tuple[tuple[str, int], ...] = (("dqn", 20_000), ("gail", 150_000), ("sac", 150_000))
-"""`ReproduceConfig.full`'s learners whose learning curves (docs/reference-tasks.md, sessions
-6–7; 10×10×5 dense gusty) call for another budget than 60k: DQN's training success peaks near
-20k and collapses after it on every seed (held-out 8.0 % at 20k against 0.3 % at 60k, three
-seeds), SAC's is still rising at 60k (67 % held-out at 150k against 14 % at 60k, seed 0), and
-GAIL's rises until about 90k and holds 0.3–0.4 from there to 150k (seeds 0–1; seed 2 still
-rising at 150k)."""
+"""`ReproduceConfig.full`'s learners whose training-success curves (docs/reference-tasks.md,
+sessions 6–7; 10×10×5 dense gusty) call for another budget than 60k: DQN's peaks near 20k and
+collapses after it on every seed, SAC's is still rising at 60k (0.04 → 0.09 over the last two
+fifths; 0.33 → 0.60 at 150k), and GAIL's rises until about 90k and holds 0.3–0.4 from there to
+150k (seeds 0–1; seed 2 still rising at 150k). Held-out success, measured afterwards and not
+used to choose: DQN 8.0 % at 20k against 0.3 % at 60k (three seeds), SAC 67 % at 150k against
+14 % at 60k (seed 0)."""
 FIG4_SKIP = ("qlearning",)
 """Rows left out of Fig. 4: Q-learning's log restarts with a fresh table on every scenario (a
 sawtooth, not one learner's curve)."""
