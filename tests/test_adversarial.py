@@ -42,10 +42,11 @@ def _damping_expert(episodes: int = 3) -> Transitions:
     )
 
 
-def _learner(kind: str, expert: Transitions) -> AdversarialImitation:
+def _learner(kind: str, expert: Transitions, policy_term: bool = True) -> AdversarialImitation:
     torch.set_num_threads(1)
     cfg = AdversarialConfig(
         kind=kind,
+        policy_term=policy_term,
         hidden_sizes=(32, 32),
         round_steps=200,
         disc_steps=40,
@@ -57,11 +58,11 @@ def _learner(kind: str, expert: Transitions) -> AdversarialImitation:
     return AdversarialImitation(gym.make("Pendulum-v1"), expert, cfg, sac)
 
 
-@pytest.mark.parametrize("kind", ["gail", "airl"])
-def test_discriminator_scores_expert_pairs_above_policy_pairs(kind):
+@pytest.mark.parametrize(("kind", "policy_term"), [("gail", True), ("airl", True), ("airl", False)])
+def test_discriminator_scores_expert_pairs_above_policy_pairs(kind, policy_term):
     expert = _damping_expert()
-    learner = _learner(kind, expert)
-    untrained = _learner(kind, expert)
+    learner = _learner(kind, expert, policy_term)
+    untrained = _learner(kind, expert, policy_term)
     learner.train(1000)  # learning_starts > 1000: the generator acts uniformly at random
     obs, act, nxt, _, _ = learner.agent.buffer.sample_recent(1000, np.random.default_rng(1))
     d_expert = learner.probability(expert.obs, expert.actions, expert.next_obs)
@@ -82,6 +83,24 @@ def test_reward_sees_env_actions_on_the_discriminators_scale():
     nxt = rng.normal(size=(8, 3)).astype(np.float32)
     d = learner.probability(obs, a01, nxt).astype(np.float64)
     np.testing.assert_allclose(learner.reward(obs, 2.0 * a01, nxt), -np.log1p(-d), rtol=1e-5)
+
+
+@pytest.mark.parametrize("policy_term", [True, False])
+def test_airls_logit_subtracts_log_pi_only_with_the_policy_term(policy_term):
+    """AIRL's D = exp f / (exp f + π(a|s)), i.e. logit f − log π(a|s); without the policy term
+    (``policy_term=False``) D = σ(f)."""
+    learner = _learner("airl", _damping_expert(1), policy_term)
+    rng = np.random.default_rng(0)
+    obs, nxt = (rng.normal(size=(8, 3)).astype(np.float32) for _ in range(2))
+    act = rng.uniform(-0.9, 0.9, (8, 1)).astype(np.float32)
+    t = [torch.as_tensor(x) for x in (obs, act, nxt)]
+    with torch.no_grad():
+        log_pi = policy_log_prob(learner.agent.actor, t[0], t[1])
+        logit = learner.disc.f(*t) - (log_pi if policy_term else 0.0)
+    assert np.ptp(log_pi.numpy()) > 0.01  # the two forms differ on these pairs
+    np.testing.assert_allclose(
+        learner.probability(obs, act, nxt), torch.sigmoid(logit).numpy(), rtol=1e-5
+    )
 
 
 def _goal_if_first_column_positive(obs: np.ndarray) -> np.ndarray:

@@ -29,9 +29,16 @@ expert's flights end at the goal, so crashing earns the logit of a state the exp
 reaches. The terminal step's reward gains its absorbing state's discounted value,
 ``γ/(1 − γ) · softplus(logit)`` (GAIL) or ``γ/(1 − γ) · logit`` (AIRL, whose reward is a
 logit), so a positive per-step reward no longer pays the agent for surviving (the survival bias
-DAC describes). AIRL's ``f`` lives on the scale of log π (about −15 a step at full scale) rather
-than of a logit, so there a crash still costs less than flying on and its generator still
-crashes at once (docs/reference-tasks.md, "session 7").
+DAC describes).
+
+Off-policy, AIRL's ``log π(a|s)`` is taken of replayed actions under the current policy. Once SAC's
+policy is narrow these are far less likely than its own fresh samples (a 10k-step probe at full
+scale: −21 nats a replayed action against +5.6 a fresh one), D separates the two sides by ``log π``
+alone (the expert's −57 against the agent's −21), and ``f`` settles near that ``log π`` on both
+sides (about −20 a step, the expert's within 1 of the agent's): a reward with no signal and a
+negative sign, so a crash costs less than flying on and the generator crashes at once
+(docs/reference-tasks.md, "session 8"). ``policy_term=False`` drops the term (``D = σ(f)``, AIRL's
+shaped reward in a GAIL-style discriminator); the baselines keep Fu et al.'s form.
 The discriminator is regularised by an L2 weight decay and, optionally, a gradient penalty on
 interpolated pairs (WGAN-GP, as DAC; ``grad_penalty``, 10 in the GAIL/AIRL baselines).
 """
@@ -171,7 +178,7 @@ class AdversarialImitation:
         return np.bincount(state, minlength=len(ABSORBING)).astype(np.float64)
 
     def _log_pi(self, s: torch.Tensor, a: torch.Tensor) -> torch.Tensor | None:
-        if self.config.kind != "airl":
+        if not self.disc.policy_term:
             return None
         with torch.no_grad():
             return policy_log_prob(self.agent.actor, s, a)

@@ -66,6 +66,9 @@ class AdversarialConfig:
     """AIRL's reward for SAC: ``"logit"`` (``f − log π(a|s)``, the on-policy form) or ``"f"``
     (SAC adds the entropy term itself and the log π of stale replay actions is never used; the
     GAIL/AIRL baselines and the reference bench use it)."""
+    policy_term: bool = True
+    """AIRL: the discriminator's logit is ``f − log π(a|s)`` (Fu et al.); False: ``f`` alone,
+    ``D = σ(f)`` (see `irl.adversarial` on what log π of replayed actions does off-policy)."""
     state_only: bool = False
     """AIRL: the reward ``g(s)`` ignores the action (the disentangled form of AIRL's §5)."""
     seed: int = 0
@@ -102,6 +105,7 @@ class Discriminator(nn.Module):
         super().__init__()
         self.kind, self.gamma = config.kind, float(config.gamma)
         self.state_only = bool(config.state_only and self.kind == "airl")
+        self.policy_term = bool(config.policy_term and self.kind == "airl")
         hidden = tuple(config.hidden_sizes)
         g_in = obs_dim if self.state_only else obs_dim + act_dim
         self.g = mlp((g_in, *hidden, 1))  # GAIL: the logit; AIRL: the reward g(s[, a])
@@ -132,9 +136,10 @@ class Discriminator(nn.Module):
         log_pi: torch.Tensor | None = None,
         terminated: torch.Tensor | None = None,
     ) -> torch.Tensor:
-        """``(B,)`` log D − log(1 − D): ``f`` (GAIL) or ``f − log π(a|s)`` (AIRL)."""
+        """``(B,)`` log D − log(1 − D): ``f`` (GAIL, AIRL without the policy term) or
+        ``f − log π(a|s)`` (AIRL)."""
         f = self.f(obs, action, next_obs, terminated)
-        if self.h is None:
+        if not self.policy_term:
             return f
         if log_pi is None:
             raise InvalidInputError("AIRL's discriminator needs log π(a|s)")
