@@ -116,12 +116,13 @@ FULL_BUDGETS: tuple[tuple[str, int], ...] = (
 """`ReproduceConfig.full`'s learners whose training-success curves (docs/reference-tasks.md,
 sessions 6–8; 10×10×5 dense gusty) call for another budget than 60k: DQN's peaks near 20k and
 collapses after it on every seed; GAIL's rises until about 90k and holds 0.3–0.4 from there to
-150k (seeds 0–1; seed 2 still rising at 150k); PPO's has not started at 60k (≤ 0.01) and
-rises slowly from about 350k (0.73–0.81 there, 0.80–0.91 over the last tenth; three seeds); SAC's is still rising at
-150k (0.33 → 0.60 over the last two fifths) and flattens at 0.89–0.90 from about 240k (seed 0).
+150k (seeds 0–1; seed 2 still rising at 150k; seed 0 at 300k holds 0.4–0.5 from 120k); PPO's has
+not started at 60k (≤ 0.01) and rises slowly from about 350k (0.73–0.81 there, 0.80–0.91 over
+the last tenth; three seeds); SAC's is still rising at 150k (0.33 → 0.60 over the last two
+fifths) and flattens at 0.88–0.91 from 240k–270k (three seeds).
 Held-out success, measured afterwards and not used to choose: DQN 8.0 % at 20k against 0.3 % at
-60k (three seeds), PPO 89.7 % at 500k against 13 % at 60k (three seeds), SAC 92 % at 300k
-against 67 % at 150k (seed 0)."""
+60k (three seeds), PPO 89.7 % at 500k against 13 % at 60k (three seeds), SAC 88.3 % at 300k
+against 10 % at 60k (three seeds; 67 % at 150k, seed 0)."""
 FIG4_SKIP = ("qlearning",)
 """Rows left out of Fig. 4: Q-learning's log restarts with a fresh table on every scenario (a
 sawtooth, not one learner's curve)."""
