@@ -10,8 +10,9 @@ to head for the goal and crashes on the way scores well above random flailing (a
 from scratch is held to the same: before its absorbing states told the goal from a crash it flew
 away from the goal (−0.15 at 8,000 steps, below random). AIRL from scratch closes 0.71 / 0.05 /
 0.14 over seeds 0–2 and 0/100 at full scale (without its policy term 0.09 / 0.23 / −0.04), so it
-has no such test (docs/reference-tasks.md, "session 7" and "session 8"). Continuous learners train on 400-step episodes: at 100 steps even the pursuit
-controller reaches the goal in only 37 % of the training episodes."""
+has no such test (docs/reference-tasks.md, "session 7" and "session 8"). Continuous learners
+train on 400-step episodes: at 100 steps even the pursuit controller reaches the goal in only
+37 % of the training episodes."""
 
 import numpy as np
 import pytest

@@ -2,7 +2,7 @@
 absorbing states' logits and the loss.
 
 GAIL's ``logit = D_ψ(s, a)``; AIRL's ``f = g(s, a) + γ (1 − done) h(s') − h(s)`` and
-``logit = f − log π(a|s)``. The absorbing states' logits are not trained by SGD:
+``logit = f − log π(a|s)`` (``f`` alone without the policy term). The absorbing states' logits are not trained by SGD:
 `absorbing_logits` gives the optimum of free logits under DAC's loss.
 """
 
@@ -149,7 +149,8 @@ class Discriminator(nn.Module):
 @dataclass
 class PairBatch:
     """Pairs that enter the discriminator: ``(B, D)``, ``(B, A)`` in [−1, 1], ``(B, D)``, ``(B,)``
-    terminal flags, and AIRL's ``log π(a|s)`` ``(B,)`` (None for GAIL)."""
+    terminal flags, and AIRL's ``log π(a|s)`` ``(B,)`` (None for GAIL and for AIRL without the
+    policy term)."""
 
     obs: torch.Tensor
     action: torch.Tensor

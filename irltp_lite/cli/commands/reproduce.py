@@ -78,8 +78,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--env-steps",
         type=cliargs.integer(1, 10_000_000),
         default=None,
-        help="every learner's env-step budget instead of the mode's (quick 4,000; full 60,000, "
-        "but DQN 20,000, GAIL and SAC 150,000): one point of a learning curve (at most 10,000,000)",
+        help="every learner's env-step budget instead of the mode's (quick 4,000; full 60,000 "
+        "but for the learners of reproduce.FULL_BUDGETS, read off their learning curves): one "
+        "point of a learning curve (at most 10,000,000)",
     )
     add_backend_flags(p, "methods")
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
