@@ -26,7 +26,10 @@ SETUP = TrainSetup(
     max_steps=60,
 )
 CFG = EvalConfig(shape=SHAPE, episodes=2, seed=0)
-LEARNERS = ["qlearning", "dqn", "ppo", "sac", "bc", "gail", "airl", "rrt_rl", "maxent"]
+LEARNERS = [
+    "qlearning", "dqn", "ppo", "sac", "bc", "gail", "airl", "gail_ppo", "airl_ppo", "rrt_rl",
+    "maxent",
+]  # fmt: skip
 TIMING = {"corridor_time"}
 
 
@@ -67,6 +70,7 @@ def test_the_registry_matches_the_papers_tables():
         "gail", "irltp", "irltp_zero_reward",
     ]  # fmt: skip
     assert {"airl", "maxent", "gail_init", "airl_init", "irltp_no_init"} <= set(METHODS)
+    assert {"gail_ppo", "airl_ppo"} <= set(METHODS) - set(table_methods(1) + table_methods(2))
     assert "(oracle)" in METHODS["pursuit_expert"].label
     assert all("oracle" not in spec.label for n, spec in METHODS.items() if n != "pursuit_expert")
     with pytest.raises(InvalidInputError, match="unknown method"):
@@ -260,3 +264,27 @@ def test_stable_baselines3_learners_write_no_log_folder(demos, name, monkeypatch
     monkeypatch.setattr(sb3_utils, "configure_logger", refuse)
     tiny = TrainSetup(**{**SETUP.__dict__, "env_steps": 64})
     assert METHODS[name].train(tiny, demos).log.env_steps == 64
+
+
+def test_adversarial_goal_sensor_reads_gusty_expert_arrivals_as_the_goal():
+    """Under gusts the observation's goal vector comes from the noisy sensed position and the
+    expert's flights end just inside the goal radius: the adversarial learners' sensor
+    (`il.goal_sensor`, the radius plus 3 σ of position noise) reads every arrival as the goal,
+    where the bare radius reads a share of them as crashes (211 of 499 at full scale)."""
+    from irltp_lite.experiments.baselines.base import TrainLog
+    from irltp_lite.experiments.baselines.il import expert_pairs, goal_sensor
+    from irltp_lite.experiments.baselines.rl_methods import GOAL_RADIUS, training_env
+    from irltp_lite.irl.discriminator import absorbed_counts
+    from irltp_lite.irl.reward_net import GoalSensor
+
+    setup = TrainSetup(shape=(6, 6, 4), n_scenarios=20, seed=0, disturbance="gusty")
+    flights = generate_experts(20, (6, 6, 4), "simple", 0, progress=False, disturbance="gusty")
+    pairs = expert_pairs(flights)
+    env = training_env(setup, TrainLog())
+    env.reset(seed=0)
+    arrivals = int(pairs.terminated.sum())
+    assert arrivals == sum(f.success for f in flights) >= 15
+    counts = absorbed_counts(goal_sensor(env, setup), pairs.next_obs, pairs.terminated)
+    assert counts.tolist() == [0, arrivals]  # ABSORBING = ("other", "goal")
+    bare = absorbed_counts(GoalSensor(env, GOAL_RADIUS), pairs.next_obs, pairs.terminated)
+    assert bare[0] > 0  # what the margin is for

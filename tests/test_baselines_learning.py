@@ -8,9 +8,10 @@ docs/reference-tasks.md has their curves and the diagnosis), so they are held to
 fraction of the start–goal distance closed (`metrics.distance_closed`): a policy that has learnt
 to head for the goal and crashes on the way scores well above random flailing (about 0). GAIL
 from scratch is held to the same: before its absorbing states told the goal from a crash it flew
-away from the goal (−0.15 at 8,000 steps, below random). AIRL from scratch closes 0.71 / 0.05 /
+away from the goal (−0.15 at 8,000 steps, below random). AIRL from scratch with SAC closes 0.71 / 0.05 /
 0.14 over seeds 0–2 and 0/100 at full scale (without its policy term 0.09 / 0.23 / −0.04), so it
-has no such test (docs/reference-tasks.md, "session 7" and "session 8"). Continuous learners
+has no such test (docs/reference-tasks.md, "session 7" and "session 8"); AIRL with PPO, on-policy,
+is held to it. Continuous learners
 train on 400-step episodes: at 100 steps even the pursuit controller reaches the goal in only
 37 % of the training episodes."""
 
@@ -141,6 +142,18 @@ def test_gail_from_scratch_heads_for_the_goal(demos, random_success):
     state; ~50 CPU s)."""
     _, closed = _scores(_trained("gail", 8000, demos, max_steps=400))
     assert closed >= random_success["closed"] + CLOSED_MARGIN, (closed, random_success)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("name", "steps"), [("gail_ppo", 10_000), ("airl_ppo", 20_000)])
+def test_adversarial_learner_with_a_ppo_generator_heads_for_the_goal(
+    name, steps, demos, random_success
+):
+    """GAIL and AIRL against PPO, on-policy, 400-step episodes: AIRL closes 0.49 / 0.61 / 0.62 of
+    the distance at 20,000 steps over seeds 0–2 (0.22 / 0.10 / 0.28 at 10,000), GAIL 0.73 / 0.67 /
+    0.58 at 10,000; ~50 and ~20 CPU s."""
+    _, closed = _scores(_trained(name, steps, demos, max_steps=400))
+    assert closed >= random_success["closed"] + CLOSED_MARGIN, (name, closed, random_success)
 
 
 @pytest.mark.slow

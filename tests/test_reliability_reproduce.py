@@ -98,7 +98,14 @@ def test_the_full_run_gives_some_learners_their_own_budget_and_env_steps_overrid
     from irltp_lite.experiments.reproduce import FULL_BUDGETS, config_from_json
 
     full = ReproduceConfig.full(seed=1)
-    assert dict(FULL_BUDGETS) == {"dqn": 20_000, "gail": 150_000, "ppo": 500_000, "sac": 300_000}
+    assert dict(FULL_BUDGETS) == {
+        "dqn": 20_000,
+        "gail": 150_000,
+        "ppo": 500_000,
+        "sac": 300_000,
+        "gail_ppo": 500_000,
+        "airl_ppo": 500_000,
+    }
     assert [full.setup_for(m).env_steps for m in ("dqn", "sac", "airl", "ppo")] == [
         20_000,
         300_000,

@@ -112,6 +112,8 @@ FULL_BUDGETS: tuple[tuple[str, int], ...] = (
     ("gail", 150_000),
     ("ppo", 500_000),
     ("sac", 300_000),
+    ("gail_ppo", 500_000),
+    ("airl_ppo", 500_000),
 )
 """`ReproduceConfig.full`'s learners whose training-success curves (docs/reference-tasks.md,
 sessions 6–8; 10×10×5 dense gusty) call for another budget than 60k: DQN's peaks near 20k and
@@ -119,7 +121,8 @@ collapses after it on every seed; GAIL's rises until about 90k and holds 0.3–0
 150k (seeds 0–1; seed 2 still rising at 150k; seed 0 at 300k holds 0.4–0.5 from 120k); PPO's has
 not started at 60k (≤ 0.01) and rises slowly from about 350k (0.73–0.81 there, 0.80–0.91 over
 the last tenth; three seeds); SAC's is still rising at 150k (0.33 → 0.60 over the last two
-fifths) and flattens at 0.88–0.91 from 240k–270k (three seeds).
+fifths) and flattens at 0.88–0.91 from 240k–270k (three seeds); GAIL's and AIRL's with a PPO
+generator take PPO's budget (AIRL's still rising at 500k, seed 0).
 Held-out success, measured afterwards and not used to choose: DQN 8.0 % at 20k against 0.3 % at
 60k (three seeds), PPO 89.7 % at 500k against 13 % at 60k (three seeds), SAC 88.3 % at 300k
 against 10 % at 60k (three seeds; 67 % at 150k, seed 0)."""

@@ -38,7 +38,8 @@ alone (the expert's −57 against the agent's −21), and ``f`` settles near tha
 sides (about −20 a step, the expert's within 1 of the agent's): a reward with no signal and a
 negative sign, so a crash costs less than flying on and the generator crashes at once
 (docs/reference-tasks.md, "session 8"). ``policy_term=False`` drops the term (``D = σ(f)``, AIRL's
-shaped reward in a GAIL-style discriminator); the baselines keep Fu et al.'s form.
+shaped reward in a GAIL-style discriminator); the baselines keep Fu et al.'s form, and
+`irl.adversarial_ppo` trains the same discriminator against PPO, on-policy, as Fu et al. do.
 The discriminator is regularised by an L2 weight decay and, optionally, a gradient penalty on
 interpolated pairs (WGAN-GP, as DAC; ``grad_penalty``, 10 in the GAIL/AIRL baselines).
 """
@@ -50,17 +51,17 @@ from collections.abc import Callable
 
 import numpy as np
 import torch
-from torch import nn
 
 from irltp_lite.demos.transitions import Transitions
-from irltp_lite.errors import DivergenceError, InvalidInputError
+from irltp_lite.errors import InvalidInputError
 from irltp_lite.irl.discriminator import (
     ABSORBING,
     AdversarialConfig,
-    Discriminator,
+    DiscriminatorRounds,
     PairBatch,
-    absorbing_logits,
-    discriminator_loss,
+    absorbed_counts,
+    absorbing_states,
+    imitation_reward,
 )
 from irltp_lite.rl import SAC
 from irltp_lite.rl.networks import squashed_gaussian_log_prob
@@ -81,7 +82,7 @@ def _tensor(x) -> torch.Tensor:
     return torch.as_tensor(np.asarray(x, dtype=np.float32))
 
 
-class AdversarialImitation:
+class AdversarialImitation(DiscriminatorRounds):
     """GAIL or AIRL: a `Discriminator` trained against a SAC generator.
 
     Args:
@@ -105,28 +106,8 @@ class AdversarialImitation:
 
         if len(expert) == 0:
             raise InvalidInputError("AdversarialImitation: no expert transitions")
-        self.config = config
         self.agent = SAC(env, sac_config, reward_fn=self.reward)
-        o, a = self.agent.obs_dim, self.agent.act_dim
-        if expert.obs.shape[1] != o or expert.actions.shape[1] != a:
-            raise InvalidInputError(
-                f"expert pairs have {expert.obs.shape[1]} observation and "
-                f"{expert.actions.shape[1]} action values, the env {o} and {a}"
-            )
-        with torch.random.fork_rng(devices=[]):
-            torch.manual_seed(config.seed)
-            self.disc = Discriminator(o, a, config)
-        self.optimizer = torch.optim.Adam(
-            self.disc.parameters(), config.lr, weight_decay=config.weight_decay
-        )
-        self.expert = [
-            _tensor(x) for x in (expert.obs, expert.actions, expert.next_obs, expert.terminated)
-        ]
-        self.goal_sensor = goal_sensor
-        self._expert_ends: tuple[np.ndarray, int] | None = None  # first read after a reset
-        self.rng = np.random.default_rng([config.seed, 7])
-        self._gen = torch.Generator().manual_seed(config.seed)
-        self.history: dict[str, list[float]] = {"loss": [], "expert_d": [], "agent_d": []}
+        super().__init__(self.agent.obs_dim, self.agent.act_dim, expert, config, goal_sensor)
 
     # --- the reward SAC sees (evaluated on each mini-batch) -----------------------------------
     def _normalised(self, action) -> torch.Tensor:
@@ -148,34 +129,14 @@ class AdversarialImitation:
         ``reward_fn`` contract); without it every pair counts as non-terminal.
         """
         cfg = self.config
-        done = None if terminated is None else _tensor(terminated)
         s, a, s2 = _tensor(obs), self._normalised(action), _tensor(next_obs)
-        if cfg.kind == "airl":
-            r = (
-                self.disc.f(s, a, s2, done)
-                if cfg.airl_reward == "f"
-                else self._logit(s, a, s2, done)
-            )
-            r_absorbing = self.disc.absorbing
-        else:
-            r = nn.functional.softplus(self._logit(s, a, s2, done))
-            r_absorbing = nn.functional.softplus(self.disc.absorbing)
-        if cfg.absorbing and done is not None:  # + the absorbing tail's value
-            state = _tensor(self._absorbing_state(next_obs)).long()
-            r = r + done * cfg.gamma / (1.0 - cfg.gamma) * r_absorbing[state]
-        return r.numpy()
-
-    def _absorbing_state(self, next_obs: np.ndarray) -> np.ndarray:
-        """``(N,)`` index into `ABSORBING` of the state a terminal step into ``next_obs`` enters."""
-        if self.goal_sensor is None:
-            return np.zeros(len(next_obs), dtype=np.int64)
-        return np.asarray(self.goal_sensor(next_obs), dtype=np.int64)
-
-    def _absorbed(self, next_obs: np.ndarray, terminated: np.ndarray) -> np.ndarray:
-        """``(K,)`` terminal pairs into each absorbing state."""
-        ends = np.asarray(terminated) > 0.5
-        state = self._absorbing_state(np.asarray(next_obs)[ends])
-        return np.bincount(state, minlength=len(ABSORBING)).astype(np.float64)
+        done = torch.zeros(len(s)) if terminated is None else _tensor(terminated)
+        log_pi = None if cfg.kind == "airl" and cfg.airl_reward == "f" else self._log_pi(s, a)
+        state = torch.as_tensor(absorbing_states(self.goal_sensor, np.asarray(next_obs)))
+        pairs = PairBatch(s, a, s2, done, log_pi)
+        return imitation_reward(
+            self.disc, cfg, pairs, None if terminated is None else state
+        ).numpy()
 
     def _log_pi(self, s: torch.Tensor, a: torch.Tensor) -> torch.Tensor | None:
         if not self.disc.policy_term:
@@ -210,26 +171,11 @@ class AdversarialImitation:
             obs, act, nxt, _, done = self.agent.buffer.sample_recent(
                 cfg.batch_size, self.rng, recent
             )
-            agent_ends += self._absorbed(nxt, done)
+            agent_ends += absorbed_counts(self.goal_sensor, nxt, done)
             agent = self._batch(obs, act, nxt, done)  # stored actions are already in [−1, 1]
-            loss, le, la = discriminator_loss(
-                self.disc, expert, agent, grad_penalty=cfg.grad_penalty, generator=self._gen
-            )
-            if not torch.isfinite(loss):
-                raise DivergenceError("discriminator loss is not finite")
-            self.optimizer.zero_grad(set_to_none=True)
-            loss.backward()
-            self.optimizer.step()
-            losses.append(float(loss.detach()))
-        if self._expert_ends is None:
-            nxt, done = (x.numpy() for x in (self.expert[2], self.expert[3]))
-            self._expert_ends = (self._absorbed(nxt, done), len(done))
-        logits = absorbing_logits(self._expert_ends, (agent_ends, cfg.disc_steps * cfg.batch_size))
-        self.disc.absorbing.copy_(torch.as_tensor(logits, dtype=torch.float32))
-        self.history["loss"].append(float(np.mean(losses)))
-        self.history["expert_d"].append(float(torch.sigmoid(le.detach()).mean()))
-        self.history["agent_d"].append(float(torch.sigmoid(la.detach()).mean()))
-        return self.history["loss"][-1]
+            loss, le, la = self.step(expert, agent)
+            losses.append(loss)
+        return self.end_round(losses, le, la, (agent_ends, cfg.disc_steps * cfg.batch_size))
 
     def train(self, total_steps: int, *, progress: bool = False) -> AdversarialImitation:
         """Alternate ``round_steps`` SAC env steps and a discriminator round, ``total_steps`` in all."""

@@ -8,6 +8,7 @@ GAIL's ``logit = D_ψ(s, a)``; AIRL's ``f = g(s, a) + γ (1 − done) h(s') − 
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from itertools import pairwise
 
@@ -15,7 +16,7 @@ import numpy as np
 import torch
 from torch import nn
 
-from irltp_lite.errors import InvalidInputError
+from irltp_lite.errors import DivergenceError, InvalidInputError
 
 KINDS = ("gail", "airl")
 ABSORBING = ("other", "goal")
@@ -175,6 +176,51 @@ def absorbing_logits(expert: tuple[np.ndarray, int], agent: tuple[np.ndarray, in
     return np.log(shares(expert) / shares(agent))
 
 
+def absorbing_states(
+    goal_sensor: Callable[[np.ndarray], np.ndarray] | None, next_obs: np.ndarray
+) -> np.ndarray:
+    """``(N,)`` index into `ABSORBING` of the state a terminal step into ``next_obs`` enters
+    (``goal_sensor`` None: one absorbing state, index 0)."""
+    if goal_sensor is None:
+        return np.zeros(len(next_obs), dtype=np.int64)
+    return np.asarray(goal_sensor(next_obs), dtype=np.int64)
+
+
+def absorbed_counts(
+    goal_sensor: Callable[[np.ndarray], np.ndarray] | None,
+    next_obs: np.ndarray,
+    terminated: np.ndarray,
+) -> np.ndarray:
+    """``(K,)`` terminal pairs into each absorbing state (`absorbing_logits`' counts)."""
+    ends = np.asarray(terminated) > 0.5
+    state = absorbing_states(goal_sensor, np.asarray(next_obs)[ends])
+    return np.bincount(state, minlength=len(ABSORBING)).astype(np.float64)
+
+
+def imitation_reward(
+    disc: Discriminator,
+    config: AdversarialConfig,
+    pairs: PairBatch,
+    absorbing_state: torch.Tensor | None = None,
+) -> torch.Tensor:
+    """``(B,)`` the generator's reward of ``pairs``: GAIL ``softplus(logit) = −log(1 − D)``;
+    AIRL ``f`` (``airl_reward="f"``) or ``logit = log D − log(1 − D)``; a terminal pair also
+    earns its absorbing state's discounted value, ``γ/(1 − γ)`` × that reward of the state's
+    logit (``absorbing_state`` (B,) indices into `ABSORBING`; None: no tail)."""
+    gail = config.kind == "gail"
+    if config.kind == "airl" and config.airl_reward == "f":
+        r = disc.f(pairs.obs, pairs.action, pairs.next_obs, pairs.terminated)
+    else:
+        r = disc.logit(pairs.obs, pairs.action, pairs.next_obs, pairs.log_pi, pairs.terminated)
+    if gail:
+        r = nn.functional.softplus(r)
+    if config.absorbing and absorbing_state is not None:
+        tail = disc.absorbing[absorbing_state]
+        tail = nn.functional.softplus(tail) if gail else tail
+        r = r + pairs.terminated * config.gamma / (1.0 - config.gamma) * tail
+    return r
+
+
 def gradient_penalty(
     disc: Discriminator,
     expert: PairBatch,
@@ -216,3 +262,96 @@ def discriminator_loss(
     if grad_penalty > 0 and len(expert.obs) == len(agent.obs):
         loss = loss + grad_penalty * gradient_penalty(disc, expert, agent, generator)
     return loss, le, la
+
+
+def discriminator_step(
+    disc: Discriminator,
+    optimizer: torch.optim.Optimizer,
+    expert: PairBatch,
+    agent: PairBatch,
+    *,
+    grad_penalty: float = 0.0,
+    generator: torch.Generator | None = None,
+) -> tuple[float, torch.Tensor, torch.Tensor]:
+    """One gradient step of `discriminator_loss`: its value and both sides' logits (detached);
+    DivergenceError on a non-finite loss."""
+    loss, le, la = discriminator_loss(
+        disc, expert, agent, grad_penalty=grad_penalty, generator=generator
+    )
+    if not torch.isfinite(loss):
+        raise DivergenceError("discriminator loss is not finite")
+    optimizer.zero_grad(set_to_none=True)
+    loss.backward()
+    optimizer.step()
+    return float(loss.detach()), le.detach(), la.detach()
+
+
+class DiscriminatorRounds:
+    """What GAIL and AIRL share whatever their generator: the `Discriminator`, its Adam, the
+    expert pairs as tensors, the goal sensor, batch RNGs and the per-round history; a learner
+    subclasses it (`irl.adversarial`, `irl.adversarial_ppo`).
+
+    Args:
+        obs_dim, act_dim: the generator's observation and action sizes (the expert's must match).
+        expert: expert `Transitions`, actions in [−1, 1].
+        config: `AdversarialConfig`.
+        goal_sensor: ``(N, D)`` observations → ``(N,)`` bool "at the goal", which tells the two
+            absorbing states apart (`ABSORBING`); None: one absorbing state.
+    """
+
+    def __init__(
+        self,
+        obs_dim: int,
+        act_dim: int,
+        expert,
+        config: AdversarialConfig,
+        goal_sensor: Callable[[np.ndarray], np.ndarray] | None = None,
+    ):
+        if expert.obs.shape[1] != obs_dim or expert.actions.shape[1] != act_dim:
+            raise InvalidInputError(
+                f"expert pairs have {expert.obs.shape[1]} observation and "
+                f"{expert.actions.shape[1]} action values, the env {obs_dim} and {act_dim}"
+            )
+        self.config = config
+        with torch.random.fork_rng(devices=[]):
+            torch.manual_seed(config.seed)
+            self.disc = Discriminator(obs_dim, act_dim, config)
+        self.optimizer = torch.optim.Adam(
+            self.disc.parameters(), config.lr, weight_decay=config.weight_decay
+        )
+        self.expert = [
+            torch.as_tensor(np.asarray(x, dtype=np.float32))
+            for x in (expert.obs, expert.actions, expert.next_obs, expert.terminated)
+        ]
+        self.goal_sensor = goal_sensor
+        self._expert_ends: tuple[np.ndarray, int] | None = None  # first read after a reset
+        self.rng = np.random.default_rng([config.seed, 7])
+        self._gen = torch.Generator().manual_seed(config.seed)
+        self.history: dict[str, list[float]] = {"loss": [], "expert_d": [], "agent_d": []}
+
+    def step(self, expert: PairBatch, agent: PairBatch) -> tuple[float, torch.Tensor, torch.Tensor]:
+        """One `discriminator_step` with the config's gradient penalty."""
+        return discriminator_step(
+            self.disc,
+            self.optimizer,
+            expert,
+            agent,
+            grad_penalty=self.config.grad_penalty,
+            generator=self._gen,
+        )
+
+    def end_round(
+        self, losses: list[float], le: torch.Tensor, la: torch.Tensor, agent_ends: tuple
+    ) -> float:
+        """Set the absorbing logits at their optimum against the expert set's terminal counts
+        (``agent_ends``: the agent side's counts and pairs, `absorbing_logits`) and log the
+        round's mean loss and last D on either side; the mean loss."""
+        if self._expert_ends is None:  # the goal sensor reads the env after its first reset
+            nxt, done = (x.numpy() for x in (self.expert[2], self.expert[3]))
+            self._expert_ends = (absorbed_counts(self.goal_sensor, nxt, done), len(done))
+        logits = absorbing_logits(self._expert_ends, agent_ends)
+        self.disc.absorbing.copy_(torch.as_tensor(logits, dtype=torch.float32))
+        self.history["loss"].append(float(np.mean(losses)))
+        self.history["expert_d"].append(float(torch.sigmoid(le).mean()))
+        self.history["agent_d"].append(float(torch.sigmoid(la).mean()))
+        return self.history["loss"][-1]

@@ -13,6 +13,10 @@ can tell the two apart by the route (measured: AIRL with expert initialisation f
   at most ``setup.env_steps`` env steps for it.
 * **GAIL / AIRL**: `irltp_lite.irl.adversarial.AdversarialImitation`, our SAC as generator,
   ``setup.env_steps`` env steps.
+* **GAIL / AIRL with a PPO generator** (rows ``gail_ppo``, ``airl_ppo``):
+  `irltp_lite.irl.adversarial_ppo.OnPolicyAdversarial`, the same discriminator against the PPO
+  baseline's learner, on-policy as both papers train them. Off-policy, AIRL's ``log π`` of
+  replayed actions decides its discriminator and it learns nothing (`irl.adversarial`).
 
 Each takes ``action="direct"`` or ``"residual"`` (`rl_methods.ACTIONS`): with residual actions
 the policy outputs a residual on the pursuit controller's command (`pursuit.ResidualPursuit`),
@@ -27,25 +31,44 @@ from collections.abc import Sequence
 
 from irltp_lite.demos.experts import Demonstration
 from irltp_lite.demos.transitions import Transitions, demo_env, expert_transitions
+from irltp_lite.envs.disturbances import resolve_disturbance
 from irltp_lite.errors import InvalidInputError
 from irltp_lite.experiments.baselines.base import ExpertInit, TrainedMethod, TrainLog, TrainSetup
 from irltp_lite.experiments.baselines.irltp_method import PolicyCorridor, action_env, irltp_expert
 from irltp_lite.experiments.baselines.rl_methods import (
     CORRIDOR_SOURCE,
     GOAL_RADIUS,
+    TqdmCallback,
     check_action,
     method_name,
     observation_wrapper,
     policy_method,
+    ppo_kwargs,
     sac_config,
     training_env,
 )
 from irltp_lite.irl.adversarial import AdversarialConfig, AdversarialImitation
+from irltp_lite.irl.adversarial_ppo import OnPolicyAdversarial
 from irltp_lite.irl.reward_net import GoalSensor
 from irltp_lite.rl.bc import BCConfig, BCPolicy
 
 GRAD_PENALTY = 10.0
 """Gradient-penalty weight of the GAIL/AIRL discriminators (DAC's)."""
+
+
+SENSING_SIGMAS = 3.0
+"""The adversarial learners' goal sensor reads "at the goal" within `GOAL_RADIUS` plus this many
+σ of the env's position noise (`DisturbanceConfig.position_noise`): the observation's goal vector
+is taken from the noisy sensed position, and the expert's flights end just inside the radius, so
+at the bare radius the sensor of gusty 10×10×5 seed 0 read 211 of the 499 expert arrivals as
+crashes, the crash state's absorbing logit took their weight and a crash paid GAIL nearly what
+the goal did (67 against 74; docs/reference-tasks.md, "session 9")."""
+
+
+def goal_sensor(env, setup: TrainSetup) -> GoalSensor:
+    """The goal sensor of GAIL's and AIRL's absorbing states (`SENSING_SIGMAS`)."""
+    noise = resolve_disturbance(setup.disturbance).position_noise
+    return GoalSensor(env, GOAL_RADIUS + SENSING_SIGMAS * noise)
 
 
 REPLAYS = ("policy", "demonstrated")
@@ -158,7 +181,7 @@ def _train_adversarial(
     overrides = expert_init.sac_overrides() if expert_init else {}
     env = action_env(training_env(setup, log), action)
     learner = AdversarialImitation(
-        env, expert, cfg, sac_config(setup, **overrides), GoalSensor(env, GOAL_RADIUS)
+        env, expert, cfg, sac_config(setup, **overrides), goal_sensor(env, setup)
     )
     if expert_init:
         expert_init.apply(learner.agent, expert)
@@ -201,4 +224,50 @@ def train_airl(
     return _train_adversarial("airl", setup, demos, progress, config, expert_init, action, replay)
 
 
-__all__ = ["REPLAYS", "expert_pairs", "train_airl", "train_bc", "train_gail"]
+def train_adversarial_ppo(
+    setup: TrainSetup,
+    demos: Sequence[Demonstration],
+    *,
+    progress: bool = False,
+    kind: str = "airl",
+    config=None,
+) -> TrainedMethod:
+    """GAIL or AIRL with PPO as generator (`irl.adversarial_ppo`, rows ``gail_ppo`` and
+    ``airl_ppo``): PPO's settings are the PPO baseline's (`rl_methods.ppo_kwargs`), the
+    discriminator's the SAC-based rows' but AIRL's reward, the on-policy ``f − log π`` (PPO has no
+    entropy bonus of its own), and one discriminator step per 10 env steps, as theirs; direct
+    actions, ``setup.env_steps`` env steps."""
+    import torch
+
+    torch.set_num_threads(1)
+    t0, log = time.perf_counter(), TrainLog()
+    kwargs = ppo_kwargs(setup)
+    base = config or AdversarialConfig(grad_penalty=GRAD_PENALTY)
+    cfg = AdversarialConfig(
+        **{
+            **base.__dict__,
+            "kind": kind,
+            "seed": setup.seed,
+            "batch_size": setup.batch_size,
+            "round_steps": kwargs["n_steps"],
+            "disc_steps": max(1, kwargs["n_steps"] // 10),
+        }
+    )
+    env = training_env(setup, log)
+    learner = OnPolicyAdversarial(env, expert_pairs(demos), cfg, kwargs, goal_sensor(env, setup))
+    name = f"{kind}_ppo"
+    learner.train(setup.env_steps, [TqdmCallback(setup.env_steps, name.upper(), progress)])
+    log.seconds = time.perf_counter() - t0
+    method = policy_method(name, learner.predict, "il", "direct")
+    method.learner = learner
+    return TrainedMethod(method, log, learner.predict)
+
+
+__all__ = [
+    "REPLAYS",
+    "expert_pairs",
+    "train_adversarial_ppo",
+    "train_airl",
+    "train_bc",
+    "train_gail",
+]

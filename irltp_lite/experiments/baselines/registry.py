@@ -168,6 +168,21 @@ def _train_irltp_no_init(setup, demos, *, progress=False, config=None):
 
 _RL = "irltp_lite.experiments.baselines.rl_methods"
 _IL = "irltp_lite.experiments.baselines.il"
+
+
+def _ppo_generator(kind: str) -> MethodSpec:
+    """Row ``<kind>_ppo``: GAIL or AIRL against a PPO generator (`il.train_adversarial_ppo`)."""
+    return MethodSpec(
+        f"{kind}_ppo",
+        "il",
+        (),
+        f"{_IL}:train_adversarial_ppo",
+        uses_demos=True,
+        label=f"{kind.upper()}, PPO generator",
+        options=(("kind", kind),),
+    )
+
+
 _PURSUIT = "irltp_lite.experiments.baselines.pursuit"
 
 METHODS: dict[str, MethodSpec] = {
@@ -223,6 +238,8 @@ METHODS: dict[str, MethodSpec] = {
             uses_demos=True,
             label="AIRL, expert init.",
         ),
+        _ppo_generator("gail"),
+        _ppo_generator("airl"),
         MethodSpec(
             "rrt_rl",
             "rl",

@@ -321,6 +321,14 @@ def sb3_predict_one(policy) -> Callable[[np.ndarray], np.ndarray]:
     return predict
 
 
+def ppo_kwargs(setup: TrainSetup) -> dict[str, Any]:
+    """SB3 ``PPO``'s keyword arguments for every PPO-based learner: rollouts of a quarter of the
+    budget up to 1,024 steps (whole batches), 5 epochs, the setup's network, batch and seed."""
+    batch = setup.batch_size
+    n_steps = max(batch, int(min(1024, max(64, setup.env_steps // 4))) // batch * batch)
+    return dict(n_steps=n_steps, batch_size=batch, n_epochs=5, **_sb3_kwargs(setup))
+
+
 def train_ppo(
     setup: TrainSetup,
     demos: Sequence | None = None,
@@ -336,17 +344,8 @@ def train_ppo(
     torch.set_num_threads(1)
     t0, log = time.perf_counter(), TrainLog()
     name = method_name("ppo", action)
-    batch = setup.batch_size
-    n_steps = max(batch, int(min(1024, max(64, setup.env_steps // 4))) // batch * batch)
     model = sb3_logging(
-        PPO(
-            "MlpPolicy",
-            rl_training_env(setup, log, action=action),
-            n_steps=n_steps,
-            batch_size=batch,
-            n_epochs=5,
-            **_sb3_kwargs(setup),
-        ),
+        PPO("MlpPolicy", rl_training_env(setup, log, action=action), **ppo_kwargs(setup)),
         setup,
         name,
     )
@@ -474,6 +473,7 @@ __all__ = [
     "rl_training_env",
     "sac_config",
     "sb3_predict_one",
+    "ppo_kwargs",
     "train_dqn",
     "train_ppo",
     "train_qlearning",
