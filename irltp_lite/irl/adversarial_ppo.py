@@ -8,8 +8,7 @@ judges. Off-policy (`irl.adversarial`), ``log π`` of replayed actions is taken 
 narrow policy, D tells the two sides apart by ``log π`` alone and AIRL learns nothing
 (docs/reference-tasks.md, "session 8"). On-policy, each agent pair carries the log-probability
 the behaviour policy gave it when it was sampled (PPO stores it), which is the current policy's:
-the rollout is judged by the policy that flew it, and PPO's Gaussian stays broad (its log σ starts
-at 0), so the expert's actions are not −57 nats away.
+the rollout is judged by the policy that flew it (PPO's Gaussian also starts broad, log σ = 0).
 
 One round per PPO rollout (SB3's ``on_rollout_end``): ``disc_steps`` discriminator steps on the
 expert set against the rollout's own pairs, the absorbing states' logits at their optimum
