@@ -9,11 +9,19 @@ import torch
 from irltp_lite import planning as planners
 from irltp_lite.demos.experts import generate_experts
 from irltp_lite.errors import InvalidInputError
-from irltp_lite.experiments.baselines.base import TrainSetup
+from irltp_lite.experiments.baselines.base import TrainLog, TrainSetup
+from irltp_lite.experiments.baselines.il import expert_pairs, goal_sensor
 from irltp_lite.experiments.baselines.registry import METHODS, get, table_methods
-from irltp_lite.experiments.baselines.rl_methods import CellPathMethod, discrete_scenario_env
+from irltp_lite.experiments.baselines.rl_methods import (
+    GOAL_RADIUS,
+    CellPathMethod,
+    discrete_scenario_env,
+    training_env,
+)
 from irltp_lite.experiments.evaluate import EvalConfig, evaluate, scenario_env
 from irltp_lite.geo.world import HexWorld, Scenario, make_scenario
+from irltp_lite.irl.discriminator import absorbed_counts
+from irltp_lite.irl.reward_net import GoalSensor
 
 SHAPE = (4, 4, 2)
 SETUP = TrainSetup(
@@ -271,12 +279,6 @@ def test_adversarial_goal_sensor_reads_gusty_expert_arrivals_as_the_goal():
     expert's flights end just inside the goal radius: the adversarial learners' sensor
     (`il.goal_sensor`, the radius plus 3 σ of position noise) reads every arrival as the goal,
     where the bare radius reads a share of them as crashes (211 of 499 at full scale)."""
-    from irltp_lite.experiments.baselines.base import TrainLog
-    from irltp_lite.experiments.baselines.il import expert_pairs, goal_sensor
-    from irltp_lite.experiments.baselines.rl_methods import GOAL_RADIUS, training_env
-    from irltp_lite.irl.discriminator import absorbed_counts
-    from irltp_lite.irl.reward_net import GoalSensor
-
     setup = TrainSetup(shape=(6, 6, 4), n_scenarios=20, seed=0, disturbance="gusty")
     flights = generate_experts(20, (6, 6, 4), "simple", 0, progress=False, disturbance="gusty")
     pairs = expert_pairs(flights)
@@ -284,7 +286,7 @@ def test_adversarial_goal_sensor_reads_gusty_expert_arrivals_as_the_goal():
     env.reset(seed=0)
     arrivals = int(pairs.terminated.sum())
     assert arrivals == sum(f.success for f in flights) >= 15
-    counts = absorbed_counts(goal_sensor(env, setup), pairs.next_obs, pairs.terminated)
+    counts = absorbed_counts(goal_sensor(env), pairs.next_obs, pairs.terminated)
     assert counts.tolist() == [0, arrivals]  # ABSORBING = ("other", "goal")
     bare = absorbed_counts(GoalSensor(env, GOAL_RADIUS), pairs.next_obs, pairs.terminated)
     assert bare[0] > 0  # what the margin is for

@@ -61,6 +61,7 @@ from irltp_lite.irl.discriminator import (
     PairBatch,
     absorbed_counts,
     absorbing_states,
+    float_tensor,
     imitation_reward,
 )
 from irltp_lite.rl import SAC
@@ -76,10 +77,6 @@ def policy_log_prob(actor, obs: torch.Tensor, action: torch.Tensor, clip: float 
     u = torch.atanh(action.clamp(-1.0 + clip, 1.0 - clip))
     mu, log_std = actor(obs)
     return squashed_gaussian_log_prob(u, (u - mu) / log_std.exp(), log_std, 0.0)
-
-
-def _tensor(x) -> torch.Tensor:
-    return torch.as_tensor(np.asarray(x, dtype=np.float32))
 
 
 class AdversarialImitation(DiscriminatorRounds):
@@ -113,7 +110,7 @@ class AdversarialImitation(DiscriminatorRounds):
     def _normalised(self, action) -> torch.Tensor:
         """Env-space actions → [−1, 1] (D sees expert and agent actions on one scale)."""
         a = np.asarray(action, dtype=np.float32)
-        return _tensor((a - self.agent.action_center) / self.agent.action_scale)
+        return float_tensor((a - self.agent.action_center) / self.agent.action_scale)
 
     @torch.no_grad()
     def reward(
@@ -129,14 +126,13 @@ class AdversarialImitation(DiscriminatorRounds):
         ``reward_fn`` contract); without it every pair counts as non-terminal.
         """
         cfg = self.config
-        s, a, s2 = _tensor(obs), self._normalised(action), _tensor(next_obs)
-        done = torch.zeros(len(s)) if terminated is None else _tensor(terminated)
+        s, a, s2 = float_tensor(obs), self._normalised(action), float_tensor(next_obs)
+        done = torch.zeros(len(s)) if terminated is None else float_tensor(terminated)
         log_pi = None if cfg.kind == "airl" and cfg.airl_reward == "f" else self._log_pi(s, a)
-        state = torch.as_tensor(absorbing_states(self.goal_sensor, np.asarray(next_obs)))
-        pairs = PairBatch(s, a, s2, done, log_pi)
-        return imitation_reward(
-            self.disc, cfg, pairs, None if terminated is None else state
-        ).numpy()
+        state = None
+        if cfg.absorbing and terminated is not None:
+            state = torch.as_tensor(absorbing_states(self.goal_sensor, np.asarray(next_obs)))
+        return imitation_reward(self.disc, cfg, PairBatch(s, a, s2, done, log_pi), state).numpy()
 
     def _log_pi(self, s: torch.Tensor, a: torch.Tensor) -> torch.Tensor | None:
         if not self.disc.policy_term:
@@ -150,13 +146,13 @@ class AdversarialImitation(DiscriminatorRounds):
     @torch.no_grad()
     def probability(self, obs: np.ndarray, action: np.ndarray, next_obs: np.ndarray) -> np.ndarray:
         """``(B,)`` D(s, a[, s']) of pairs with actions in [−1, 1]: P(the pair is the expert's)."""
-        s, a, s2 = _tensor(obs), _tensor(action), _tensor(next_obs)
+        s, a, s2 = float_tensor(obs), float_tensor(action), float_tensor(next_obs)
         return torch.sigmoid(self._logit(s, a, s2)).numpy()
 
     # --- training -------------------------------------------------------------------------------
     def _batch(self, obs, action, next_obs, terminated) -> PairBatch:
-        s, a = _tensor(obs), _tensor(action)
-        return PairBatch(s, a, _tensor(next_obs), _tensor(terminated), self._log_pi(s, a))
+        s, a = float_tensor(obs), float_tensor(action)
+        return PairBatch(s, a, float_tensor(next_obs), float_tensor(terminated), self._log_pi(s, a))
 
     def update_discriminator(self) -> float:
         """``disc_steps`` steps of binary cross-entropy, expert = 1 and agent = 0, then the

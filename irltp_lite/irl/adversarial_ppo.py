@@ -34,12 +34,9 @@ from irltp_lite.irl.discriminator import (
     PairBatch,
     absorbed_counts,
     absorbing_states,
+    float_tensor,
     imitation_reward,
 )
-
-
-def _tensor(x) -> torch.Tensor:
-    return torch.as_tensor(np.asarray(x, dtype=np.float32))
 
 
 class OnPolicyAdversarial(DiscriminatorRounds):
@@ -87,7 +84,7 @@ class OnPolicyAdversarial(DiscriminatorRounds):
     def probability(self, obs: np.ndarray, action: np.ndarray, next_obs: np.ndarray) -> np.ndarray:
         """``(B,)`` D(s, a[, s']) of pairs with actions in [−1, 1], AIRL's log π under the current
         policy: P(the pair is the expert's)."""
-        s, a, s2 = _tensor(obs), _tensor(action), _tensor(next_obs)
+        s, a, s2 = float_tensor(obs), float_tensor(action), float_tensor(next_obs)
         return torch.sigmoid(self.disc.logit(s, a, s2, self._log_pi(s, a))).numpy()
 
     def _expert_batch(self) -> PairBatch:
@@ -104,7 +101,10 @@ class OnPolicyAdversarial(DiscriminatorRounds):
         """
         cfg = self.config
         agent_all = PairBatch(
-            *(_tensor(rollout[k]) for k in ("obs", "action", "next_obs", "terminated", "log_pi"))
+            *(
+                float_tensor(rollout[k])
+                for k in ("obs", "action", "next_obs", "terminated", "log_pi")
+            )
         )
         if not self.disc.policy_term:
             agent_all.log_pi = None

@@ -2,8 +2,8 @@
 absorbing states' logits and the loss.
 
 GAIL's ``logit = D_ψ(s, a)``; AIRL's ``f = g(s, a) + γ (1 − done) h(s') − h(s)`` and
-``logit = f − log π(a|s)`` (``f`` alone without the policy term). The absorbing states' logits are not trained by SGD:
-`absorbing_logits` gives the optimum of free logits under DAC's loss.
+``logit = f − log π(a|s)`` (``f`` alone without the policy term). The absorbing states' logits
+are not trained by SGD: `absorbing_logits` gives the optimum of free logits under DAC's loss.
 """
 
 from __future__ import annotations
@@ -22,6 +22,11 @@ KINDS = ("gail", "airl")
 ABSORBING = ("other", "goal")
 """The absorbing states, in `Discriminator.absorbing`'s order: after a terminal step away from
 the goal (every terminal step without a goal sensor) and after one at the goal."""
+
+
+def float_tensor(x) -> torch.Tensor:
+    """``x`` as a float32 tensor (what enters the discriminator and the generators' networks)."""
+    return torch.as_tensor(np.asarray(x, dtype=np.float32))
 
 
 def mlp(sizes: tuple[int, ...]) -> nn.Sequential:
@@ -264,28 +269,6 @@ def discriminator_loss(
     return loss, le, la
 
 
-def discriminator_step(
-    disc: Discriminator,
-    optimizer: torch.optim.Optimizer,
-    expert: PairBatch,
-    agent: PairBatch,
-    *,
-    grad_penalty: float = 0.0,
-    generator: torch.Generator | None = None,
-) -> tuple[float, torch.Tensor, torch.Tensor]:
-    """One gradient step of `discriminator_loss`: its value and both sides' logits (detached);
-    DivergenceError on a non-finite loss."""
-    loss, le, la = discriminator_loss(
-        disc, expert, agent, grad_penalty=grad_penalty, generator=generator
-    )
-    if not torch.isfinite(loss):
-        raise DivergenceError("discriminator loss is not finite")
-    optimizer.zero_grad(set_to_none=True)
-    loss.backward()
-    optimizer.step()
-    return float(loss.detach()), le.detach(), la.detach()
-
-
 class DiscriminatorRounds:
     """What GAIL and AIRL share whatever their generator: the `Discriminator`, its Adam, the
     expert pairs as tensors, the goal sensor, batch RNGs and the per-round history; a learner
@@ -320,7 +303,7 @@ class DiscriminatorRounds:
             self.disc.parameters(), config.lr, weight_decay=config.weight_decay
         )
         self.expert = [
-            torch.as_tensor(np.asarray(x, dtype=np.float32))
+            float_tensor(x)
             for x in (expert.obs, expert.actions, expert.next_obs, expert.terminated)
         ]
         self.goal_sensor = goal_sensor
@@ -330,15 +313,17 @@ class DiscriminatorRounds:
         self.history: dict[str, list[float]] = {"loss": [], "expert_d": [], "agent_d": []}
 
     def step(self, expert: PairBatch, agent: PairBatch) -> tuple[float, torch.Tensor, torch.Tensor]:
-        """One `discriminator_step` with the config's gradient penalty."""
-        return discriminator_step(
-            self.disc,
-            self.optimizer,
-            expert,
-            agent,
-            grad_penalty=self.config.grad_penalty,
-            generator=self._gen,
+        """One Adam step of `discriminator_loss` (the config's gradient penalty): the loss and
+        both sides' logits, detached; DivergenceError on a non-finite loss."""
+        loss, le, la = discriminator_loss(
+            self.disc, expert, agent, grad_penalty=self.config.grad_penalty, generator=self._gen
         )
+        if not torch.isfinite(loss):
+            raise DivergenceError("discriminator loss is not finite")
+        self.optimizer.zero_grad(set_to_none=True)
+        loss.backward()
+        self.optimizer.step()
+        return float(loss.detach()), le.detach(), la.detach()
 
     def end_round(
         self, losses: list[float], le: torch.Tensor, la: torch.Tensor, agent_ends: tuple

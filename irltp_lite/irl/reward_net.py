@@ -100,21 +100,29 @@ class GoalSensor:
     Args:
         env: the env whose observations are read (its world's extent is read on first use).
         radius: the goal radius (m).
+        noise_sigmas: widen the radius by this many σ of the env's position noise
+            (``env.unwrapped.disturbance.position_noise``, 0 in calm worlds): under gusts the goal
+            vector is read from the noisy sensed position, so at the bare radius arrivals just
+            inside it read as outside (0: the bare radius).
     """
 
-    def __init__(self, env, radius: float) -> None:
+    def __init__(self, env, radius: float, noise_sigmas: float = 0.0) -> None:
         names = getattr(env, "observation_names", None) or env.unwrapped.observation_names
         self.columns = [_index(names, f"goal_{axis}") for axis in "xyz"]
-        self.env, self.radius = env, float(radius)
+        self.env, self.radius, self.noise_sigmas = env, float(radius), float(noise_sigmas)
         self._extent: np.ndarray | None = None
+        self._reach = self.radius
 
     def __call__(self, obs: np.ndarray) -> np.ndarray:
-        """``(N,)`` bool: within the goal radius, for ``(N, D)`` observations."""
+        """``(N,)`` bool: within the (widened) goal radius, for ``(N, D)`` observations."""
         if self._extent is None:
-            low, high = self.env.unwrapped.scenario.world.bounds
+            inner = self.env.unwrapped
+            low, high = inner.scenario.world.bounds
             self._extent = (high - low).astype(np.float64)
+            noise = getattr(inner, "disturbance", None)
+            self._reach += self.noise_sigmas * (0.0 if noise is None else noise.position_noise)
         gap = np.asarray(obs, dtype=np.float64)[:, self.columns] * self._extent
-        return np.linalg.norm(gap, axis=1) <= self.radius + 1e-3
+        return np.linalg.norm(gap, axis=1) <= self._reach + 1e-3
 
 
 def _cos(u: np.ndarray, v: np.ndarray) -> np.ndarray:

@@ -31,7 +31,6 @@ from collections.abc import Sequence
 
 from irltp_lite.demos.experts import Demonstration
 from irltp_lite.demos.transitions import Transitions, demo_env, expert_transitions
-from irltp_lite.envs.disturbances import resolve_disturbance
 from irltp_lite.errors import InvalidInputError
 from irltp_lite.experiments.baselines.base import ExpertInit, TrainedMethod, TrainLog, TrainSetup
 from irltp_lite.experiments.baselines.irltp_method import PolicyCorridor, action_env, irltp_expert
@@ -58,17 +57,16 @@ GRAD_PENALTY = 10.0
 
 SENSING_SIGMAS = 3.0
 """The adversarial learners' goal sensor reads "at the goal" within `GOAL_RADIUS` plus this many
-σ of the env's position noise (`DisturbanceConfig.position_noise`): the observation's goal vector
+σ of the env's position noise (`GoalSensor`'s ``noise_sigmas``): the observation's goal vector
 is taken from the noisy sensed position, and the expert's flights end just inside the radius, so
 at the bare radius the sensor of gusty 10×10×5 seed 0 read 211 of the 499 expert arrivals as
 crashes, the crash state's absorbing logit took their weight and a crash paid GAIL nearly what
 the goal did (67 against 74; docs/reference-tasks.md, "session 9")."""
 
 
-def goal_sensor(env, setup: TrainSetup) -> GoalSensor:
+def goal_sensor(env) -> GoalSensor:
     """The goal sensor of GAIL's and AIRL's absorbing states (`SENSING_SIGMAS`)."""
-    noise = resolve_disturbance(setup.disturbance).position_noise
-    return GoalSensor(env, GOAL_RADIUS + SENSING_SIGMAS * noise)
+    return GoalSensor(env, GOAL_RADIUS, noise_sigmas=SENSING_SIGMAS)
 
 
 REPLAYS = ("policy", "demonstrated")
@@ -181,7 +179,7 @@ def _train_adversarial(
     overrides = expert_init.sac_overrides() if expert_init else {}
     env = action_env(training_env(setup, log), action)
     learner = AdversarialImitation(
-        env, expert, cfg, sac_config(setup, **overrides), goal_sensor(env, setup)
+        env, expert, cfg, sac_config(setup, **overrides), goal_sensor(env)
     )
     if expert_init:
         expert_init.apply(learner.agent, expert)
@@ -254,7 +252,7 @@ def train_adversarial_ppo(
         }
     )
     env = training_env(setup, log)
-    learner = OnPolicyAdversarial(env, expert_pairs(demos), cfg, kwargs, goal_sensor(env, setup))
+    learner = OnPolicyAdversarial(env, expert_pairs(demos), cfg, kwargs, goal_sensor(env))
     name = f"{kind}_ppo"
     learner.train(setup.env_steps, [TqdmCallback(setup.env_steps, name.upper(), progress)])
     log.seconds = time.perf_counter() - t0
