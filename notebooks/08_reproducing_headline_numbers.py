@@ -221,11 +221,11 @@ for name in ("fig4.png", "fig5.png"):
 # command (see the syllabus).
 #
 # The full run (`reference/08_reproducing_headline_numbers.full.json`, full mode: the same worlds,
-# budgets and 20 held-out worlds, every method of both tables; 326 s of CPU, 192 s on an idle
-# two-core machine, 2026-12-17): IRL-TP 95 %, BC 90 %, IRL-TP with its reward set to zero 85 %,
+# budgets and 20 held-out worlds, every method of both tables; 226 s of CPU, 233 s on a shared
+# two-core machine, 2026-12-18): IRL-TP 95 %, BC 90 %, IRL-TP with its reward set to zero 85 %,
 # the pursuit controllers 90 % (shortest and learned corridor) and 85 % (the expert's, an
 # oracle), the planners 85 % (greedy, A*, DP), 95 % (MIP) and 60 % (RRT*), tabular MaxEnt IRL
-# 95 %, Q-learning 85 %; among the learners from scratch DQN 20 %, RRT-RL 5 %, and PPO, SAC,
+# 95 %, Q-learning 85 %; among the learners from scratch DQN 60 %, RRT-RL 5 %, and PPO, SAC,
 # GAIL and AIRL 0 %: at 4,000 env steps they have not started to learn (the course's
 # `docs/reference-tasks.md` page measures how many steps each needs). Its table column follows
 # the standard one's.

@@ -10,7 +10,7 @@ import torch
 from gymnasium.wrappers import RescaleAction
 
 from irltp_lite.errors import InvalidInputError
-from irltp_lite.irl.adversarial_ppo import OnPolicyAdversarial
+from irltp_lite.irl.adversarial_ppo import OnPolicyAdversarial, ReturnScale
 from irltp_lite.irl.discriminator import AdversarialConfig
 from tests.test_adversarial import _damping_expert
 
@@ -21,13 +21,13 @@ def _env() -> gym.Env:
     return RescaleAction(gym.make("Pendulum-v1"), -1.0, 1.0)  # the damping expert's scale
 
 
-def _learner(kind: str, expert, **config) -> OnPolicyAdversarial:
+def _learner(kind: str, expert, scale_rewards: bool = True, **config) -> OnPolicyAdversarial:
     torch.set_num_threads(1)
     cfg = AdversarialConfig(
         kind=kind, hidden_sizes=(32, 32), disc_steps=40, lr=1e-3, grad_penalty=10.0, **config
     )
     ppo = dict(n_steps=N_STEPS, batch_size=64, n_epochs=2, seed=0, device="cpu", verbose=0)
-    return OnPolicyAdversarial(_env(), expert, cfg, ppo)
+    return OnPolicyAdversarial(_env(), expert, cfg, ppo, scale_rewards=scale_rewards)
 
 
 def _rows(x: np.ndarray) -> np.ndarray:
@@ -71,6 +71,46 @@ def test_ppo_learns_from_the_discriminators_reward_alone(monkeypatch):
         )
         adv[t] = last
     np.testing.assert_allclose(buf.advantages[:100, 0], adv[:100], atol=1e-3)
+
+
+def _discounted_returns(rewards: np.ndarray, dones: np.ndarray, gamma: float) -> np.ndarray:
+    out, ret = [], 0.0
+    for r, done in zip(rewards, dones, strict=True):
+        ret = gamma * ret + r
+        out.append(ret)
+        ret = 0.0 if done else ret
+    return np.array(out)
+
+
+def test_return_scale_divides_by_the_std_of_the_discounted_returns_seen():
+    """Two rollouts, an episode ending inside each: the second is divided by the standard
+    deviation of every discounted return so far, carried across the rollouts' boundary and
+    restarted after each end, with no mean taken off."""
+    rng = np.random.default_rng(0)
+    rewards = rng.normal(3.0, 2.0, 50)
+    dones = np.zeros(50, bool)
+    dones[[12, 41]] = True
+    scale = ReturnScale(0.9)
+    first = scale(rewards[:30], dones[:30])
+    second = scale(rewards[30:], dones[30:])
+    returns = _discounted_returns(rewards, dones, 0.9)
+    np.testing.assert_allclose(first, rewards[:30] / returns[:30].std(), rtol=1e-3)
+    np.testing.assert_allclose(second, rewards[30:] / returns.std(), rtol=1e-3)
+
+
+def test_ppo_learns_from_the_scaled_rewards(monkeypatch):
+    """A discriminator paying 1 a step reaches PPO as 1 / std of its discounted returns (the
+    episodes cut at Pendulum's 200 steps), time-limit bootstraps aside; unscaled, as 1."""
+    cut = (np.arange(N_STEPS) + N_STEPS + 1) % 200 == 0
+    for scaled, divisor in ((True, None), (False, 1.0)):
+        learner = _learner("gail", _damping_expert(1), scale_rewards=scaled)
+        monkeypatch.setattr(learner, "relabel", lambda r: np.ones(len(r["obs"]), np.float32))
+        learner.train(2 * N_STEPS)
+        if divisor is None:
+            ends = (np.arange(2 * N_STEPS) + 1) % 200 == 0
+            divisor = _discounted_returns(np.ones(2 * N_STEPS), ends, 0.99).std()
+        rewards = learner.model.rollout_buffer.rewards[:, 0]
+        np.testing.assert_allclose(rewards[~cut], 1.0 / divisor, rtol=1e-3)
 
 
 @pytest.mark.parametrize("kind", ["gail", "airl"])

@@ -14,8 +14,11 @@ from irltp_lite.experiments.baselines.il import expert_pairs, goal_sensor
 from irltp_lite.experiments.baselines.registry import METHODS, get, table_methods
 from irltp_lite.experiments.baselines.rl_methods import (
     GOAL_RADIUS,
+    STEP_GAMMA,
     CellPathMethod,
     discrete_scenario_env,
+    move_discount,
+    rl_training_env,
     training_env,
 )
 from irltp_lite.experiments.evaluate import EvalConfig, evaluate, scenario_env
@@ -70,15 +73,16 @@ def _trained(trained, demos, name):
 def test_the_registry_matches_the_papers_tables():
     assert table_methods(1) == [
         "greedy", "astar", "rrt_star", "mip", "dp", "pursuit_shortest", "pursuit_learned",
-        "pursuit_expert", "qlearning", "dqn", "ppo", "bc", "gail", "rrt_rl", "irltp",
+        "pursuit_expert", "qlearning", "dqn", "ppo", "bc", "gail_ppo", "rrt_rl", "irltp",
         "irltp_zero_reward",
     ]  # fmt: skip
     assert table_methods(2) == [
         "pursuit_shortest", "pursuit_learned", "pursuit_expert", "dqn", "ppo", "sac", "bc",
-        "gail", "irltp", "irltp_zero_reward",
+        "gail_ppo", "irltp", "irltp_zero_reward",
     ]  # fmt: skip
-    assert {"airl", "maxent", "gail_init", "airl_init", "irltp_no_init"} <= set(METHODS)
-    assert {"gail_ppo", "airl_ppo"} <= set(METHODS) - set(table_methods(1) + table_methods(2))
+    assert {"airl_ppo", "maxent", "gail_init", "airl_init", "irltp_no_init"} <= set(METHODS)
+    # the off-policy GAIL and AIRL (SAC generator) are variants, in neither table
+    assert {"gail", "airl"} <= set(METHODS) - set(table_methods(1) + table_methods(2))
     assert "(oracle)" in METHODS["pursuit_expert"].label
     assert all("oracle" not in spec.label for n, spec in METHODS.items() if n != "pursuit_expert")
     with pytest.raises(InvalidInputError, match="unknown method"):
@@ -272,6 +276,21 @@ def test_stable_baselines3_learners_write_no_log_folder(demos, name, monkeypatch
     monkeypatch.setattr(sb3_utils, "configure_logger", refuse)
     tiny = TrainSetup(**{**SETUP.__dict__, "env_steps": 64})
     assert METHODS[name].train(tiny, demos).log.env_steps == 64
+
+
+def test_dqn_discounts_a_move_as_the_continuous_learners_a_second():
+    """A move to a neighbouring cell takes √3·5 m / (5 m/s · 0.1 s) ≈ 17.3 continuous steps at
+    top speed, so DQN's γ per move is 0.99 raised to that; 0.99 is PPO's and SAC's γ per step."""
+    import inspect
+
+    from stable_baselines3 import PPO
+
+    from irltp_lite.rl import SACConfig
+
+    assert STEP_GAMMA == SACConfig().gamma == inspect.signature(PPO).parameters["gamma"].default
+    env = rl_training_env(SETUP, TrainLog(), discrete=True)
+    assert move_discount(env) == pytest.approx(0.99 ** (np.sqrt(3.0) * 10.0), rel=1e-12)
+    assert move_discount(env) == pytest.approx(0.8400, abs=5e-4)
 
 
 def test_adversarial_goal_sensor_reads_gusty_expert_arrivals_as_the_goal():

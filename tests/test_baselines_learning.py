@@ -149,9 +149,10 @@ def test_gail_from_scratch_heads_for_the_goal(demos, random_success):
 def test_adversarial_learner_with_a_ppo_generator_heads_for_the_goal(
     name, steps, demos, random_success
 ):
-    """GAIL and AIRL against PPO, on-policy, 400-step episodes: AIRL closes 0.49 / 0.61 / 0.62 of
-    the distance at 20,000 steps over seeds 0–2 (0.22 / 0.10 / 0.28 at 10,000), GAIL 0.73 / 0.67 /
-    0.58 at 10,000; ~50 and ~20 CPU s."""
+    """GAIL and AIRL against PPO, on-policy, rewards scaled by their returns' deviation, 400-step
+    episodes: AIRL closes 0.84 / 0.80 / 0.78 of the distance at 20,000 steps over seeds 0–2 (0.49 /
+    0.61 / 0.62 unscaled), GAIL 0.68 / 0.84 / 0.65 at 10,000 (0.73 / 0.67 / 0.58 unscaled); ~30
+    and ~15 CPU s."""
     _, closed = _scores(_trained(name, steps, demos, max_steps=400))
     assert closed >= random_success["closed"] + CLOSED_MARGIN, (name, closed, random_success)
 

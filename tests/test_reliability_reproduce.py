@@ -99,7 +99,6 @@ def test_the_full_run_gives_some_learners_their_own_budget_and_env_steps_overrid
 
     full = ReproduceConfig.full(seed=1)
     assert dict(FULL_BUDGETS) == {
-        "dqn": 20_000,
         "gail": 150_000,
         "ppo": 500_000,
         "sac": 300_000,
@@ -107,7 +106,7 @@ def test_the_full_run_gives_some_learners_their_own_budget_and_env_steps_overrid
         "airl_ppo": 500_000,
     }
     assert [full.setup_for(m).env_steps for m in ("dqn", "sac", "airl", "ppo")] == [
-        20_000,
+        60_000,
         300_000,
         60_000,
         500_000,
@@ -118,7 +117,7 @@ def test_the_full_run_gives_some_learners_their_own_budget_and_env_steps_overrid
     args = ["reproduce", "--full", "--methods", "dqn,sac", "--no-progress", "--workers", "1"]
     for extra in ([], ["--env-steps", "1200"]):
         main([*args, *extra, "--out", str(tmp_path / f"out{len(extra)}")])
-    assert [seen[0].setup_for(m).env_steps for m in ("dqn", "sac")] == [20_000, 300_000]
+    assert [seen[0].setup_for(m).env_steps for m in ("dqn", "sac")] == [60_000, 300_000]
     assert [seen[1].setup_for(m).env_steps for m in ("dqn", "sac")] == [1200, 1200]
 
 

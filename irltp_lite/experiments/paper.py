@@ -5,6 +5,8 @@ UAVs in Complex and Interference-Constrained Environments" (citation and summary
 These numbers come from the authors' simulator, which is not public: they are shown only under a
 "paper" label, next to ours, never mixed with them. Table 1 gives trajectory length in "cm" in
 its header, but the text reads the same figures as metres; we keep the numbers as printed.
+Rows are keyed by our registry name of the method: the paper's GAIL is ``gail_ppo`` (GAIL trained
+on policy, as Ho & Ermon train it).
 """
 
 from __future__ import annotations
@@ -21,7 +23,7 @@ PAPER_TABLE1: dict[str, tuple[float, float, float, float, float]] = {
     "dqn": (466.1, 1337, 85.9, 0.061, 91.4),
     "ppo": (459.3, 1312, 84.6, 0.055, 93.2),
     "bc": (471.9, 1358, 86.3, 0.063, 90.1),
-    "gail": (452.7, 1291, 83.9, 0.050, 95.0),
+    "gail_ppo": (452.7, 1291, 83.9, 0.050, 95.0),
     "rrt_rl": (456.2, 1305, 84.2, 0.052, 94.2),
     "irltp": (447.8, 1269, 82.1, 0.044, 97.6),
 }
@@ -42,7 +44,7 @@ PAPER_TABLE2: dict[str, tuple[float, float, float, float, float, float, float]] 
     "ppo": (84.9, 125.3, 0.48, 0.031, 9, 620, 2.9),
     "sac": (87.6, 121.8, 0.52, 0.028, 7, 540, 3.5),
     "bc": (73.2, 138.9, 0.39, 0.042, 18, 120, 1.1),
-    "gail": (85.1, 124.6, 0.50, 0.030, 8, 780, 3.8),
+    "gail_ppo": (85.1, 124.6, 0.50, 0.030, 8, 780, 3.8),
     "irltp": (93.7, 112.2, 0.71, 0.019, 2, 340, 2.6),
 }
 
@@ -53,14 +55,14 @@ PAPER_FIG5_TIME: dict[str, dict[str, float]] = {
     "dqn": {"simple": 0.15},
     "ppo": {"simple": 0.18},
     "sac": {"simple": 0.82, "medium": 1.05, "dense": 1.18},
-    "gail": {"simple": 0.76, "medium": 0.98, "dense": 1.12},
+    "gail_ppo": {"simple": 0.76, "medium": 0.98, "dense": 1.12},
     "irltp": {"simple": 0.32, "medium": 0.41, "dense": 0.53},
 }
 PAPER_FIG5_AREA: dict[str, dict[str, float]] = {
     "dqn": {"simple": 42, "medium": 18, "dense": 9},
     "ppo": {"simple": 49, "medium": 22, "dense": 11},
     "sac": {"simple": 62, "medium": 29},
-    "gail": {"simple": 55, "medium": 25, "dense": 13},
+    "gail_ppo": {"simple": 55, "medium": 25, "dense": 13},
     "irltp": {"simple": 69.5, "medium": 34, "dense": 20},
 }
 

@@ -16,6 +16,15 @@ expert set against the rollout's own pairs, the absorbing states' logits at thei
 discriminator's (`discriminator.imitation_reward`; a step cut by the time limit keeps PPO's
 ``γ V(s_T)`` bootstrap) and its returns and advantages recomputed before PPO's update. The env's
 own reward is only logged.
+
+The rewards PPO sees are divided by a running standard deviation of their discounted return
+(`ReturnScale`, SB3's ``VecNormalize`` reward scaling; the ``imitation`` library's scripts
+normalise their learned rewards by default too). Unscaled, AIRL's crash tail of about −820 gave a
+value loss of ~8·10⁴, and SB3 clips the norm of the policy's and the value's gradients together
+(at 0.5): the policy moved by a KL of 0.003 an update with 0.2 % of its ratios clipped (GAIL:
+0.007 and 4.5 %), and the value function explained none of the returns' variance. Scaled, AIRL
+flies 86.7 % of held-out worlds at 500k steps (three seeds) against 4 % (two), GAIL 87.0 %
+against 95.3 % (docs/reference-tasks.md, "session 10").
 """
 
 from __future__ import annotations
@@ -39,6 +48,41 @@ from irltp_lite.irl.discriminator import (
 )
 
 
+class ReturnScale:
+    """Rewards divided by the running standard deviation of their discounted return, no mean
+    taken off (a constant shift would change what ending an episode is worth)::
+
+        R_t = γ R_{t−1} (1 − done_{t−1}) + r_t,      r̃_t = r_t / sqrt(Var[R] + ε)
+
+    Var[R] is SB3's ``RunningMeanStd`` over every ``R_t`` seen so far, this rollout's included
+    (``VecNormalize`` updates it a step at a time; a rollout at once is the same statistic).
+    """
+
+    def __init__(self, gamma: float, epsilon: float = 1e-8):
+        from stable_baselines3.common.running_mean_std import RunningMeanStd
+
+        self.gamma, self.epsilon = float(gamma), float(epsilon)
+        self.stats = RunningMeanStd(shape=())
+        self.ret = 0.0  # R of the step before the next rollout's first
+
+    def returns(self, rewards: np.ndarray, dones: np.ndarray) -> np.ndarray:
+        """``(T,)`` the discounted returns ``R_t`` of a rollout, carried over from the last."""
+        out = np.empty(len(rewards), dtype=np.float64)
+        ret = self.ret
+        for t, (r, done) in enumerate(zip(rewards, dones, strict=True)):
+            ret = self.gamma * ret + float(r)
+            out[t] = ret
+            if done:
+                ret = 0.0
+        self.ret = ret
+        return out
+
+    def __call__(self, rewards: np.ndarray, dones: np.ndarray) -> np.ndarray:
+        """``(T,)`` the rollout's rewards scaled, after the running variance took its returns."""
+        self.stats.update(self.returns(rewards, dones))
+        return (np.asarray(rewards) / np.sqrt(self.stats.var + self.epsilon)).astype(np.float32)
+
+
 class OnPolicyAdversarial(DiscriminatorRounds):
     """GAIL or AIRL: a `Discriminator` trained against a PPO generator, one round per rollout.
 
@@ -50,6 +94,7 @@ class OnPolicyAdversarial(DiscriminatorRounds):
             round is one rollout).
         ppo_kwargs: keyword arguments of SB3's ``PPO`` (``n_steps``, ``batch_size``, ``seed``...).
         goal_sensor: as `irl.adversarial.AdversarialImitation`'s.
+        scale_rewards: divide PPO's rewards by `ReturnScale` (False: PPO sees `relabel`'s).
     """
 
     def __init__(
@@ -59,6 +104,8 @@ class OnPolicyAdversarial(DiscriminatorRounds):
         config: AdversarialConfig,
         ppo_kwargs: dict[str, Any],
         goal_sensor: Callable[[np.ndarray], np.ndarray] | None = None,
+        *,
+        scale_rewards: bool = True,
     ):
         from stable_baselines3 import PPO
 
@@ -70,6 +117,7 @@ class OnPolicyAdversarial(DiscriminatorRounds):
                 f"OnPolicyAdversarial needs a [-1, 1] action box, got {box.low}..{box.high}"
             )
         self.model = PPO("MlpPolicy", env, **ppo_kwargs)
+        self.scale = ReturnScale(self.model.gamma) if scale_rewards else None
         super().__init__(env.observation_space.shape[0], box.shape[0], expert, config, goal_sensor)
 
     @torch.no_grad()
@@ -126,6 +174,12 @@ class OnPolicyAdversarial(DiscriminatorRounds):
         with torch.no_grad():
             return imitation_reward(self.disc, cfg, agent_all, state).numpy()
 
+    def ppo_rewards(self, rollout: dict[str, np.ndarray], dones: np.ndarray) -> np.ndarray:
+        """``(T,)`` what PPO learns from: `relabel`'s rewards, scaled by `ReturnScale` unless
+        ``scale_rewards`` was False (``dones``: episode ends, time limits included)."""
+        rewards = self.relabel(rollout)
+        return rewards if self.scale is None else self.scale(rewards, dones)
+
     def train(self, total_steps: int, callbacks: list | None = None) -> OnPolicyAdversarial:
         """PPO for ``total_steps`` env steps, each rollout relabelled by `relabel` (then
         ``callbacks``, SB3 callbacks such as a progress bar)."""
@@ -149,7 +203,13 @@ def relabel_callback(learner: OnPolicyAdversarial):  # noqa: ANN201 (SB3 is impo
 
     class Relabel(BaseCallback):
         def _on_rollout_start(self) -> None:
-            self.steps: dict[str, list] = {"action": [], "next_obs": [], "terminated": [], "r": []}
+            self.steps: dict[str, list] = {
+                "action": [],
+                "next_obs": [],
+                "terminated": [],
+                "done": [],
+                "r": [],
+            }
 
         def _on_step(self) -> bool:
             info, done = self.locals["infos"][0], bool(self.locals["dones"][0])
@@ -158,6 +218,7 @@ def relabel_callback(learner: OnPolicyAdversarial):  # noqa: ANN201 (SB3 is impo
             self.steps["action"].append(np.clip(self.locals["clipped_actions"][0], -1.0, 1.0))
             self.steps["next_obs"].append(np.asarray(next_obs, dtype=np.float32))
             self.steps["terminated"].append(float(done and not truncated))
+            self.steps["done"].append(done)
             self.steps["r"].append(float(self.locals["rewards"][0]))
             return True
 
@@ -174,7 +235,9 @@ def relabel_callback(learner: OnPolicyAdversarial):  # noqa: ANN201 (SB3 is impo
                 "terminated": np.asarray(self.steps["terminated"], dtype=np.float32),
                 "log_pi": buf.log_probs[:, 0],
             }
-            buf.rewards[:, 0] = learner.relabel(rollout) + bootstrap
+            buf.rewards[:, 0] = (
+                learner.ppo_rewards(rollout, np.asarray(self.steps["done"])) + bootstrap
+            )
             buf.compute_returns_and_advantage(
                 last_values=self.locals["values"], dones=self.locals["dones"]
             )

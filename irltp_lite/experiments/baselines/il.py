@@ -11,12 +11,13 @@ can tell the two apart by the route (measured: AIRL with expert initialisation f
 * **BC**: `irltp_lite.rl.bc.BCPolicy` fitted on the expert pairs; after every epoch the current
   policy flies one training scenario (logged), so BC has a learning curve in *epochs* and uses
   at most ``setup.env_steps`` env steps for it.
-* **GAIL / AIRL**: `irltp_lite.irl.adversarial.AdversarialImitation`, our SAC as generator,
-  ``setup.env_steps`` env steps.
-* **GAIL / AIRL with a PPO generator** (rows ``gail_ppo``, ``airl_ppo``):
-  `irltp_lite.irl.adversarial_ppo.OnPolicyAdversarial`, the same discriminator against the PPO
-  baseline's learner, on-policy as both papers train them. Off-policy, AIRL's ``log π`` of
-  replayed actions decides its discriminator and it learns nothing (`irl.adversarial`).
+* **GAIL / AIRL with a PPO generator** (rows ``gail_ppo``, the Tables' GAIL, and ``airl_ppo``):
+  `irltp_lite.irl.adversarial_ppo.OnPolicyAdversarial`, the discriminator against the PPO
+  baseline's learner, on-policy as both papers train them.
+* **GAIL / AIRL with a SAC generator** (rows ``gail``, ``airl``, variants):
+  `irltp_lite.irl.adversarial.AdversarialImitation`, our SAC as generator, ``setup.env_steps``
+  env steps. Off-policy, AIRL's ``log π`` of replayed actions decides its discriminator and it
+  learns nothing.
 
 Each takes ``action="direct"`` or ``"residual"`` (`rl_methods.ACTIONS`): with residual actions
 the policy outputs a residual on the pursuit controller's command (`pursuit.ResidualPursuit`),
@@ -200,10 +201,10 @@ def train_gail(
     action: str = "direct",
     replay: str = "policy",
 ) -> TrainedMethod:
-    """GAIL with SAC as generator (Tables 1–2 "GAIL"); ``config`` an `AdversarialConfig`;
-    ``expert_init`` the expert-based initialisation (`base.ExpertInit`; None: none); ``action``
-    as `train_bc`'s (row ``gail_residual``); ``replay`` where the expert pairs the discriminator
-    sees are replayed (`expert_pairs`; default: the policy's corridor)."""
+    """GAIL with SAC as generator (a variant; the Tables' GAIL is ``gail_ppo``); ``config`` an
+    `AdversarialConfig`; ``expert_init`` the expert-based initialisation (`base.ExpertInit`;
+    None: none); ``action`` as `train_bc`'s (row ``gail_residual``); ``replay`` where the expert
+    pairs the discriminator sees are replayed (`expert_pairs`; default: the policy's corridor)."""
     return _train_adversarial("gail", setup, demos, progress, config, expert_init, action, replay)
 
 
@@ -231,10 +232,11 @@ def train_adversarial_ppo(
     config=None,
 ) -> TrainedMethod:
     """GAIL or AIRL with PPO as generator (`irl.adversarial_ppo`, rows ``gail_ppo`` and
-    ``airl_ppo``): PPO's settings are the PPO baseline's (`rl_methods.ppo_kwargs`), the
-    discriminator's the SAC-based rows' but AIRL's reward, the on-policy ``f − log π`` (PPO has no
-    entropy bonus of its own), and one discriminator step per 10 env steps, as theirs; direct
-    actions, ``setup.env_steps`` env steps."""
+    ``airl_ppo``): PPO's settings are the PPO baseline's (`rl_methods.ppo_kwargs`), its rewards
+    scaled by `adversarial_ppo.ReturnScale`, the discriminator's the SAC-based rows' but AIRL's
+    reward, the on-policy ``f − log π`` (PPO has no entropy bonus of its own), and one
+    discriminator step per 10 env steps, as theirs; direct actions, ``setup.env_steps`` env
+    steps."""
     import torch
 
     torch.set_num_threads(1)

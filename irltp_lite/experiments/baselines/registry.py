@@ -170,15 +170,16 @@ _RL = "irltp_lite.experiments.baselines.rl_methods"
 _IL = "irltp_lite.experiments.baselines.il"
 
 
-def _ppo_generator(kind: str) -> MethodSpec:
-    """Row ``<kind>_ppo``: GAIL or AIRL against a PPO generator (`il.train_adversarial_ppo`)."""
+def _ppo_generator(kind: str, tables: tuple[int, ...]) -> MethodSpec:
+    """Row ``<kind>_ppo``: GAIL or AIRL against a PPO generator (`il.train_adversarial_ppo`), on
+    policy as both papers train them (``gail_ppo`` is the Tables' GAIL row)."""
     return MethodSpec(
         f"{kind}_ppo",
         "il",
-        (),
+        tables,
         f"{_IL}:train_adversarial_ppo",
         uses_demos=True,
-        label=f"{kind.upper()}, PPO generator",
+        label=kind.upper(),
         options=(("kind", kind),),
     )
 
@@ -220,8 +221,14 @@ METHODS: dict[str, MethodSpec] = {
         MethodSpec("ppo", "rl", (1, 2), f"{_RL}:train_ppo", label="PPO"),
         MethodSpec("sac", "rl", (2,), f"{_RL}:train_sac", label="SAC"),
         MethodSpec("bc", "il", (1, 2), f"{_IL}:train_bc", uses_demos=True, label="BC"),
-        MethodSpec("gail", "il", (1, 2), f"{_IL}:train_gail", uses_demos=True, label="GAIL"),
-        MethodSpec("airl", "il", (), f"{_IL}:train_airl", uses_demos=True, label="AIRL"),
+        _ppo_generator("gail", (1, 2)),
+        _ppo_generator("airl", ()),
+        MethodSpec(
+            "gail", "il", (), f"{_IL}:train_gail", uses_demos=True, label="GAIL, SAC generator"
+        ),
+        MethodSpec(
+            "airl", "il", (), f"{_IL}:train_airl", uses_demos=True, label="AIRL, SAC generator"
+        ),
         MethodSpec(
             "gail_init",
             "il",
@@ -238,8 +245,6 @@ METHODS: dict[str, MethodSpec] = {
             uses_demos=True,
             label="AIRL, expert init.",
         ),
-        _ppo_generator("gail"),
-        _ppo_generator("airl"),
         MethodSpec(
             "rrt_rl",
             "rl",

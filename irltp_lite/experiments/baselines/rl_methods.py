@@ -51,6 +51,8 @@ from irltp_lite.experiments.baselines.irltp_method import action_env
 from irltp_lite.experiments.baselines.pursuit import ResidualPolicyMethod
 from irltp_lite.experiments.evaluate import EvalConfig, PolicyMethod, fly_waypoints, scenario_env
 from irltp_lite.experiments.metrics import Episode
+from irltp_lite.geo.hexgrid import SQRT3
+from irltp_lite.geo.uav import UAVParams
 from irltp_lite.geo.world import Scenario, make_scenario
 from irltp_lite.infra.training_log import tensorboard_available
 from irltp_lite.irl.corridor import CorridorObservation
@@ -362,22 +364,42 @@ def train_ppo(
 # --- DQN (stable-baselines3, discrete moves) --------------------------------------------------
 
 
+STEP_GAMMA = 0.99
+"""The continuous learners' discount per env step (0.1 s): SB3's PPO default and `SACConfig`'s."""
+
+
+def move_discount(
+    env: gym.Env, step_gamma: float = STEP_GAMMA, params: UAVParams | None = None
+) -> float:
+    """The discount of one discrete move that matches ``step_gamma`` per continuous step: raised
+    to the steps a move to a neighbouring cell takes at top speed, ``√3·size / (v_max·dt)``
+    (17.3 at the defaults: 0.99 → 0.840; ``params``: the `UAVParams` the cell paths are flown
+    with, the defaults if None), so DQN and the continuous learners discount a second of flight
+    alike. At 0.99 a move DQN's greedy policy circled in 60 of 60 training worlds, its values
+    31.6 at the start against a true 2.3 (docs/reference-tasks.md, "session 10")."""
+    p = params or UAVParams()
+    return step_gamma ** (SQRT3 * env.unwrapped.layout.size / (p.max_speed * p.dt))
+
+
 def train_dqn(
     setup: TrainSetup, demos: Sequence | None = None, *, progress: bool = False
 ) -> TrainedMethod:
     """DQN (stable-baselines3) on `HexNav3DDiscrete-v0` with the corridor features and the
-    corridor-progress reward; evaluated as a cell-path method (greedy moves on the evaluation
-    scenario, then flown)."""
+    corridor-progress reward, discounted per move as the continuous learners per second
+    (`move_discount`); evaluated as a cell-path method (greedy moves on the evaluation scenario,
+    then flown)."""
     import torch
     from stable_baselines3 import DQN
 
     torch.set_num_threads(1)
     t0, log = time.perf_counter(), TrainLog()
     steps = setup.env_steps
+    env = rl_training_env(setup, log, discrete=True)
     model = sb3_logging(
         DQN(
             "MlpPolicy",
-            rl_training_env(setup, log, discrete=True),
+            env,
+            gamma=move_discount(env),
             learning_rate=1e-3,
             buffer_size=max(steps, 1000),
             learning_starts=min(1000, max(steps // 10, setup.batch_size)),
@@ -461,12 +483,14 @@ def train_qlearning(
 __all__ = [
     "ACTIONS",
     "CORRIDOR_SOURCE",
+    "STEP_GAMMA",
     "CellPathMethod",
     "TqdmCallback",
     "check_action",
     "discrete_policy_env",
     "discrete_rollout",
     "method_name",
+    "move_discount",
     "observation_wrapper",
     "policy_env",
     "policy_method",
